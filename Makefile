@@ -1,0 +1,28 @@
+# Thin wrapper over the Python entry points; pytest owns test orchestration.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: setup test sim bench verilog synth calibrate clean
+
+setup: $(STAMP)
+
+# The virtual environment is created with pip on first use; re-installed when pyproject changes.
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[synth]'
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+sim: $(STAMP)
+	$(VENV)/bin/evohw sim $(SIM_ARGS)
+
+calibrate: $(STAMP)
+	$(PY) -m sim.calibrate
+
+clean:
+	rm -rf build .pytest_cache

@@ -1,0 +1,35 @@
+"""Fitness unit: a 32-bit counter of simulation steps taken since reset."""
+
+from amaranth.hdl import Module
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+__all__ = ["FitnessCounter"]
+
+
+class FitnessCounter(wiring.Component):
+    """Counts the simulation steps (milliseconds balanced) since the last reset.
+
+    Members
+    -------
+    en : In(1)
+        A step is taken on this clock.
+    reset : In(1)
+        Clear the count (wins over ``en``).
+    count : Out(32)
+    """
+
+    def __init__(self):
+        super().__init__({
+            "en":    In(1),
+            "reset": In(1),
+            "count": Out(32),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        with m.If(self.reset):
+            m.d.sync += self.count.eq(0)
+        with m.Elif(self.en):
+            m.d.sync += self.count.eq(self.count + 1)
+        return m

@@ -1,0 +1,42 @@
+"""The `evohw` command line."""
+
+import argparse
+import sys
+
+from . import freeroll
+
+__all__ = ["main", "build_parser"]
+
+_COMMANDS = {
+    "freeroll": (freeroll, "the discretised free roll from reset, like thesis Table 9-3"),
+}
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="evohw",
+        description="Evolvable robotic controllers in synthesizable hardware.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, (module, help_text) in _COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text,
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        module.add_arguments(p)
+        p.set_defaults(handler=module.run)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except KeyboardInterrupt:
+        print("evohw: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, OSError) as exc:
+        print(f"evohw {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

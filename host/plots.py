@@ -1,0 +1,47 @@
+"""Figures a user can open (PNG, via matplotlib's Agg backend: no screen needed)."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = ["plot_free_roll"]
+
+
+def _save(fig, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_free_roll(path, curves, *, edges=(), stops=(), title="Free roll from reset"):
+    """Ball position over time for several models, and each one's difference from the first.
+
+    ``curves`` is a list of ``(label, t_ms, x)``; ``edges`` (ball-bin edges) and ``stops``
+    (end-stops) are drawn as horizontal lines. Positions are plotted in sensor spacings.
+    """
+    fig, (ax, dax) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True,
+                                  gridspec_kw=dict(height_ratios=(3, 1.3)))
+    for e in edges:
+        ax.axhline(e / 1e4, color="0.85", lw=0.7, zorder=0)
+    for s in stops:
+        ax.axhline(s / 1e4, color="tab:red", lw=0.8, ls="--", zorder=0)
+    ref_label, ref_t, ref_x = curves[0]
+    for label, t, x in curves:
+        ax.plot(t, [v / 1e4 for v in x], label=label, lw=1.4)
+    for label, t, x in curves[1:]:
+        n = min(len(ref_x), len(x))
+        dax.plot(list(t)[:n], [(a - b) / 1e4 for a, b in zip(ref_x[:n], x[:n])],
+                 label=f"{ref_label} - {label}", lw=1.2)
+    ax.set_ylabel("ball position x (sensor spacings)")
+    ax.set_title(title)
+    ax.legend(loc="upper left")
+    dax.axhline(0, color="0.6", lw=0.7)
+    dax.set_xlabel("time (ms)")
+    dax.set_ylabel("difference (spacings)")
+    dax.legend(loc="upper left", fontsize="small")
+    return _save(fig, path)

@@ -1,0 +1,119 @@
+"""numba model of many independent ball-beam simulators, tested equal to :mod:`sim.beam_model`.
+
+The kernels here (:func:`next_state`, :func:`bin_index`, :func:`sensor_word`) are the building
+blocks of every compiled loop in the project (calibration search, fast evolution engine). They
+compute in int64, where no product can wrap; the 32-bit state registers never wrap either in the
+reachable range (see :func:`sim.beam_params.reachable_bounds`), so int64 without wrapping is
+bit-exact with the 32-bit hardware.
+"""
+
+import numpy as np
+from numba import njit
+
+from hdl.layouts import SensorWord
+from .beam_params import EQ, BeamParams
+
+__all__ = ["next_state", "bin_index", "sensor_word", "BeamBatch"]
+
+_BALL = SensorWord["ball"].offset
+_SPEED = SensorWord["speed"].offset
+_BEAM = SensorWord["beam"].offset
+
+# Equation constants as module globals: numba freezes them into the compiled code.
+_C_XV, _S_XV, _C_XX, _C_XB, _S_XA = EQ.c_xv, EQ.s_xv, EQ.c_xx, EQ.c_xb, EQ.s_xa
+_C_VX, _C_VB, _S_VA = EQ.c_vx, EQ.c_vb, EQ.s_va
+
+
+@njit(cache=True, inline="always")
+def next_state(x, v, b, motor, step, limit):
+    """One 1-ms step; the same equations as :func:`sim.beam_model.next_state`."""
+    nx = x + ((_C_XV * v) >> _S_XV) + ((_C_XX * x + _C_XB * b) >> _S_XA)
+    nv = v + ((_C_VX * x + _C_VB * b) >> _S_VA)
+    if motor:
+        nb = min(b + step, limit)
+    else:
+        nb = max(b - step, -limit)
+    return nx, nv, nb
+
+
+@njit(cache=True, inline="always")
+def bin_index(value, edges):
+    """How many edges the value is greater than or equal to."""
+    n = 0
+    for e in edges:
+        if value >= e:
+            n += 1
+    return n
+
+
+@njit(cache=True, inline="always")
+def sensor_word(x, v, b, ball_edges, speed_edges, beam_edges):
+    """The 32-bit one-hot sensor word (layout :data:`hdl.layouts.SensorWord`)."""
+    return ((np.int64(1) << (_BALL + bin_index(x, ball_edges)))
+            | (np.int64(1) << (_SPEED + bin_index(v, speed_edges)))
+            | (np.int64(1) << (_BEAM + bin_index(b, beam_edges))))
+
+
+@njit(cache=True)
+def _run(x, v, b, fitness, motors, step, limit, stop_left, stop_right, max_fitness,
+         ball_edges, speed_edges, beam_edges, trace_x, trace_v, trace_b, trace_word):
+    n_beams, n_steps = motors.shape
+    for i in range(n_beams):
+        xi, vi, bi, fi = x[i], v[i], b[i], fitness[i]
+        for t in range(n_steps):
+            if stop_left <= xi <= stop_right and fi < max_fitness:
+                xi, vi, bi = next_state(xi, vi, bi, motors[i, t], step, limit)
+                fi += 1
+            trace_x[i, t] = xi
+            trace_v[i, t] = vi
+            trace_b[i, t] = bi
+            trace_word[i, t] = sensor_word(xi, vi, bi, ball_edges, speed_edges, beam_edges)
+        x[i], v[i], b[i], fitness[i] = xi, vi, bi, fi
+
+
+class BeamBatch:
+    """N independent beam simulators with the semantics of :class:`sim.beam_model.BeamModel`.
+
+    Members
+    -------
+    x, v, b, fitness : np.ndarray of int64, shape (n,)
+    """
+
+    def __init__(self, n, params=None):
+        self.params = BeamParams() if params is None else params
+        self.n = n
+        p = self.params
+        self._edges = (np.array(p.ball_edges, np.int64), np.array(p.speed_edges, np.int64),
+                       np.array(p.beam_edges, np.int64))
+        self.reset()
+
+    def reset(self, start_x=None):
+        """Every beam to the reset state; ``start_x`` (scalar or array) overrides the start x."""
+        p = self.params
+        self.x = np.full(self.n, p.start_x, np.int64)
+        if start_x is not None:
+            self.x[:] = start_x
+        self.v = np.full(self.n, p.start_v, np.int64)
+        self.b = np.full(self.n, p.start_b, np.int64)
+        self.fitness = np.zeros(self.n, np.int64)
+
+    @property
+    def done(self):
+        p = self.params
+        return (self.x < p.stop_left) | (self.x > p.stop_right) | (self.fitness >= p.max_fitness)
+
+    def run(self, motors):
+        """Step every beam through its row of ``motors`` (shape (n, T), 0/1).
+
+        Returns a dict of traces ``x, v, b, word`` of shape (n, T): the state after each step
+        (frozen once a beam is done, as the hardware does).
+        """
+        motors = np.ascontiguousarray(motors, dtype=np.uint8)
+        if motors.ndim != 2 or motors.shape[0] != self.n:
+            raise ValueError(f"motors must have shape ({self.n}, T), got {motors.shape}")
+        p = self.params
+        traces = {k: np.empty(motors.shape, np.int64) for k in ("x", "v", "b", "word")}
+        _run(self.x, self.v, self.b, self.fitness, motors, p.step, p.limit, p.stop_left,
+             p.stop_right, p.max_fitness, *self._edges,
+             traces["x"], traces["v"], traces["b"], traces["word"])
+        return traces

@@ -1,0 +1,31 @@
+"""Cocotb tier: the generated Verilog of the beam simulator equals the clear model, every clock."""
+
+import pytest
+
+from hdl.beam_simulator import BeamSimulator
+from sim.beam_params import STEPS, BeamParams
+from sim.runner import run_bench
+from tests.conftest import simulator_params
+
+# >= 20 seeded vector sets of >= 2,000 clocks for every STEP value (the vectors reset after each
+# fall, so every set holds many runs).
+SEEDS = list(range(20))
+CYCLES = 2000
+
+
+def _run(simulator, params, seeds, cycles, testcase=None):
+    run_bench(BeamSimulator(params), name="beam_simulator", design_key=params.to_dict(),
+              bench_module="sim.benches.beam_bench", simulator=simulator, testcase=testcase,
+              config=dict(params=params.to_dict(), seeds=seeds, cycles=cycles))
+
+
+@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("step", STEPS)
+def test_beam_simulator_matches_model(simulator, step):
+    _run(simulator, BeamParams(step=step), SEEDS, CYCLES)
+
+
+@pytest.mark.parametrize("simulator", simulator_params())
+def test_beam_simulator_fitness_cap(simulator):
+    # A cap below the free-roll time: done must come from the cap, not an end-stop.
+    _run(simulator, BeamParams(max_fitness=500), SEEDS[:3], CYCLES)

@@ -1,0 +1,47 @@
+"""The `evohw` command line: free-roll table, JSON, plot, and clear errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from host.cli import main
+from sim.thesis_data import TABLE_9_3
+
+
+def test_freeroll_json_reproduces_table_9_3_within_15_ms(capsys):
+    assert main(["freeroll", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert rows[0] == {"ms": 0, "ball": 0, "speed": 1, "beam": 9}
+    assert all(set(r) == {"ms", "ball", "speed", "beam"} for r in rows)
+    assert all(isinstance(v, int) for r in rows for v in r.values())
+    ours = {(r["ball"], r["speed"], r["beam"]): r["ms"] for r in rows}
+    residuals = [ours[(b, s, m)] - ms for b, s, m, ms in TABLE_9_3]
+    assert max(map(abs, residuals)) <= 15
+
+
+def test_freeroll_table_prints_every_row(capsys):
+    assert main(["freeroll"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].split() == ["ball", "speed", "beam", "ms", "thesis", "diff"]
+    assert len(lines) == 1 + len(TABLE_9_3)
+
+
+def test_freeroll_plot_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "roll.png"
+    assert main(["freeroll", "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["freeroll", "--bogus"], "unrecognized arguments: --bogus"),
+    (["freeroll", "--engine", "fpga"], "invalid choice: 'fpga'"),
+    (["nosuch"], "invalid choice: 'nosuch'"),
+    ([], "the following arguments are required: COMMAND"),
+])
+def test_bad_command_lines_exit_non_zero_with_a_clear_message(argv, needle):
+    proc = subprocess.run([sys.executable, "-m", "host.cli", *argv], capture_output=True,
+                          text=True)
+    assert proc.returncode == 2
+    assert needle in proc.stderr
