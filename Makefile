@@ -18,8 +18,12 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m pytest $(PYTEST_ARGS)
 
+# Until the evolution systems exist: the cycle-accurate free roll on Verilator, with its trace.
 sim: $(STAMP)
-	$(VENV)/bin/evohw sim $(SIM_ARGS)
+	$(VENV)/bin/evohw freeroll --engine rtl --plot build/freeroll.png $(SIM_ARGS)
+
+bench: $(STAMP)
+	$(VENV)/bin/evohw bench $(BENCH_ARGS)
 
 calibrate: $(STAMP)
 	$(PY) -m sim.calibrate

@@ -3,12 +3,13 @@
 import argparse
 import sys
 
-from . import freeroll
+from . import bench, freeroll
 
 __all__ = ["main", "build_parser"]
 
 _COMMANDS = {
     "freeroll": (freeroll, "the discretised free roll from reset, like thesis Table 9-3"),
+    "bench": (bench, "measured speed figures of models, simulators and engines"),
 }
 
 

@@ -13,7 +13,7 @@ from numba import njit
 from hdl.layouts import SensorWord
 from .beam_params import EQ, BeamParams
 
-__all__ = ["next_state", "bin_index", "sensor_word", "BeamBatch"]
+__all__ = ["next_state", "next_state_moved", "bin_index", "sensor_word", "BeamBatch"]
 
 _BALL = SensorWord["ball"].offset
 _SPEED = SensorWord["speed"].offset
@@ -25,15 +25,20 @@ _C_VX, _C_VB, _S_VA = EQ.c_vx, EQ.c_vb, EQ.s_va
 
 
 @njit(cache=True, inline="always")
-def next_state(x, v, b, motor, step, limit):
-    """One 1-ms step; the same equations as :func:`sim.beam_model.next_state`."""
+def next_state_moved(x, v, b, move, limit):
+    """One 1-ms step with the beam moved by ``move`` (signed, any speed), saturating at
+    +-limit. The ball equations are those of :func:`sim.beam_model.next_state`."""
     nx = x + ((_C_XV * v) >> _S_XV) + ((_C_XX * x + _C_XB * b) >> _S_XA)
     nv = v + ((_C_VX * x + _C_VB * b) >> _S_VA)
-    if motor:
-        nb = min(b + step, limit)
-    else:
-        nb = max(b - step, -limit)
+    nb = min(max(b + move, -limit), limit)
     return nx, nv, nb
+
+
+@njit(cache=True, inline="always")
+def next_state(x, v, b, motor, step, limit):
+    """One 1-ms step from a 1-bit motor direction (the hardware's), bit-exact with
+    :func:`sim.beam_model.next_state`."""
+    return next_state_moved(x, v, b, step if motor else -step, limit)
 
 
 @njit(cache=True, inline="always")

@@ -204,3 +204,12 @@ def test_params_round_trip_through_a_dict():
     assert BeamParams.from_dict(p.to_dict()) == p
     with pytest.raises(ValueError, match="unknown beam parameter"):
         BeamParams.from_dict({"steps": 1})
+
+
+def test_sensor_table_order_matches_the_sensor_word():
+    from sim.sensor_table import TABLE_SHAPE, flat_index, reachable_words
+    words = reachable_words()
+    assert len(set(words.tolist())) == len(words) == 570
+    for ball, beam, speed in [(0, 0, 0), (18, 9, 2), (4, 7, 1)]:
+        assert decode_sensor_word(int(words[flat_index(ball, beam, speed)])) == (ball, speed, beam)
+    assert np.arange(570).reshape(TABLE_SHAPE)[4, 7, 1] == flat_index(4, 7, 1)

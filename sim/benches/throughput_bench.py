@@ -1,0 +1,73 @@
+"""cocotb bench: raw throughput of the beam simulator on the generated Verilog.
+
+Two ways of driving it, for the benchmark (``make bench``):
+
+* ``per_clock``: Python wakes on every clock (sets the motor, reads the outputs), as the
+  bit-exact comparison benches do;
+* ``free_running``: the clock is driven from C (``Clock(impl="gpi")``) and Python wakes once per
+  evaluation, on ``done``, to restart the simulation: the way long evolutions are run.
+
+Configuration (``EVOHW_BENCH``): ``out`` (JSON file), ``cycles`` (clocks to run in each mode).
+"""
+
+import json
+import time
+
+import cocotb
+from cocotb.clock import Clock
+from cocotb.triggers import ClockCycles, FallingEdge, RisingEdge
+
+from sim.runner import bench_config
+
+
+async def _start(dut, impl):
+    Clock(dut.clk, 10, unit="ns", impl=impl).start(start_high=False)
+    for name in ("reset", "single", "strobe"):
+        getattr(dut, name).value = 0
+    dut.motor.value = 1
+    dut.rst.value = 1
+    await ClockCycles(dut.clk, 2)
+    dut.rst.value = 0
+    await FallingEdge(dut.clk)
+
+
+def _record(cfg, key, cycles, wall, **extra):
+    try:
+        with open(cfg["out"]) as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        data = {}
+    data[key] = dict(cycles=cycles, wall_s=wall, cycles_per_s=cycles / wall, **extra)
+    with open(cfg["out"], "w") as f:
+        json.dump(data, f)
+
+
+@cocotb.test()
+async def per_clock(dut):
+    cfg = bench_config()
+    await _start(dut, "py")
+    t0 = time.perf_counter()
+    for t in range(cfg["cycles"]):
+        dut.reset.value = int(dut.done.value)
+        dut.motor.value = t & 1
+        await FallingEdge(dut.clk)
+        dut.x.value.to_signed()
+        dut.fitness.value.to_unsigned()
+    _record(cfg, "per_clock", cfg["cycles"], time.perf_counter() - t0)
+
+
+@cocotb.test()
+async def free_running(dut):
+    cfg = bench_config()
+    await _start(dut, "gpi")
+    evaluations, cycles = 0, 0
+    t0 = time.perf_counter()
+    while cycles < cfg["cycles"]:
+        await RisingEdge(dut.done)           # one free roll from reset: ~1,087 clocks
+        await FallingEdge(dut.clk)
+        cycles += dut.fitness.value.to_unsigned() + 1
+        evaluations += 1
+        dut.reset.value = 1
+        await FallingEdge(dut.clk)
+        dut.reset.value = 0
+    _record(cfg, "free_running", cycles, time.perf_counter() - t0, evaluations=evaluations)
