@@ -25,6 +25,9 @@ sim: $(STAMP)
 bench: $(STAMP)
 	$(VENV)/bin/evohw bench $(BENCH_ARGS)
 
+synth: $(STAMP)
+	$(VENV)/bin/evohw synth $(SYNTH_ARGS)
+
 calibrate: $(STAMP)
 	$(PY) -m sim.calibrate
 
