@@ -12,8 +12,10 @@ from numba import njit
 
 from hdl.layouts import SensorWord
 from .beam_params import EQ, BeamParams
+from .sensor_table import TABLE_SIZE
 
-__all__ = ["next_state", "next_state_moved", "bin_index", "sensor_word", "BeamBatch"]
+__all__ = ["next_state", "next_state_moved", "bin_index", "sensor_word", "BeamBatch",
+           "table_fitness", "params_tuple"]
 
 _BALL = SensorWord["ball"].offset
 _SPEED = SensorWord["speed"].offset
@@ -122,3 +124,34 @@ class BeamBatch:
              p.stop_right, p.max_fitness, *self._edges,
              traces["x"], traces["v"], traces["b"], traces["word"])
         return traces
+
+
+def params_tuple(params):
+    """The arguments the compiled loops take for one BeamParams (scalars, then edge arrays)."""
+    p = params
+    return (p.start_x, p.start_v, p.start_b, p.step, p.limit, p.stop_left, p.stop_right,
+            p.max_fitness, np.array(p.ball_edges, np.int64), np.array(p.speed_edges, np.int64),
+            np.array(p.beam_edges, np.int64))
+
+
+@njit(cache=True)
+def _table_fitness(table, x, v, b, step, limit, stop_left, stop_right, max_fitness,
+                   ball_edges, speed_edges, beam_edges):
+    fitness = 0
+    while stop_left <= x <= stop_right and fitness < max_fitness:
+        # flat index [ball, beam, speed] of sim.sensor_table
+        cell = ((bin_index(x, ball_edges) * 10 + bin_index(b, beam_edges)) * 3
+                + bin_index(v, speed_edges))
+        x, v, b = next_state(x, v, b, table[cell], step, limit)
+        fitness += 1
+    return fitness
+
+
+def table_fitness(params, table):
+    """Fitness (ms) of one evaluation from reset of a controller given as its equivalent table
+    (uint8 0/1, shape (19, 10, 3) or flat 570): bit-exact with stepping
+    :class:`sim.beam_model.BeamModel` with the table's motor bit for each state."""
+    flat = np.ascontiguousarray(table, dtype=np.uint8).reshape(-1)
+    if flat.size != TABLE_SIZE:
+        raise ValueError(f"a controller table has {TABLE_SIZE} cells, got {flat.size}")
+    return int(_table_fitness(flat, *params_tuple(params)))

@@ -213,3 +213,29 @@ def test_sensor_table_order_matches_the_sensor_word():
     for ball, beam, speed in [(0, 0, 0), (18, 9, 2), (4, 7, 1)]:
         assert decode_sensor_word(int(words[flat_index(ball, beam, speed)])) == (ball, speed, beam)
     assert np.arange(570).reshape(TABLE_SHAPE)[4, 7, 1] == flat_index(4, 7, 1)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_table_fitness_equals_stepping_the_clear_model(seed):
+    from sim.beam_fast import table_fitness
+    from sim.sensor_table import TABLE_SHAPE
+    rng = np.random.default_rng(seed)
+    # Random tables fall off fast; a table biased towards balancing (motor = 1 on the left,
+    # 0 on the right, with random noise) runs longer.
+    ball = np.arange(19)[:, None, None]
+    table = ((ball < 9) ^ (rng.random(TABLE_SHAPE) < 0.15 * seed)).astype(np.uint8)
+    p = BeamParams(max_fitness=20_000)
+    model = BeamModel(p)
+    while not model.done:
+        b, s, m = model.fields
+        model.step(int(table[b, m, s]))
+    assert table_fitness(p, table) == model.fitness
+    with pytest.raises(ValueError, match="570 cells"):
+        table_fitness(p, np.zeros(10, np.uint8))
+
+
+def test_the_hand_made_linear_table_reaches_the_cap():
+    from sim.beam_fast import table_fitness
+    from sim.reference_controllers import linear_table
+    assert table_fitness(BeamParams(), linear_table()) == 300_000
+    assert table_fitness(BeamParams(), 1 - linear_table()) < 1_000      # the inverse falls off
