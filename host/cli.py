@@ -3,13 +3,14 @@
 import argparse
 import sys
 
-from . import bench, freeroll
+from . import bench, freeroll, lut_cmd
 
 __all__ = ["main", "build_parser"]
 
 _COMMANDS = {
     "freeroll": (freeroll, "the discretised free roll from reset, like thesis Table 9-3"),
     "bench": (bench, "measured speed figures of models, simulators and engines"),
+    "lut": (lut_cmd, "evolve lookup-table controllers (pendulum, beam) with the software GA"),
 }
 
 

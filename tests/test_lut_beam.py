@@ -1,0 +1,161 @@
+"""Beam lookup tables: both fitness definitions against the golden model, the bound, traces."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sim.beam_model import BeamModel, BeamState, next_state, sensor_fields
+from sim.beam_params import BeamParams
+from sim.continuous import K_X
+from sim.lut_beam import (RUN_MS, BeamTask, bang_bang_bits, compare_tables, evaluate_bit_tables,
+                          evaluate_tables, fitness_bound_ms, hardware_fitness_ms, lut_fitness_ms,
+                          max_recoverable_x, start_positions, trace)
+from sim.lut_tables import bit_moves, level_moves
+from sim.sensor_table import flat_index
+
+P = BeamParams()
+SEED = 20240611
+
+
+def _reference_run(moves, x0, b0, cap, params=P):
+    """Clear reference: the golden model's ball equations, the beam moved by the table's move
+    for the state's sensor bins, a step taken while within the end-stops and under the cap."""
+    s = BeamState(int(x0), 0, int(b0))
+    flat = np.asarray(moves).reshape(-1)
+    t = 0
+    while t < cap and params.stop_left <= s.x <= params.stop_right:
+        ball, speed, beam = sensor_fields(s, params)
+        move = int(flat[flat_index(ball, beam, speed)])
+        nxt = next_state(s, 1, params)              # x, v use the current b; the move is ours
+        s = BeamState(nxt.x, nxt.v, min(max(s.b + move, -params.limit), params.limit))
+        t += 1
+    return t
+
+
+def _tables(rng, n):
+    """Random 11-speed tables plus the hand-made bang-bang one (which balances)."""
+    levels = rng.integers(0, 11, (n, 19, 10, 3))
+    return np.concatenate([level_moves(11, 2500)[levels],
+                           bit_moves(bang_bang_bits(), 2500)[None]])
+
+
+def test_start_positions_map_ball_degrees_through_k_x():
+    x = start_positions()
+    assert x.tolist() == [round(math.radians(d) * K_X * 1e4) for d in (-12, -8, -4, 0, 4, 8, 12)]
+    assert x[-1] == 127_273 and (x == -x[::-1]).all()
+
+
+def test_lut_fitness_equals_the_reference_run_per_start():
+    rng = np.random.default_rng(SEED)
+    tables = _tables(rng, 3)
+    got = lut_fitness_ms(tables, run_ms=3000)
+    expected = [[_reference_run(t, x0, 0, 3000) for x0 in start_positions()] for t in tables]
+    assert got.tolist() == expected, f"seed {SEED}"
+    assert got[-1].max() == 3000                    # the bang-bang table balances some starts
+
+
+def test_hardware_fitness_equals_the_golden_model_driven_by_the_table():
+    rng = np.random.default_rng(SEED + 1)
+    params = P.with_(max_fitness=4000)
+    bits = np.concatenate([rng.integers(0, 2, (4, 19, 10, 3)), bang_bang_bits()[None]])
+    got = hardware_fitness_ms(bit_moves(bits, params.step), params)
+    expected = []
+    for table in bits:
+        model = BeamModel(params)
+        while not model.done:
+            ball, speed, beam = model.fields
+            model.step(int(table[ball, beam, speed]))
+        expected.append(model.fitness)
+    assert got.tolist() == expected, f"seed {SEED + 1}"
+    assert expected[-1] == 4000
+
+
+def test_a_two_speed_level_table_is_its_one_bit_table():
+    rng = np.random.default_rng(SEED + 2)
+    levels = rng.integers(0, 11, (6, 19, 10, 3))
+    as_bits = evaluate_bit_tables(levels >= 5, step=2500)
+    assert np.rint(evaluate_tables(levels, 2, 2500) * 1000).astype(int).tolist() == \
+        as_bits["lut_ms"].tolist()
+    assert as_bits["lut_per_start_ms"].shape == (6, 7) and as_bits["hardware_ms"].shape == (6,)
+
+
+def test_trace_replays_the_fitness_run_cell_by_cell():
+    moves = bit_moves(bang_bang_bits(), 2500)
+    per_start = lut_fitness_ms(moves)
+    for k, x0 in enumerate(start_positions()[[0, 2]]):
+        r = trace(moves, x0, cap=RUN_MS)
+        n = len(r["cell"])
+        assert n == per_start[[0, 2][k]]
+        assert r["x"][0] == x0 and r["b"][0] == 0 and len(r["x"]) == n + 1
+        for t in np.random.default_rng(SEED).integers(0, n, 50):
+            ball, speed, beam = sensor_fields(BeamState(r["x"][t], r["v"][t], r["b"][t]), P)
+            assert r["cell"][t] == flat_index(ball, beam, speed)
+            assert r["move"][t] == moves[ball, beam, speed]
+
+
+@pytest.mark.parametrize("step", [1250, 2500])
+def test_the_bound_holds_for_every_table_and_the_bang_bang_table_reaches_it(step):
+    rng = np.random.default_rng(SEED + 3)
+    bound = fitness_bound_ms(step)
+    assert bound[3] == RUN_MS                       # the top, 0 degrees
+    levels = rng.integers(0, 11, (40, 19, 10, 3))
+    for speeds in (2, 11):
+        assert (lut_fitness_ms(level_moves(speeds, step)[levels]) <= bound).all()
+    # The hand-made table meets the bound exactly: it is tight, and no start it loses could
+    # have been caught.
+    assert lut_fitness_ms(bit_moves(bang_bang_bits(), step)).tolist() == bound.tolist()
+
+
+def test_which_starts_can_be_caught_at_each_pulse_period():
+    x = start_positions()
+    caught_8ms, caught_4ms = (fitness_bound_ms(s) == RUN_MS for s in (1250, 2500))
+    # 125 pulses/s catches the ball within +-4 degrees, 250 pulses/s within +-8: the +-12 degree
+    # starts are lost to every controller at both speeds (420 s is out of reach).
+    assert caught_8ms.tolist() == [False, False, True, True, True, False, False]
+    assert caught_4ms.tolist() == [False, True, True, True, True, True, False]
+    assert x[4] < max_recoverable_x(1250) < x[5] and x[5] < max_recoverable_x(2500) < x[6]
+    # Beyond the limit the fastest correction reaches the end-stop; inside it turns the ball.
+    limit = max_recoverable_x(2500)
+    assert fitness_bound_ms(2500, [limit])[0] == RUN_MS
+    assert fitness_bound_ms(2500, [limit + 1])[0] < RUN_MS
+
+
+def test_a_narrower_spread_makes_every_start_catchable():
+    task = BeamTask(11, 8, starts_deg=[2 * k for k in range(-3, 4)])
+    assert task.goal.tolist() == [RUN_MS] * 7 and task.best_possible_s == task.max_s == 420.0
+    wide = BeamTask(2, 4)
+    assert wide.goal.tolist() == [0] + [RUN_MS] * 5 + [0]
+    assert wide.best_possible_s == pytest.approx(wide.bound.sum() / 1000)
+
+
+def test_the_task_scores_a_population_per_start():
+    rng = np.random.default_rng(SEED + 4)
+    task = BeamTask(5, 8)
+    levels = rng.integers(0, 11, (5, 19, 10, 3)).astype(np.uint8)
+    got = task.evaluate(levels)
+    assert got.shape == (5, 7)
+    assert got.tolist() == lut_fitness_ms(level_moves(5, 1250)[levels]).tolist()
+    assert task.seconds(got.sum(axis=1)).tolist() == (got.sum(axis=1) / 1000).tolist()
+
+
+def test_compare_tables_rows():
+    bits = bang_bang_bits()
+    rows = compare_tables({"bang-bang 4 ms": bit_moves(bits, 2500),
+                           "always up": bit_moves(np.ones_like(bits), 2500)})
+    assert [r["name"] for r in rows] == ["bang-bang 4 ms", "always up"]
+    assert rows[0]["lut_s"] == fitness_bound_ms(2500).sum() / 1000
+    assert rows[0]["hardware_s"] == 300.0
+    # Beam held up: from the ch. 9 reset the ball rolls right freely (thesis Table 9-3 ends at
+    # the right end-stop at about 1.09 s).
+    assert 1.0 < rows[1]["hardware_s"] < 1.2
+    assert len(rows[1]["lut_per_start_s"]) == 7
+
+
+def test_bad_shapes_are_refused():
+    with pytest.raises(ValueError, match=r"\(\.\.\., 19, 10, 3\)"):
+        lut_fitness_ms(np.zeros((19, 10), np.int64))
+    with pytest.raises(ValueError, match="one table"):
+        trace(np.zeros((2, 19, 10, 3), np.int64), 0)
+    with pytest.raises(ValueError, match="pulse_ms"):
+        BeamTask(2, 5)
