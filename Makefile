@@ -18,12 +18,22 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m pytest $(PYTEST_ARGS)
 
-# Until the evolution systems exist: the cycle-accurate free roll on Verilator, with its trace.
+# The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
+# clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads
+# the chromosome back serially, checks it and replays the final run state by state.
+# `make sim SYSTEM=ch8` runs the ch.8 software-simulation system instead.
+SYSTEM ?= ch9
+SEED   ?= 1
+ENGINE ?= verilator
 sim: $(STAMP)
-	$(VENV)/bin/evohw freeroll --engine rtl --plot build/freeroll.png $(SIM_ARGS)
+	$(VENV)/bin/evohw evolve --system $(SYSTEM) --engine $(ENGINE) --seed $(SEED) \
+		--vfpga combinational --out runs/sim-$(SYSTEM)-s$(SEED)-$$(date +%Y%m%dT%H%M%S) $(SIM_ARGS)
 
 bench: $(STAMP)
 	$(VENV)/bin/evohw bench $(BENCH_ARGS)
+
+verilog: $(STAMP)
+	$(VENV)/bin/evohw verilog $(VERILOG_ARGS)
 
 synth: $(STAMP)
 	$(VENV)/bin/evohw synth $(SYNTH_ARGS)

@@ -96,7 +96,7 @@ class HardwareSimulationSystem(wiring.Component):
     def controller_latency(self):
         """Clocks from a new state word to the vFPGA's motor bit (wait at least this long
         between single-step strobes)."""
-        return 5 if self._spec.pipelined else 0
+        return self._spec.controller_latency
 
     def elaborate(self, platform):
         m = Module()

@@ -23,16 +23,12 @@ class CocotbSystem(Hardware):
     ----------
     dut : cocotb handle of the system toplevel
     spec : sim.systems.SystemSpec
-    strobe_clocks : int
-        Clocks the single-step strobe is held high and then low; at least the controller's
-        latency, so the vFPGA has answered the new state before the next step.
     """
 
-    def __init__(self, dut, spec, *, strobe_clocks=None):
+    def __init__(self, dut, spec):
         self.dut = dut
         self.spec = spec
-        latency = 5 if spec.pipelined else 0
-        self.strobe_clocks = max(latency + 1, 1) if strobe_clocks is None else strobe_clocks
+        self.controller_latency = spec.controller_latency
         self._lines = ["seed_load", "ga_reset", "mutate", "replace", "ser_reset", "ser_clk"]
         if spec.hardware_simulation:
             self._lines += ["sim_reset", "single", "strobe"]
@@ -70,11 +66,11 @@ class CocotbSystem(Hardware):
     async def pulse(self, line):
         if line not in self._lines:
             raise ValueError(f"{self.spec.name} has no control line {line!r}")
-        held = self.strobe_clocks if line == "strobe" else 1
+        high, low = self._pulse_shape(line)
         getattr(self.dut, line).value = 1
-        await self._clocks(held)
+        await self._clocks(high)
         getattr(self.dut, line).value = 0
-        await self._clocks(held)
+        await self._clocks(low)
 
     async def set_rate(self, rate):
         if rate not in (1, 2, 3, 4):

@@ -69,6 +69,19 @@ class Hardware(abc.ABC):
 
     #: clocks the backend has simulated so far (None: a model without clocks)
     cycles = None
+    #: clocks from a new state word to the controller's answer (clocked backends set it)
+    controller_latency = 0
+
+    def _pulse_shape(self, line):
+        """(clocks high, clocks low) of a pulse on a clocked backend. After a simulation reset
+        and around a single-step strobe the line stays low long enough for a pipelined
+        controller to answer the new state before anything samples its motor bit."""
+        settle = self.controller_latency + 1
+        if line == "strobe":
+            return settle, settle
+        if line == "sim_reset":
+            return 1, settle
+        return 1, 1
 
     @abc.abstractmethod
     async def load_seed(self, state):

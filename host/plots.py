@@ -7,7 +7,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["plot_free_roll"]
+__all__ = ["plot_free_roll", "plot_replay", "plot_evolution"]
 
 
 def _save(fig, path):
@@ -44,4 +44,37 @@ def plot_free_roll(path, curves, *, edges=(), stops=(), title="Free roll from re
     dax.set_xlabel("time (ms)")
     dax.set_ylabel("difference (spacings)")
     dax.legend(loc="upper left", fontsize="small")
+    return _save(fig, path)
+
+
+def plot_replay(path, rows, *, title="Replay of the evolved controller", stops=()):
+    """Ball and beam position over time of a replayed run (rows with ms, x, b, motor)."""
+    t = [r["ms"] for r in rows]
+    fig, (ax, bax) = plt.subplots(2, 1, figsize=(9, 6), sharex=True,
+                                  gridspec_kw=dict(height_ratios=(2, 1)))
+    ax.plot(t, [r["x"] / 1e4 for r in rows], lw=0.8, color="tab:blue")
+    for s in stops:
+        ax.axhline(s / 1e4, color="tab:red", lw=0.8, ls="--")
+    ax.set_ylabel("ball x (sensor spacings)")
+    ax.set_title(title)
+    bax.plot(t, [r["b"] / 1e4 for r in rows], lw=0.8, color="tab:green")
+    bax.set_ylabel("beam b (motor pulses)")
+    bax.set_xlabel("time (ms)")
+    return _save(fig, path)
+
+
+def plot_evolution(path, runs, *, target_ms=None, title="Best fitness vs generation"):
+    """Best fitness over generations for one or more runs: ``runs`` is a list of
+    ``(label, log entries)``."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for label, log in runs:
+        ax.step([e["generation"] for e in log], [e["best"] / 1000 for e in log], where="post",
+                lw=1.0, label=label)
+    if target_ms:
+        ax.axhline(target_ms / 1000, color="tab:red", lw=0.8, ls="--", label="target")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("best fitness (s)")
+    ax.set_title(title)
+    if len(runs) <= 12:
+        ax.legend(loc="upper left", fontsize="small")
     return _save(fig, path)

@@ -86,6 +86,12 @@ class SystemSpec:
         return self.beam.max_fitness
 
     @property
+    def controller_latency(self):
+        """Clocks from a new state word to the vFPGA's motor bit (the pipelined reducing layer
+        registers each of its 5 layers; ``hdl.system_ch9`` checks this against the HDL)."""
+        return 5 if self.pipelined else 0
+
+    @property
     def step_period(self):
         """System clocks per simulation step (ch.9 hardware simulation)."""
         return 10 if self.pipelined else 1

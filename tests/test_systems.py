@@ -1,0 +1,150 @@
+"""Whole systems: the control program on the model, on cocotb-RTL and on the Verilated harness
+gives identical per-generation logs for the same seed (lockstep), reads back the model's
+parent, and replays; plus the control program's own rules."""
+
+import asyncio
+import json
+
+import numpy as np
+import pytest
+
+from host.backend_model import ModelSystem
+from host.backend_verilator import VerilatedSystem, system_component
+from host.control import ControlProgram, ReadbackMismatch, comparable
+from host.evolve import run_evolution
+from host.runs import RunRecord
+from sim.runner import run_bench
+from sim.systems import ch9_rate, get_system
+from tests.conftest import simulator_params
+
+CH9_COMB = get_system("ch9").with_(pipelined=False)
+CH9_PIPE = get_system("ch9")
+CH8 = get_system("ch8-1ms")
+
+
+def _model_log(spec, seed, generations):
+    program, summary, rows = asyncio.run(run_evolution(
+        ModelSystem(spec), spec, seed=seed, max_generations=generations))
+    return program, summary, rows
+
+
+def _rtl_run(tmp_path, spec, seed, generations, simulator="verilator"):
+    record = RunRecord.create("test", spec.to_dict(), seed=seed, out=tmp_path / "rtl")
+    component, name = system_component(spec)
+    run_bench(component, name=name, design_key=spec.to_dict(),
+              bench_module="sim.benches.system_bench", simulator=simulator,
+              config=dict(spec=spec.to_dict(), seed=seed, run_dir=str(record.dir),
+                          max_generations=generations, replay=True))
+    return record
+
+
+# --- lockstep: RTL under cocotb = model ---------------------------------------------------------
+
+@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("spec,seed,generations", [
+    pytest.param(CH9_COMB, 11, 300, id="ch9-combinational"),
+    pytest.param(CH9_PIPE, 12, 120, id="ch9-pipelined"),
+    pytest.param(CH8, 13, 200, id="ch8-1ms"),
+])
+def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, spec, seed,
+                                                          generations):
+    if simulator == "icarus":
+        if spec is not CH9_COMB:
+            pytest.skip("Icarus runs the ch.9 combinational system only (it is slow per clock)")
+        generations = 60
+    record = _rtl_run(tmp_path, spec, seed, generations, simulator)
+    program, _, rows = _model_log(spec, seed, generations)
+    rtl_log = record.read_log()
+    assert len(rtl_log) == generations
+    assert comparable(rtl_log) == comparable(program.log), f"seed {seed}"
+    summary = record.summary()
+    assert summary["readback_ok"] and summary["best_fitness_ms"] == program.best
+    # The chromosome file holds the read-back configuration, which is the model's parent.
+    from sim.chromosome import read_chromosome
+    _, bits = read_chromosome(record.path("best.chrom"))
+    assert np.array_equal(bits, spec.vfpga_config([u.parent for u in program.shadow]))
+    if rows is not None:                        # the last offspring was accepted: replayed
+        replay = [json.loads(line) for line in record.path("replay.jsonl").read_text().splitlines()]
+        assert replay == rows
+        assert replay[-1]["ms"] == program.best
+
+
+# --- lockstep: the Verilated harness = model -------------------------------------------------
+
+@pytest.mark.cocotb
+@pytest.mark.parametrize("spec,seed,generations", [
+    pytest.param(CH9_COMB, 21, 1500, id="ch9-combinational"),
+    pytest.param(CH8, 22, 300, id="ch8-1ms"),
+])
+def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generations):
+    hw = VerilatedSystem(spec)
+    rtl, summary, rtl_rows = asyncio.run(run_evolution(hw, spec, seed=seed,
+                                                       max_generations=generations))
+    model, _, model_rows = _model_log(spec, seed, generations)
+    assert comparable(rtl.log) == comparable(model.log), f"seed {seed}"
+    assert rtl_rows == model_rows
+    assert summary["cycles"] >= summary["simulated_ms"] * spec.step_period \
+        if spec.hardware_simulation else summary["cycles"] > 0
+
+
+def test_a_short_evolution_to_a_low_target_replays_the_winner():
+    spec = CH9_COMB.with_(beam=CH9_COMB.beam.with_(max_fitness=3_000))
+    program, summary, rows = _model_log(spec, seed=5, generations=None)
+    assert summary["success"] and program.best == 3_000
+    assert rows[0]["ms"] == 0 and rows[-1]["ms"] == 3_000 and rows[-1]["done"] == 1
+    assert [r["ms"] for r in rows] == list(range(3_001))
+
+
+# --- the control program's rules ------------------------------------------------------------
+
+def test_equal_fitness_is_accepted_and_best_never_decreases():
+    program, _, _ = _model_log(CH9_COMB, seed=3, generations=400)
+    best = program.log[0]["fitness"]
+    saw_equal = False
+    for entry in program.log[1:]:
+        assert entry["accepted"] == (entry["fitness"] >= best)
+        saw_equal |= entry["accepted"] and entry["fitness"] == best
+        best = max(best, entry["fitness"])
+        assert entry["best"] == best
+    assert saw_equal
+
+
+def test_the_ch9_rate_follows_the_best_fitness():
+    program, _, _ = _model_log(CH9_COMB, seed=3, generations=300)
+    for before, entry in zip(program.log, program.log[1:]):
+        assert entry["rate"] == ch9_rate(before["best"])
+    assert [ch9_rate(ms) for ms in (0, 1_999, 2_000, 19_999, 20_000, 150_000, 300_000)] \
+        == [4, 4, 3, 3, 2, 1, 1]
+
+
+def test_ch8_rates_come_from_each_units_own_bits():
+    program, _, _ = _model_log(CH8, seed=5, generations=300)
+    rates = [tuple(e["rate"]) for e in program.log[1:]]
+    assert all(len(r) == 4 and all(1 <= k <= 4 for k in r) for r in rates)
+    assert len(set(rates)) > 1                  # the rates evolve
+
+
+def test_the_same_seed_gives_the_same_run_and_another_seed_another():
+    a, _, _ = _model_log(CH9_COMB, seed=8, generations=200)
+    b, _, _ = _model_log(CH9_COMB, seed=8, generations=200)
+    c, _, _ = _model_log(CH9_COMB, seed=9, generations=200)
+    assert comparable(a.log) == comparable(b.log) != comparable(c.log)
+
+
+class _CorruptReadback(ModelSystem):
+    async def read_ser_data(self):
+        bit = await super().read_ser_data()
+        return bit ^ (self.ser_index == 7)
+
+
+def test_a_wrong_read_back_is_caught():
+    spec = CH9_COMB
+    program = ControlProgram(_CorruptReadback(spec), spec, seed=1, max_generations=5)
+    asyncio.run(program.evolve())
+    with pytest.raises(ReadbackMismatch, match="unit 0: .* first at bit 7"):
+        asyncio.run(program.read_back())
+
+
+def test_target_outside_the_cap_is_refused():
+    with pytest.raises(ValueError, match="target_ms must be in 1..300000"):
+        ControlProgram(ModelSystem(CH9_COMB), CH9_COMB, seed=1, target_ms=400_000)
