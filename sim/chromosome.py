@@ -325,7 +325,10 @@ def parse_chromosome(text, source="<text>"):
         raise ValueError(f"{source}: expected a first line {_MAGIC!r}")
     if len(lines) < 2 or lines[1][1].split()[:1] != ["arch"] or len(lines[1][1].split()) != 2:
         raise ValueError(f"{source}: expected a line 'arch NAME' after {_MAGIC!r}")
-    arch = get_architecture(lines[1][1].split()[1])
+    try:
+        arch = get_architecture(lines[1][1].split()[1])
+    except ValueError as exc:
+        raise ValueError(f"{source} line {lines[1][0]}: {exc}") from None
     digits = (arch.part_bits + 3) // 4
     parts = {}
     for n, line in lines[2:]:

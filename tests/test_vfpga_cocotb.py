@@ -1,0 +1,53 @@
+# amaranth: UnusedElaboratable=no
+"""Cocotb tier: the generated Verilog of both virtual FPGAs (and the pipelined variant) equals the
+model on 200 seeded random chromosomes x (570 reachable + random 32-bit words) each."""
+
+import json
+
+import pytest
+
+from hdl.vfpga_fixed import FixedLayerVFPGA
+from hdl.vfpga_reducing import ReducingLayerVFPGA
+from sim.runner import run_bench
+from tests.conftest import simulator_params
+from tests.test_vfpga_model import N_RANDOM, SEEDS
+
+DESIGNS = {
+    "vfpga_fixed": ("fixed", FixedLayerVFPGA, {}),
+    "vfpga_reducing": ("reducing", ReducingLayerVFPGA, {"pipelined": False}),
+    "vfpga_reducing_pipelined": ("reducing", ReducingLayerVFPGA, {"pipelined": True}),
+}
+#: Icarus evaluates these wide multiplexer networks ~10x slower than Verilator (its continuous
+#: assignments re-propagate every glitch): the default suite gives it the first 100 chromosomes
+#: with every reachable word and 100 random words each; the slow-marked test gives it the full
+#: 200 x (570 + 1,000) that Verilator checks by default.
+ICARUS_SEEDS = SEEDS[:100]
+ICARUS_RANDOM = 100
+
+
+def _run(simulator, design, seeds, n_random, tmp_path):
+    arch, make, kwargs = DESIGNS[design]
+    dut = make(**kwargs)
+    out = tmp_path / "checked.json"
+    run_bench(dut, name=design, design_key=dict(design=design, **kwargs),
+              bench_module="sim.benches.vfpga_bench", simulator=simulator,
+              config=dict(arch=arch, latency=dut.latency, seeds=list(seeds), n_random=n_random,
+                          out=str(out)))
+    checked = json.loads(out.read_text())
+    assert checked == {"chromosomes": len(seeds), "vectors": len(seeds) * (570 + n_random)}
+
+
+@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("design", DESIGNS)
+def test_rtl_matches_model(simulator, design, tmp_path):
+    if simulator == "verilator":
+        _run(simulator, design, SEEDS, N_RANDOM, tmp_path)
+    else:
+        _run(simulator, design, ICARUS_SEEDS, ICARUS_RANDOM, tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("simulator", [p for p in simulator_params() if p.id == "icarus"])
+@pytest.mark.parametrize("design", DESIGNS)
+def test_rtl_matches_model_all_vectors(simulator, design, tmp_path):
+    _run(simulator, design, SEEDS, N_RANDOM, tmp_path)
