@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .chromosome import FIXED, as_chromosome, get_architecture
-from .sensor_table import TABLE_SHAPE, reachable_words
+from .sensor_table import TABLE_SHAPE, TABLE_SIZE, reachable_words
 from .vfpga_model import MOTOR_BIT
 
 __all__ = ["word_planes", "outputs", "motors", "equivalent_table", "equivalent_tables"]
@@ -93,23 +93,16 @@ def _bool_fn(f, a, b):
     return ~(a | b)
 
 
+# SPEC 2.2 codes 0 A, 1 NOT A, 3 AND, 4 OR, 5 NAND, 6 NOR act bit by bit, as SPEC 2.1 codes
+# 0, 1, 4, 5, 6, 7 do on single bits (2, the sum, and 7, XOR, are handled apart).
+_GROUP_TO_BIT_CODE = np.array([0, 1, -1, 4, 5, 6, 7, -1], np.int64)
+
+
 @njit(cache=True, inline="always")
 def _group_bit_fn(f, a, b):
-    # SPEC 2.2 codes other than 2 (SUM) act bit by bit: 0 A, 1 NOT A, 3 AND, 4 OR, 5 NAND,
-    # 6 NOR, 7 XOR.
-    if f == 0:
-        return a
-    if f == 1:
-        return ~a
-    if f == 3:
-        return a & b
-    if f == 4:
-        return a | b
-    if f == 5:
-        return ~(a & b)
-    if f == 6:
-        return ~(a | b)
-    return a ^ b
+    if f == 7:
+        return a ^ b
+    return _bool_fn(_GROUP_TO_BIT_CODE[f], a, b)
 
 
 @njit(cache=True)
@@ -223,9 +216,8 @@ def equivalent_tables(arch, chromosomes, *, full_output=False):
     if chrom.dtype.kind not in "biu" or ((chrom != 0) & (chrom != 1)).any():
         raise ValueError(f"{arch.name} chromosomes: expected only 0 and 1 (integers)")
     chrom = np.ascontiguousarray(chrom, dtype=np.uint8)
-    n = int(np.prod(TABLE_SHAPE))
-    out = np.empty((len(chrom), n), np.uint8)
-    _tables(chrom, _specs_of(arch), _reachable_planes(), arch.group_bits, n, out)
+    out = np.empty((len(chrom), TABLE_SIZE), np.uint8)
+    _tables(chrom, _specs_of(arch), _reachable_planes(), arch.group_bits, TABLE_SIZE, out)
     if arch is not FIXED and not full_output:
         out = (out >> MOTOR_BIT) & 1
     return out.reshape((len(chrom), *TABLE_SHAPE))
@@ -235,5 +227,9 @@ def equivalent_table(arch, bits, *, full_output=False):
     """The controller's equivalent lookup table: uint8 ``(19, 10, 3)`` indexed
     ``[ball, beam, speed]``, the motor bit for each of the 570 reachable one-hot words."""
     arch = get_architecture(arch)
-    return equivalent_tables(arch, as_chromosome(bits, arch)[None, :],
-                             full_output=full_output)[0]
+    out = np.empty(TABLE_SIZE, np.uint8)
+    _unpack(_run(as_chromosome(bits, arch), _specs_of(arch), _reachable_planes()),
+            arch.group_bits, TABLE_SIZE, out)
+    if arch is not FIXED and not full_output:
+        out = (out >> MOTOR_BIT) & 1
+    return out.reshape(TABLE_SHAPE)
