@@ -37,7 +37,8 @@ def vfpga(quick):
         t0 = time.perf_counter()
         outputs(arch, pop[0], words)
         word_rate = len(words) / (time.perf_counter() - t0)
-        clear = _per_call(lambda: evaluate_words(arch, pop[0], reachable_words()), 1 if quick else 3)
+        clear = _per_call(lambda: evaluate_words(arch, pop[0], reachable_words()),
+                          1 if quick else 3)
         figures += [
             Figure(f"{arch.name}: 570-entry table, one chromosome", single * 1e6, "us",
                    "sim.vfpga_fast.equivalent_table (numba, bit-sliced), incl. validation"),

@@ -13,7 +13,7 @@ from sim.chromosome import FIXED, REDUCING, bits_to_int
 from sim.sensor_table import reachable_words
 from sim.vfpga_fast import outputs
 from sim.vfpga_model import random_vectors
-from tests.test_vfpga_model import HAND_BUILT, HAND_IDS, function_code_chromosome
+from tests.test_vfpga_model import HAND_BUILT, function_code_chromosome
 
 SEEDS = range(1000, 1010)      # 10 chromosomes x (570 reachable + 100 random words) per design
 N_RANDOM = 100
@@ -48,7 +48,8 @@ def _assert_equal(arch, bits, words, got, what):
     expected = outputs(arch, bits, words)
     bad = np.flatnonzero(got != expected)
     assert not bad.size, (f"{what}: {bad.size} vectors differ; first word "
-                          f"{int(words[bad[0]]):#010x}: RTL {got[bad[0]]}, model {expected[bad[0]]}")
+                          f"{int(words[bad[0]]):#010x}: RTL {got[bad[0]]}, "
+                          f"model {expected[bad[0]]}")
 
 
 @pytest.mark.parametrize("make,arch", [(FixedLayerVFPGA, FIXED), (ReducingLayerVFPGA, REDUCING)],
