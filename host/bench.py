@@ -29,6 +29,7 @@ def register(name):
 def _load():
     # Each benchmark module registers itself on import.
     from . import bench_beam  # noqa: F401
+    from . import bench_lut  # noqa: F401
     from . import bench_vfpga  # noqa: F401
 
 

@@ -36,7 +36,7 @@ from .lut_tables import PULSE_STEPS, bit_moves, level_moves
 from .sensor_table import TABLE_SHAPE, TABLE_SIZE
 
 __all__ = ["RUN_MS", "START_DEGREES", "start_positions", "lut_fitness_ms", "hardware_fitness_ms",
-           "evaluate_tables", "evaluate_bit_tables", "trace", "bang_bang_bits", "fitness_bound_ms",
+           "evaluate_tables", "evaluate_bit_tables", "trace", "fitness_bound_ms",
            "max_recoverable_x", "BeamTask", "compare_tables"]
 
 #: Length of one ch. 7 run (ms).
@@ -134,7 +134,8 @@ def lut_fitness_ms(moves, params=None, *, starts=None, run_ms=RUN_MS):
 def hardware_fitness_ms(moves, params=None):
     """Ch. 9 fitness of move tables: ms balanced from the ``params`` reset state, capped at
     ``params.max_fitness``; int64 array of the batch shape. For a 1-bit table use
-    ``bit_moves(bits, params.step)`` (what :func:`evaluate_bit_tables` does)."""
+    ``bit_moves(bits, params.step)`` (what :func:`evaluate_bit_tables` does); for one such table
+    this equals :func:`sim.beam_fast.table_fitness`."""
     params = BeamParams() if params is None else params
     out = _run_batch(moves, np.array([params.start_x]), params.start_v, params.start_b,
                      params.max_fitness, params)
@@ -181,29 +182,6 @@ def trace(moves, x0, *, v0=0, b0=0, cap=RUN_MS, params=None):
              params.stop_right, *_edges(params), xs, vs, bs, cells)
     return dict(t_ms=np.arange(n + 1), x=xs[:n + 1], v=vs[:n + 1], b=bs[:n + 1],
                 cell=cells[:n], move=flat[0][cells[:n]])
-
-
-def _bin_centres(edges, lo, hi):
-    knots = np.concatenate([[lo], np.asarray(edges, np.float64), [hi]])
-    return (knots[:-1] + knots[1:]) / 2
-
-
-def bang_bang_bits(params=None, *, k_x=6.0, k_v=8.0, speed_rep=16.0):
-    """A hand-made 1-bit table (uint8 (19, 10, 3)), the baseline of the comparisons.
-
-    From the bins' centres (ball x_c in sensor spacings, outer bins centred between the outer
-    edge and the end-stop; beam b_c in pulses, outer bins out to +-limit; ball speed v_c =
-    -speed_rep, 0, +speed_rep spacings/s) it drives the beam towards the angle that would give
-    the ball the acceleration ``-k_x x - k_v v`` (from ``a = 12 x + 2.8 b``)::
-
-        bit = 1 (beam up)  iff  b* = -((12 + k_x) x_c + k_v v_c) / 2.8  >  b_c
-    """
-    params = BeamParams() if params is None else params
-    x_c = _bin_centres(params.ball_edges, params.stop_left, params.stop_right) / SCALE
-    b_c = _bin_centres(params.beam_edges, -params.limit, params.limit) / SCALE
-    v_c = np.array([-speed_rep, 0.0, speed_rep])
-    target = -((12.0 + k_x) * x_c[:, None, None] + k_v * v_c[None, None, :]) / 2.8
-    return (target > b_c[None, :, None]).astype(np.uint8)
 
 
 def _fastest_correction(x0, step, params, cap):

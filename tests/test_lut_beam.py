@@ -5,13 +5,15 @@ import math
 import numpy as np
 import pytest
 
+from sim.beam_fast import table_fitness
 from sim.beam_model import BeamModel, BeamState, next_state, sensor_fields
 from sim.beam_params import BeamParams
 from sim.continuous import K_X
-from sim.lut_beam import (RUN_MS, BeamTask, bang_bang_bits, compare_tables, evaluate_bit_tables,
-                          evaluate_tables, fitness_bound_ms, hardware_fitness_ms, lut_fitness_ms,
+from sim.lut_beam import (RUN_MS, BeamTask, compare_tables, evaluate_bit_tables, evaluate_tables,
+                          fitness_bound_ms, hardware_fitness_ms, lut_fitness_ms,
                           max_recoverable_x, start_positions, trace)
 from sim.lut_tables import bit_moves, level_moves
+from sim.reference_controllers import linear_table
 from sim.sensor_table import flat_index
 
 P = BeamParams()
@@ -34,10 +36,10 @@ def _reference_run(moves, x0, b0, cap, params=P):
 
 
 def _tables(rng, n):
-    """Random 11-speed tables plus the hand-made bang-bang one (which balances)."""
+    """Random 11-speed tables plus the hand-made linear one (which balances)."""
     levels = rng.integers(0, 11, (n, 19, 10, 3))
     return np.concatenate([level_moves(11, 2500)[levels],
-                           bit_moves(bang_bang_bits(), 2500)[None]])
+                           bit_moves(linear_table(), 2500)[None]])
 
 
 def test_start_positions_map_ball_degrees_through_k_x():
@@ -52,13 +54,13 @@ def test_lut_fitness_equals_the_reference_run_per_start():
     got = lut_fitness_ms(tables, run_ms=3000)
     expected = [[_reference_run(t, x0, 0, 3000) for x0 in start_positions()] for t in tables]
     assert got.tolist() == expected, f"seed {SEED}"
-    assert got[-1].max() == 3000                    # the bang-bang table balances some starts
+    assert got[-1].max() == 3000                    # the linear table balances some starts
 
 
 def test_hardware_fitness_equals_the_golden_model_driven_by_the_table():
     rng = np.random.default_rng(SEED + 1)
     params = P.with_(max_fitness=4000)
-    bits = np.concatenate([rng.integers(0, 2, (4, 19, 10, 3)), bang_bang_bits()[None]])
+    bits = np.concatenate([rng.integers(0, 2, (4, 19, 10, 3)), linear_table()[None]])
     got = hardware_fitness_ms(bit_moves(bits, params.step), params)
     expected = []
     for table in bits:
@@ -69,6 +71,7 @@ def test_hardware_fitness_equals_the_golden_model_driven_by_the_table():
         expected.append(model.fitness)
     assert got.tolist() == expected, f"seed {SEED + 1}"
     assert expected[-1] == 4000
+    assert got.tolist() == [table_fitness(params, t) for t in bits]
 
 
 def test_a_two_speed_level_table_is_its_one_bit_table():
@@ -81,7 +84,7 @@ def test_a_two_speed_level_table_is_its_one_bit_table():
 
 
 def test_trace_replays_the_fitness_run_cell_by_cell():
-    moves = bit_moves(bang_bang_bits(), 2500)
+    moves = bit_moves(linear_table(), 2500)
     per_start = lut_fitness_ms(moves)
     for k, x0 in enumerate(start_positions()[[0, 2]]):
         r = trace(moves, x0, cap=RUN_MS)
@@ -95,7 +98,7 @@ def test_trace_replays_the_fitness_run_cell_by_cell():
 
 
 @pytest.mark.parametrize("step", [1250, 2500])
-def test_the_bound_holds_for_every_table_and_the_bang_bang_table_reaches_it(step):
+def test_the_bound_holds_for_every_table_and_the_linear_table_reaches_it(step):
     rng = np.random.default_rng(SEED + 3)
     bound = fitness_bound_ms(step)
     assert bound[3] == RUN_MS                       # the top, 0 degrees
@@ -104,7 +107,7 @@ def test_the_bound_holds_for_every_table_and_the_bang_bang_table_reaches_it(step
         assert (lut_fitness_ms(level_moves(speeds, step)[levels]) <= bound).all()
     # The hand-made table meets the bound exactly: it is tight, and no start it loses could
     # have been caught.
-    assert lut_fitness_ms(bit_moves(bang_bang_bits(), step)).tolist() == bound.tolist()
+    assert lut_fitness_ms(bit_moves(linear_table(), step)).tolist() == bound.tolist()
 
 
 def test_which_starts_can_be_caught_at_each_pulse_period():
@@ -124,6 +127,10 @@ def test_which_starts_can_be_caught_at_each_pulse_period():
 def test_a_narrower_spread_makes_every_start_catchable():
     task = BeamTask(11, 8, starts_deg=[2 * k for k in range(-3, 4)])
     assert task.goal.tolist() == [RUN_MS] * 7 and task.best_possible_s == task.max_s == 420.0
+    # ... and 420 s is reached: the linear table holds all 7 at both pulse periods.
+    for step in (1250, 2500):
+        moves = bit_moves(linear_table(), step)
+        assert lut_fitness_ms(moves, starts=task.starts).tolist() == [RUN_MS] * 7
     wide = BeamTask(2, 4)
     assert wide.goal.tolist() == [0] + [RUN_MS] * 5 + [0]
     assert wide.best_possible_s == pytest.approx(wide.bound.sum() / 1000)
@@ -140,10 +147,10 @@ def test_the_task_scores_a_population_per_start():
 
 
 def test_compare_tables_rows():
-    bits = bang_bang_bits()
-    rows = compare_tables({"bang-bang 4 ms": bit_moves(bits, 2500),
+    bits = linear_table()
+    rows = compare_tables({"linear 4 ms": bit_moves(bits, 2500),
                            "always up": bit_moves(np.ones_like(bits), 2500)})
-    assert [r["name"] for r in rows] == ["bang-bang 4 ms", "always up"]
+    assert [r["name"] for r in rows] == ["linear 4 ms", "always up"]
     assert rows[0]["lut_s"] == fitness_bound_ms(2500).sum() / 1000
     assert rows[0]["hardware_s"] == 300.0
     # Beam held up: from the ch. 9 reset the ball rolls right freely (thesis Table 9-3 ends at
