@@ -29,6 +29,7 @@ def register(name):
 def _load():
     # Each benchmark module registers itself on import.
     from . import bench_beam  # noqa: F401
+    from . import bench_systems  # noqa: F401
     from . import bench_lut  # noqa: F401
     from . import bench_vfpga  # noqa: F401
 
@@ -45,7 +46,7 @@ def run(args):
     if unknown:
         raise ValueError(f"unknown benchmark(s): {', '.join(unknown)}; "
                          f"known: {', '.join(_BENCHMARKS)}")
-    console = Console()
+    console = Console(width=max(Console().width, 120))
     for name in args.names or list(_BENCHMARKS):
         t0 = time.perf_counter()
         figures = _BENCHMARKS[name](args.quick)

@@ -1,43 +1,86 @@
-"""One recorded evolution on any backend: evolve, read back, replay, write the run directory."""
+"""One recorded evolution: on a control-program backend (model, RTL) or on the fast engine.
 
+Either way the run directory receives ``log.jsonl`` (one line per generation, as it goes),
+``best.chrom`` (the best chromosome in the codec's file format, ch.8 rate bits as comments),
+``units.npy``, ``replay.jsonl`` (the final run state by state) and ``summary.json``; the fast
+engine also keeps ``checkpoint.json`` so a run can be resumed exactly.
+"""
+
+import hashlib
 import json
+import time
 
 import numpy as np
 
+from sim.beam_model import BeamModel
 from sim.chromosome import write_chromosome
+from sim.engine import FastEngine
 from sim.ga_model import rate_from_bits
+from sim.vfpga_fast import equivalent_table
 
-from .control import ControlProgram
+from .control import ControlProgram, Observation
+from .runs import RunFileError
 
-__all__ = ["run_evolution", "summary_of"]
+__all__ = ["run_evolution", "run_fast", "summarize", "replay_rows", "CheckpointError",
+           "write_checkpoint", "read_checkpoint"]
+
+_CHECKPOINT = "checkpoint.json"
+_CHECKPOINT_FORMAT = "evohw-checkpoint 1"
 
 
-def summary_of(program, *, wall_s, cycles=None):
-    """The JSON summary of a finished :class:`host.control.ControlProgram` run.
+class CheckpointError(RunFileError):
+    """A checkpoint is missing, truncated, corrupt or does not fit its run."""
 
-    ``simulated_ms`` is the total simulated time of all evaluations (the sum of the fitnesses);
-    ``cycles`` the clocks the backend simulated (None for the model)."""
-    log = program.log
-    return dict(system=program.spec.name, seed=program.seed,
-                generations=log[-1]["generation"] if log else 0,
-                evaluations=len(log), best_fitness_ms=int(program.best),
-                success=bool(program.success), target_ms=program.target_ms,
-                wall_s=round(wall_s, 3), cycles=cycles,
+
+def summarize(spec, seed, log, *, target_ms, wall_s, cycles=None):
+    """The JSON summary of a finished run. ``simulated_ms`` is the total simulated time of all
+    evaluations (the sum of the fitnesses); ``cycles`` the clocks a clocked backend simulated."""
+    best = log[-1]["best"] if log else 0
+    return dict(system=spec.name, seed=seed, generations=log[-1]["generation"] if log else 0,
+                evaluations=len(log), best_fitness_ms=int(best), success=best >= target_ms,
+                target_ms=target_ms, wall_s=round(wall_s, 3), cycles=cycles,
                 simulated_ms=sum(e["fitness"] for e in log))
 
 
-async def run_evolution(hw, spec, *, seed, record=None, target_ms=None, max_generations=None,
-                        replay=True, on_generation=None, clock=None):
-    """Evolve on ``hw`` and, with a :class:`host.runs.RunRecord`, record everything.
+def replay_rows(spec, units):
+    """The run of the best controller from reset, state by state, computed by the clear model:
+    the rows the control program's replay reads from the hardware."""
+    table = equivalent_table(spec.arch, spec.vfpga_config(units))
+    beam = BeamModel(spec.beam)
+    rows = []
+    while True:
+        ball, speed, beam_bin = beam.fields
+        motor = int(table[ball, beam_bin, speed])
+        s = beam.state
+        rows.append(Observation(beam.fitness, s.x, s.v, s.b, beam.word, motor,
+                                int(beam.done)).row())
+        if beam.done:
+            return rows
+        beam.step(motor)
 
-    Writes into the run directory: ``log.jsonl`` (one line per generation, as it goes),
-    ``best.chrom`` (the read-back chromosome in the codec's file format, rate bits as comments),
-    ``replay.jsonl`` (the final run state by state) and ``summary.json``. Returns
-    ``(program, summary)``; ``clock`` is a zero-argument function giving wall seconds.
-    """
-    import time
-    clock = clock or time.perf_counter
-    t0 = clock()
+
+def _write_results(record, spec, seed, units, best, rows, summary):
+    comments = [f"system {spec.name}, seed {seed}, fitness {best} ms"]
+    if spec.rate_from_chromosome:
+        comments += [f"unit {k} rate bits {u[-2]}{u[-1]} (rate {rate_from_bits(u)})"
+                     for k, u in enumerate(units)]
+    write_chromosome(record.path("best.chrom"), spec.arch, spec.vfpga_config(units),
+                     comments=comments)
+    np.save(record.path("units.npy"), np.array(units, np.uint8))
+    if rows is not None:
+        with open(record.path("replay.jsonl"), "w") as f:
+            for row in rows:
+                f.write(json.dumps(row, separators=(",", ":")) + "\n")
+    summary["run_dir"] = str(record.dir)
+    record.finish(summary)
+
+
+async def run_evolution(hw, spec, *, seed, record=None, target_ms=None, max_generations=None,
+                        replay=True, on_generation=None):
+    """Evolve with the control program on backend ``hw``, read the chromosome back (checked
+    against the model's parent), replay, and with a :class:`host.runs.RunRecord` record it all.
+    Returns ``(program, summary, replay rows or None)``."""
+    t0 = time.perf_counter()
 
     def on_entry(entry):
         if record is not None:
@@ -50,20 +93,100 @@ async def run_evolution(hw, spec, *, seed, record=None, target_ms=None, max_gene
     await program.evolve()
     units = await program.read_back()           # raises if the hardware disagrees with the model
     rows = await program.replay() if replay and program.log[-1]["accepted"] else None
-    summary = summary_of(program, wall_s=clock() - t0, cycles=hw.cycles)
+    summary = summarize(spec, seed, program.log, target_ms=program.target_ms,
+                        wall_s=time.perf_counter() - t0, cycles=hw.cycles)
     summary["readback_ok"] = True
     if record is not None:
-        comments = [f"system {spec.name}, seed {seed}, fitness {program.best} ms"]
-        if spec.rate_from_chromosome:
-            comments += [f"unit {k} rate bits {u[-2]}{u[-1]} (rate {rate_from_bits(u)})"
-                         for k, u in enumerate(units)]
-        write_chromosome(record.path("best.chrom"), spec.arch, spec.vfpga_config(units),
-                         comments=comments)
-        np.save(record.path("units.npy"), np.array(units, np.uint8))
-        if rows is not None:
-            with open(record.path("replay.jsonl"), "w") as f:
-                for row in rows:
-                    f.write(json.dumps(row, separators=(",", ":")) + "\n")
-        summary["run_dir"] = str(record.dir)
-        record.finish(summary)
+        _write_results(record, spec, seed, units, program.best, rows, summary)
     return program, summary, rows
+
+
+# --- the fast engine, with checkpoints ------------------------------------------------------------
+
+def write_checkpoint(record, engine):
+    """Write the engine's state atomically, with a checksum of its content."""
+    state = engine.state_dict()
+    digest = hashlib.sha256(json.dumps(state, sort_keys=True).encode()).hexdigest()
+    record.write_json(_CHECKPOINT, dict(format=_CHECKPOINT_FORMAT, sha256=digest, state=state))
+
+
+def read_checkpoint(record):
+    """The checked state of a run's checkpoint; :class:`CheckpointError` names what is wrong."""
+    path = record.path(_CHECKPOINT)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise CheckpointError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise CheckpointError(f"{path}: truncated or corrupt (JSON error at line {exc.lineno}: "
+                              f"{exc.msg}); nothing was changed") from None
+    if not isinstance(data, dict) or data.get("format") != _CHECKPOINT_FORMAT \
+            or not isinstance(data.get("state"), dict):
+        raise CheckpointError(f"{path}: not an {_CHECKPOINT_FORMAT!r} file; nothing was changed")
+    digest = hashlib.sha256(json.dumps(data["state"], sort_keys=True).encode()).hexdigest()
+    if digest != data.get("sha256"):
+        raise CheckpointError(f"{path}: checksum mismatch, the file is corrupt; nothing was "
+                              f"changed")
+    return data["state"]
+
+
+def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_generation=None,
+             checkpoint_every=None, should_stop=None, resume=False):
+    """Evolve on the fast engine. With ``record`` everything is recorded and, every
+    ``checkpoint_every`` generations and when ``should_stop()`` turns true, a checkpoint is
+    written. ``resume=True`` continues the run in ``record`` from its checkpoint: the log is cut
+    back to the checkpoint's generation and the run goes on exactly as if never stopped.
+
+    Returns ``(engine, summary or None, replay rows or None)``; the summary is None when the
+    run was stopped by ``should_stop`` before finishing.
+    """
+    if resume:
+        state = read_checkpoint(record)
+        log = record.read_log()
+        n = state.get("log_entries")
+        if not isinstance(n, int) or n > len(log):
+            raise CheckpointError(f"{record.path(_CHECKPOINT)}: expects {n} log entries, "
+                                  f"{record.path('log.jsonl')} has {len(log)}; nothing was "
+                                  f"changed")
+        try:
+            engine = FastEngine.from_state_dict(state, log[:n])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise CheckpointError(f"{record.path(_CHECKPOINT)}: does not fit this run: "
+                                  f"{exc}; nothing was changed") from None
+        record.truncate_log(n)
+    else:
+        engine = FastEngine(spec, seed)
+
+    def on_entry(entry):
+        if record is not None:
+            record.log(entry)
+        if on_generation is not None:
+            on_generation(entry)
+
+    stopped = False
+    while not engine.success and (max_generations is None or len(engine.log) < max_generations):
+        limit = max_generations
+        if checkpoint_every and record is not None:
+            step = len(engine.log) + checkpoint_every - len(engine.log) % checkpoint_every
+            limit = step if limit is None else min(limit, step)
+        engine.run(limit, on_generation=on_entry, should_stop=should_stop)
+        if record is not None and checkpoint_every:
+            write_checkpoint(record, engine)
+        if should_stop is not None and should_stop():
+            stopped = True
+            break
+    if record is not None and (checkpoint_every or stopped):
+        write_checkpoint(record, engine)
+    if stopped:
+        return engine, None, None
+    units = [u.copy() for u in engine.parent]
+    rows = replay_rows(spec, units) if replay else None
+    # wall time of the whole run, earlier sessions of a resumed run included
+    summary = summarize(engine.spec, engine.seed, engine.log, target_ms=engine.target_ms,
+                        wall_s=engine.log[-1]["wall_s"])
+    summary["steps_simulated"] = engine.stats.steps_simulated
+    if record is not None:
+        _write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)
+    return engine, summary, rows

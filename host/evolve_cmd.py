@@ -20,6 +20,7 @@ ENGINES = {
     "model": "bit-exact Python/numba models of every block",
     "rtl": "cocotb on the generated Verilog (Verilator, or --simulator icarus)",
     "verilator": "the generated Verilog, Verilated and clocked from C++ (fastest cycle-accurate)",
+    "fast": "the compiled bit-exact engine (sim.engine): same log, thousands of times faster",
 }
 
 
@@ -29,7 +30,7 @@ def add_arguments(parser):
                              "simulation, fixed layer, four GA units")
     parser.add_argument("--engine", choices=tuple(ENGINES), default="model",
                         help="; ".join(f"{k}: {v}" for k, v in ENGINES.items()))
-    parser.add_argument("--seed", type=int, required=True, help="seed of the GA's LFSR")
+    parser.add_argument("--seed", type=int, help="seed of the GA's LFSR (required)")
     parser.add_argument("--generations", type=_positive, metavar="G",
                         help="stop after G generations even if the target is not reached")
     parser.add_argument("--target-ms", type=_positive, metavar="T",
@@ -48,6 +49,12 @@ def add_arguments(parser):
                         help="skip the single-step replay of the final controller")
     parser.add_argument("--json", action="store_true",
                         help="print the summary as one JSON object on the last line")
+    parser.add_argument("--checkpoint-every", type=_positive, metavar="N", default=100_000,
+                        help="fast engine: write checkpoint.json every N generations (and on "
+                             "Ctrl-C)")
+    parser.add_argument("--resume", type=Path, metavar="DIR",
+                        help="fast engine: continue the interrupted run in DIR from its "
+                             "checkpoint (its own options are used)")
 
 
 def _positive(text):
@@ -169,20 +176,67 @@ def _backend(spec, engine):
     raise ValueError(f"unknown engine {engine!r}")
 
 
+def _interrupts():
+    """A flag set by Ctrl-C (SIGINT), so the engine can checkpoint and stop cleanly."""
+    import signal
+    flag = threading.Event()
+
+    def handler(signum, frame):
+        flag.set()
+
+    try:
+        signal.signal(signal.SIGINT, handler)
+    except ValueError:                     # not the main thread (tests): no handler
+        pass
+    return flag
+
+
+def _open_resume(args):
+    record = RunRecord.open(args.resume)
+    config = record.config["config"]
+    if config.get("engine") != "fast":
+        raise ValueError(f"{args.resume}: only fast-engine runs can be resumed "
+                         f"(this one ran on {config.get('engine')!r})")
+    from sim.systems import SystemSpec
+    spec = SystemSpec.from_dict(config["spec"])
+    args.engine, args.seed = "fast", record.config["seed"]
+    args.generations, args.no_replay = config.get("generations"), not config.get("replay", True)
+    args.checkpoint_every = config.get("checkpoint_every") or args.checkpoint_every
+    return record, spec
+
+
 def run(args):
-    from .evolve import run_evolution
+    from .evolve import run_evolution, run_fast
     from .plots import plot_evolution, plot_replay
-    spec = make_spec(args.system, vfpga=args.vfpga, pulse_ms=args.pulse_ms,
-                     target_ms=args.target_ms)
+    if args.resume is not None:
+        record, spec = _open_resume(args)
+    else:
+        if args.seed is None:
+            raise ValueError("--seed is required (the seed of the GA's LFSR)")
+        spec = make_spec(args.system, vfpga=args.vfpga, pulse_ms=args.pulse_ms,
+                         target_ms=args.target_ms)
+        config = dict(system=spec.name, engine=args.engine, simulator=args.simulator,
+                      generations=args.generations, replay=not args.no_replay,
+                      checkpoint_every=args.checkpoint_every, spec=spec.to_dict())
+        record = RunRecord.create("evolve", config, seed=args.seed, out=args.out)
     console = Console(stderr=args.json)
-    config = dict(system=spec.name, engine=args.engine, simulator=args.simulator,
-                  generations=args.generations, replay=not args.no_replay, spec=spec.to_dict())
-    record = RunRecord.create("evolve", config, seed=args.seed, out=args.out)
     console.print(f"run directory: {record.dir}")
     view = _ProgressView(console, spec, args.engine, args.generations)
     with view.progress:
         if args.engine == "rtl":
             summary, rows = _run_rtl(spec, args, record, view)
+        elif args.engine == "fast":
+            stop = _interrupts()
+            _, summary, rows = run_fast(
+                spec, args.seed, record=record, max_generations=args.generations,
+                replay=not args.no_replay, on_generation=view.update,
+                checkpoint_every=args.checkpoint_every, should_stop=stop.is_set,
+                resume=args.resume is not None)
+            if summary is None:
+                view.progress.stop()
+                console.print(f"interrupted: checkpoint written; continue with\n"
+                              f"  evohw evolve --resume {record.dir}")
+                return 130
         else:
             hw = _backend(spec, args.engine)
             if hw.cycles is not None:
@@ -205,14 +259,15 @@ def run(args):
         print(json.dumps(summary))
     else:
         cycles = summary.get("cycles")
+        readback = summary.get("readback_ok")
         console.print(
             f"{'reached' if summary['success'] else 'did not reach'} {spec.target_ms:,} ms: "
             f"best {summary['best_fitness_ms']:,} ms after {summary['generations']:,} "
             f"generations, {summary['wall_s']:.1f} s"
             + (f", {cycles:,} clocks ({cycles / max(summary['wall_s'], 1e-9) / 1e6:.2f} M/s)"
                if cycles else "")
-            + f"; read-back {'matches' if summary.get('readback_ok') else 'FAILED'} the model"
+            + ("" if readback is None else
+               f"; read-back {'matches' if readback else 'FAILED'} the model")
             + f"\nrecords: {record.dir}/ (log.jsonl, best.chrom, summary.json, evolution.png"
             + (", replay.jsonl, replay.png)" if rows else ")"))
     return 0
-

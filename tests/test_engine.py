@@ -1,0 +1,152 @@
+"""The fast engine: identical logs to the clear model (control program on the model backend) on
+both systems for several seeds, with every shortcut on or off, across a checkpoint/resume; its
+bit-sliced controller tables; its replay."""
+
+import asyncio
+import json
+
+import numpy as np
+import pytest
+
+from host.backend_model import ModelSystem
+from host.control import comparable
+from host.evolve import CheckpointError, replay_rows, run_evolution, run_fast
+from host.runs import RunRecord
+from sim.engine import CH9_THRESHOLDS, FastEngine
+from sim.engine_vfpga import (ARCH_CODES, LANES, decoded_buffers, input_planes, motor_plane,
+                              plane_bit)
+from sim.systems import SystemSpec, ch9_rate, get_system
+from sim.vfpga_fast import equivalent_table
+
+CH9 = get_system("ch9")
+#: The fixed-layer vFPGA on the ch.9 simulation and GA (SPEC section 7's comparison).
+FIXED_CH9 = SystemSpec("fixed-ch9", "fixed", units=1, unit_length=704, pos_width=10,
+                       rate_from_chromosome=False, hardware_simulation=True, beam=CH9.beam)
+
+
+def _model(spec, seed, generations):
+    program, _, rows = asyncio.run(run_evolution(ModelSystem(spec), spec, seed=seed,
+                                                 max_generations=generations))
+    return program, rows
+
+
+@pytest.mark.parametrize("spec,seeds,generations", [
+    (CH9, (1, 2, 3), 1500),
+    (get_system("ch8-1ms"), (5, 8), 200),
+    (get_system("ch8-2ms"), (3,), 200),
+    (FIXED_CH9, (4,), 600),
+], ids=["ch9", "ch8-1ms", "ch8-2ms", "fixed-ch9"])
+def test_engine_log_equals_the_clear_model(spec, seeds, generations):
+    for seed in seeds:
+        engine = FastEngine(spec, seed)
+        engine.run(generations)
+        program, _ = _model(spec, seed, generations)
+        assert comparable(engine.log) == comparable(program.log), f"{spec.name} seed {seed}"
+        assert np.array_equal(engine.parent, np.array([u.parent for u in program.shadow]))
+
+
+def test_a_whole_ch9_evolution_equals_the_clear_model():
+    engine = FastEngine(CH9, 1)
+    engine.run()
+    program, rows = _model(CH9, 1, None)
+    assert engine.success and program.success
+    assert comparable(engine.log) == comparable(program.log)
+    assert replay_rows(CH9, list(engine.parent)) == rows
+
+
+@pytest.mark.parametrize("neutral,resume", [(True, False), (False, True), (False, False)])
+def test_the_shortcuts_change_nothing_but_the_work(neutral, resume):
+    fast = FastEngine(CH9, 7)
+    fast.run(3000)
+    plain = FastEngine(CH9, 7, neutral=neutral, resume=resume)
+    plain.run(3000)
+    assert comparable(plain.log) == comparable(fast.log)
+    assert plain.stats.steps_simulated > fast.stats.steps_simulated
+    assert (plain.stats.neutral > 0) == neutral
+
+
+def test_the_engine_rate_schedule_is_the_control_programs():
+    for best in range(0, 300_001, 250):
+        assert 4 - int((best >= CH9_THRESHOLDS).sum()) == ch9_rate(best)
+
+
+@pytest.mark.parametrize("arch", ["reducing", "fixed"])
+def test_bit_sliced_tables_equal_the_equivalent_table(arch):
+    rng = np.random.default_rng(len(arch))
+    planes = input_planes()
+    sel, func, work = decoded_buffers()
+    out = np.zeros(LANES, np.uint64)
+    length = 383 if arch == "reducing" else 704
+    for _ in range(100):
+        bits = rng.integers(0, 2, length).astype(np.uint8)
+        motor_plane(ARCH_CODES[arch], bits, planes, sel, func, work, out)
+        got = [plane_bit(out, c) for c in range(570)]
+        assert got == equivalent_table(arch, bits).reshape(-1).tolist()
+
+
+def test_target_must_fit_the_cap():
+    with pytest.raises(ValueError, match="target_ms must be in 1..300000"):
+        FastEngine(CH9, 1, target_ms=300_001)
+    with pytest.raises(TypeError, match="spec must be a SystemSpec"):
+        FastEngine("ch9", 1)
+
+
+# --- checkpoint and resume ------------------------------------------------------------------
+
+def _interrupted_run(tmp_path, spec, seed, stop_after, every):
+    record = RunRecord.create("test", dict(spec=spec.to_dict()), seed=seed, out=tmp_path / "run")
+    seen = []
+    engine, summary, _ = run_fast(spec, seed, record=record, checkpoint_every=every,
+                                  on_generation=seen.append,
+                                  should_stop=lambda: len(seen) >= stop_after)
+    assert summary is None                   # stopped, not finished
+    return record
+
+
+def test_a_resumed_run_ends_exactly_like_an_uninterrupted_one(tmp_path):
+    whole, _, _ = run_fast(CH9, 3, replay=False)
+    record = _interrupted_run(tmp_path, CH9, 3, stop_after=5000, every=1000)
+    # the log on disk may run past the checkpoint (written between checkpoints)
+    with open(record.path("log.jsonl"), "a") as f:
+        f.write(json.dumps(dict(generation=999_999, fitness=0, accepted=False, best=0,
+                                rate=1, wall_s=0)) + "\n")
+    engine, summary, _ = run_fast(CH9, 3, record=record, checkpoint_every=1000, resume=True,
+                                  replay=False)
+    assert summary["success"]
+    assert comparable(record.read_log()) == comparable(whole.log)
+    assert np.array_equal(engine.parent, whole.parent)
+    assert np.array_equal(np.load(record.path("units.npy")), whole.parent)
+
+
+def test_a_truncated_checkpoint_is_refused_and_nothing_is_overwritten(tmp_path):
+    record = _interrupted_run(tmp_path, CH9, 4, stop_after=300, every=100)
+    path = record.path("checkpoint.json")
+    path.write_text(path.read_text()[:-40])
+    before = record.path("log.jsonl").read_bytes()
+    with pytest.raises(CheckpointError, match="truncated or corrupt.*nothing was changed"):
+        run_fast(CH9, 4, record=record, resume=True)
+    assert record.path("log.jsonl").read_bytes() == before
+
+
+def test_a_tampered_checkpoint_is_refused(tmp_path):
+    record = _interrupted_run(tmp_path, CH9, 5, stop_after=300, every=100)
+    path = record.path("checkpoint.json")
+    data = json.loads(path.read_text())
+    data["state"]["best"] += 1
+    path.write_text(json.dumps(data))
+    with pytest.raises(CheckpointError, match="checksum mismatch"):
+        run_fast(CH9, 5, record=record, resume=True)
+    # a consistent checkpoint whose parent does not give its best fitness is refused too
+    import hashlib
+    data["sha256"] = hashlib.sha256(json.dumps(data["state"], sort_keys=True).encode()
+                                    ).hexdigest()
+    path.write_text(json.dumps(data))
+    with pytest.raises(CheckpointError, match="does not fit this run.*evaluates to"):
+        run_fast(CH9, 5, record=record, resume=True)
+
+
+def test_a_checkpoint_needs_its_log(tmp_path):
+    record = _interrupted_run(tmp_path, CH9, 6, stop_after=300, every=100)
+    record.truncate_log(50)
+    with pytest.raises(CheckpointError, match="expects 300 log entries.*has 50"):
+        run_fast(CH9, 6, record=record, resume=True)
