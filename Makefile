@@ -35,8 +35,11 @@ bench: $(STAMP)
 verilog: $(STAMP)
 	$(VENV)/bin/evohw verilog $(VERILOG_ARGS)
 
+# Cell counts of every design (Yosys synth_ecp5) and place-and-route of the systems
+# (nextpnr-ecp5, LFE5U-25F, median Fmax of 3 placer seeds).
 synth: $(STAMP)
-	$(VENV)/bin/evohw synth $(SYNTH_ARGS)
+	$(VENV)/bin/evohw synth vfpga_fixed vfpga_reducing vfpga_reducing_pipelined $(SYNTH_ARGS)
+	$(VENV)/bin/evohw synth --pnr beam_simulator system_ch9 system_ch9_comb system_ch8 $(SYNTH_ARGS)
 
 calibrate: $(STAMP)
 	$(PY) -m sim.calibrate

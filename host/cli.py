@@ -3,7 +3,7 @@
 import argparse
 import sys
 
-from . import bench, evolve_cmd, freeroll, lut_cmd, verilog_cmd
+from . import bench, evolve_cmd, experiment, freeroll, lut_cmd, verilog_cmd
 from . import synth, vfpga_cmd
 
 __all__ = ["main", "build_parser"]
@@ -11,6 +11,8 @@ __all__ = ["main", "build_parser"]
 _COMMANDS = {
     "freeroll": (freeroll, "the discretised free roll from reset, like thesis Table 9-3"),
     "evolve": (evolve_cmd, "evolve a controller on one of the thesis' systems"),
+    "experiment": (experiment, "many seeded runs of a thesis experiment on the fast engine, "
+                               "with statistics and plots"),
     "verilog": (verilog_cmd, "write the systems' Verilog for a real FPGA under build/verilog/"),
     "vfpga": (vfpga_cmd, "virtual-FPGA chromosome files: LE table, equivalent lookup table"),
     "synth": (synth, "Yosys synth_ecp5 of the designs, cell counts"),

@@ -32,14 +32,13 @@ class CheckpointError(RunFileError):
     """A checkpoint is missing, truncated, corrupt or does not fit its run."""
 
 
-def summarize(spec, seed, log, *, target_ms, wall_s, cycles=None):
+def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, simulated_ms,
+              cycles=None):
     """The JSON summary of a finished run. ``simulated_ms`` is the total simulated time of all
     evaluations (the sum of the fitnesses); ``cycles`` the clocks a clocked backend simulated."""
-    best = log[-1]["best"] if log else 0
-    return dict(system=spec.name, seed=seed, generations=log[-1]["generation"] if log else 0,
-                evaluations=len(log), best_fitness_ms=int(best), success=best >= target_ms,
-                target_ms=target_ms, wall_s=round(wall_s, 3), cycles=cycles,
-                simulated_ms=sum(e["fitness"] for e in log))
+    return dict(system=spec.name, seed=seed, generations=generations, evaluations=evaluations,
+                best_fitness_ms=int(best), success=best >= target_ms, target_ms=target_ms,
+                wall_s=round(wall_s, 3), cycles=cycles, simulated_ms=simulated_ms)
 
 
 def replay_rows(spec, units):
@@ -93,8 +92,11 @@ async def run_evolution(hw, spec, *, seed, record=None, target_ms=None, max_gene
     await program.evolve()
     units = await program.read_back()           # raises if the hardware disagrees with the model
     rows = await program.replay() if replay and program.log[-1]["accepted"] else None
-    summary = summarize(spec, seed, program.log, target_ms=program.target_ms,
-                        wall_s=time.perf_counter() - t0, cycles=hw.cycles)
+    log = program.log
+    summary = summarize(spec, seed, generations=log[-1]["generation"], evaluations=len(log),
+                        best=program.best, target_ms=program.target_ms,
+                        wall_s=time.perf_counter() - t0,
+                        simulated_ms=sum(e["fitness"] for e in log), cycles=hw.cycles)
     summary["readback_ok"] = True
     if record is not None:
         _write_results(record, spec, seed, units, program.best, rows, summary)
@@ -134,7 +136,8 @@ def read_checkpoint(record):
 
 def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_generation=None,
              checkpoint_every=None, should_stop=None, resume=False):
-    """Evolve on the fast engine. With ``record`` everything is recorded and, every
+    """Evolve on the fast engine. ``on_generation`` sees the last entry of each compiled chunk
+    (for progress). With ``record`` everything is recorded and, every
     ``checkpoint_every`` generations and when ``should_stop()`` turns true, a checkpoint is
     written. ``resume=True`` continues the run in ``record`` from its checkpoint: the log is cut
     back to the checkpoint's generation and the run goes on exactly as if never stopped.
@@ -159,19 +162,28 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
     else:
         engine = FastEngine(spec, seed)
 
-    def on_entry(entry):
+    def on_chunk(chunk):
+        if isinstance(chunk, list):                 # generation 0, a dict
+            entries, text = chunk, None
+        else:
+            entries, text = None, chunk.jsonl()
         if record is not None:
-            record.log(entry)
+            if text is None:
+                record.log_many(entries)
+            else:
+                record.log_text(text)
         if on_generation is not None:
-            on_generation(entry)
+            on_generation(entries[-1] if entries else dict(
+                generation=engine.generation, best=engine.best))
 
     stopped = False
-    while not engine.success and (max_generations is None or len(engine.log) < max_generations):
+    while not engine.success and (max_generations is None
+                                  or engine.n_entries < max_generations):
         limit = max_generations
         if checkpoint_every and record is not None:
-            step = len(engine.log) + checkpoint_every - len(engine.log) % checkpoint_every
+            step = engine.n_entries + checkpoint_every - engine.n_entries % checkpoint_every
             limit = step if limit is None else min(limit, step)
-        engine.run(limit, on_generation=on_entry, should_stop=should_stop)
+        engine.run(limit, on_chunk=on_chunk, should_stop=should_stop)
         if record is not None and checkpoint_every:
             write_checkpoint(record, engine)
         if should_stop is not None and should_stop():
@@ -184,8 +196,10 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
     units = [u.copy() for u in engine.parent]
     rows = replay_rows(spec, units) if replay else None
     # wall time of the whole run, earlier sessions of a resumed run included
-    summary = summarize(engine.spec, engine.seed, engine.log, target_ms=engine.target_ms,
-                        wall_s=engine.log[-1]["wall_s"])
+    summary = summarize(engine.spec, engine.seed, generations=engine.generation,
+                        evaluations=engine.n_entries, best=engine.best,
+                        target_ms=engine.target_ms, wall_s=engine.wall_s,
+                        simulated_ms=engine.simulated_ms)
     summary["steps_simulated"] = engine.stats.steps_simulated
     if record is not None:
         _write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)

@@ -7,7 +7,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["plot_free_roll", "plot_replay", "plot_evolution"]
+__all__ = ["plot_free_roll", "plot_replay", "plot_evolution", "plot_fitness_vs_time"]
 
 
 def _save(fig, path):
@@ -63,16 +63,31 @@ def plot_replay(path, rows, *, title="Replay of the evolved controller", stops=(
     return _save(fig, path)
 
 
-def plot_evolution(path, runs, *, target_ms=None, title="Best fitness vs generation"):
+def plot_evolution(path, runs, *, target_ms=None, title="Best fitness vs generation",
+                   log_x=False):
     """Best fitness over generations for one or more runs: ``runs`` is a list of
     ``(label, log entries)``."""
+    return _plot_best(path, runs, "generation", "generation", target_ms, title, log_x)
+
+
+def plot_fitness_vs_time(path, runs, *, target_ms=None, title="Best fitness vs wall time"):
+    """Best fitness over wall-clock time (the log's ``wall_s``) for one or more runs."""
+    return _plot_best(path, runs, "wall_s", "wall time (s)", target_ms, title, True)
+
+
+def _plot_best(path, runs, key, xlabel, target_ms, title, log_x):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for label, log in runs:
-        ax.step([e["generation"] for e in log], [e["best"] / 1000 for e in log], where="post",
-                lw=1.0, label=label)
+        # A step plot of the best fitness only needs the entries where it changes.
+        log = [e for i, e in enumerate(log)
+               if i == 0 or i == len(log) - 1 or e["best"] != log[i - 1]["best"]]
+        xs = [max(e[key], 1e-3) if log_x else e[key] for e in log]
+        ax.step(xs, [e["best"] / 1000 for e in log], where="post", lw=1.0, label=label)
     if target_ms:
         ax.axhline(target_ms / 1000, color="tab:red", lw=0.8, ls="--", label="target")
-    ax.set_xlabel("generation")
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("best fitness (s)")
     ax.set_title(title)
     if len(runs) <= 12:

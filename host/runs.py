@@ -109,8 +109,18 @@ class RunRecord:
 
     def log(self, entry):
         """Append one entry to ``log.jsonl`` (flushed, so a crash loses at most this line)."""
-        with open(self.path("log.jsonl"), "a") as f:
-            f.write(json.dumps(entry, separators=(",", ":")) + "\n")
+        self.log_many([entry])
+
+    def log_many(self, entries):
+        """Append entries (dicts) to ``log.jsonl`` in one write; a crash loses at most this
+        batch."""
+        self.log_text("".join(json.dumps(e, separators=(",", ":")) + "\n" for e in entries))
+
+    def log_text(self, text):
+        """Append ready-made JSON lines to ``log.jsonl`` (engines format their own)."""
+        if text:
+            with open(self.path("log.jsonl"), "a") as f:
+                f.write(text)
 
     def read_log(self):
         """All log entries; a truncated or corrupt line raises :class:`RunFileError`."""

@@ -37,7 +37,7 @@ from .lfsr_model import MASK, state_from_seed
 from .sensor_table import TABLE_SIZE
 from .systems import SystemSpec
 
-__all__ = ["FastEngine", "EngineStats", "CH9_THRESHOLDS"]
+__all__ = ["FastEngine", "EngineStats", "LogChunk", "CH9_THRESHOLDS"]
 
 _MASK = np.int64(MASK)
 _NEG, _POS = np.int64(-(2**62)), np.int64(2**62)       # beyond any reachable value
@@ -318,6 +318,45 @@ class EngineStats:
         self.neutral = int(raw[2])
 
 
+class LogChunk:
+    """The log entries of one compiled chunk, kept as arrays: turning a million generations
+    into dicts and JSON one by one would cost more than running them."""
+
+    def __init__(self, first_generation, fitness, accepted, best, rate, wall_s, rate_per_unit):
+        self.first = first_generation
+        self.fitness, self.accepted, self.best, self.rate = fitness, accepted, best, rate
+        self.wall_s = wall_s
+        self.rate_per_unit = rate_per_unit
+
+    def __len__(self):
+        return len(self.fitness)
+
+    def _rates(self):
+        if self.rate_per_unit:
+            return [[int(k) for k in row] for row in self.rate.tolist()]
+        return [int(r) for r in self.rate[:, 0].tolist()]
+
+    def entries(self):
+        """The entries as dicts (the control program's log format)."""
+        return [dict(generation=self.first + g, fitness=f, accepted=bool(a), best=b, rate=r,
+                     wall_s=self.wall_s)
+                for g, (f, a, b, r) in enumerate(zip(self.fitness.tolist(),
+                                                     self.accepted.tolist(),
+                                                     self.best.tolist(), self._rates()))]
+
+    def jsonl(self):
+        """The entries as JSON lines, formatted directly (what json.dumps with compact
+        separators writes)."""
+        wall = repr(float(self.wall_s))
+        rates = ["[" + ",".join(map(str, r)) + "]" if self.rate_per_unit else str(r)
+                 for r in self._rates()]
+        return "".join(
+            f'{{"generation":{self.first + g},"fitness":{f},"accepted":'
+            f'{"true" if a else "false"},"best":{b},"rate":{r},"wall_s":{wall}}}\n'
+            for g, (f, a, b, r) in enumerate(zip(self.fitness.tolist(), self.accepted.tolist(),
+                                                 self.best.tolist(), rates)))
+
+
 class FastEngine:
     """The compiled evolution of one system from one seed.
 
@@ -362,9 +401,34 @@ class FastEngine:
         self._state = np.array([state_from_seed(seed), 0, 0], np.int64)
         self._stats = np.zeros(3, np.int64)
         self.generation = None        # last generation run (None before start)
-        self.log = []
+        self._entries = []            # dict entries (generation 0, a resumed run's prefix)
+        self._chunks = []             # then LogChunks
+        self.n_entries = 0
+        self._log_cache = None
         self._t0 = None
         self._wall_offset = 0.0
+
+    @property
+    def log(self):
+        """The log as a list of dicts (built on demand)."""
+        if self._log_cache is None or len(self._log_cache) != self.n_entries:
+            log = list(self._entries)
+            for chunk in self._chunks:
+                log.extend(chunk.entries())
+            self._log_cache = log
+        return self._log_cache
+
+    @property
+    def simulated_ms(self):
+        """Sum of all logged fitnesses."""
+        return (sum(e["fitness"] for e in self._entries)
+                + sum(int(c.fitness.sum()) for c in self._chunks))
+
+    @property
+    def wall_s(self):
+        """Wall time of the last logged generation (earlier sessions of a resumed run
+        included)."""
+        return self._chunks[-1].wall_s if self._chunks else self._entries[-1]["wall_s"]
 
     @property
     def best(self):
@@ -399,30 +463,31 @@ class FastEngine:
         self.generation = 0
         entry = dict(generation=0, fitness=int(fitness), accepted=True, best=int(fitness),
                      rate=None, wall_s=self._wall())
-        self.log.append(entry)
+        self._entries.append(entry)
+        self.n_entries += 1
         return entry
 
-    def run(self, max_generations=None, *, on_generation=None, should_stop=None):
+    def run(self, max_generations=None, *, on_chunk=None, should_stop=None):
         """Run until the target, until ``max_generations`` log entries exist (generation 0
         included, as in the control program), or until ``should_stop()`` says so (checked
-        between compiled chunks). Returns the new log entries.
+        between compiled chunks). ``on_chunk(chunk)`` receives each chunk's entries: a
+        :class:`LogChunk`, or a list holding generation 0's dict.
 
         Generations run in compiled chunks sized to take about 0.1 s; each entry's ``wall_s``
         is the time at the end of its chunk.
         """
-        new = []
         if self.generation is None:
-            new.append(self.start())
-            if on_generation:
-                on_generation(new[0])
+            entry = self.start()
+            if on_chunk:
+                on_chunk([entry])
         elif self._t0 is None:
             self._t0 = time.perf_counter()
         chunk = 64
         units = self.spec.units
-        while not self.success and (max_generations is None or len(self.log) < max_generations):
+        while not self.success and (max_generations is None or self.n_entries < max_generations):
             if should_stop is not None and should_stop():
                 break
-            n = chunk if max_generations is None else min(chunk, max_generations - len(self.log))
+            n = chunk if max_generations is None else min(chunk, max_generations - self.n_entries)
             fitness = np.zeros(n, np.int64)
             accepted = np.zeros(n, np.uint8)
             best = np.zeros(n, np.int64)
@@ -435,20 +500,17 @@ class FastEngine:
                                 accepted, best, rate, self._stats)
             elapsed = time.perf_counter() - t
             chunk = int(min(max(chunk * min(0.1 / max(elapsed, 1e-4), 4.0), 16), 1 << 16))
-            wall = self._wall()
-            for g in range(done):
-                self.generation += 1
-                r = [int(k) for k in rate[g]] if self.spec.rate_from_chromosome \
-                    else int(rate[g, 0])
-                entry = dict(generation=self.generation, fitness=int(fitness[g]),
-                             accepted=bool(accepted[g]), best=int(best[g]), rate=r, wall_s=wall)
-                self.log.append(entry)
-                new.append(entry)
-                if on_generation:
-                    on_generation(entry)
+            if done:
+                part = LogChunk(self.generation + 1, fitness[:done], accepted[:done],
+                                best[:done], rate[:done], self._wall(),
+                                self.spec.rate_from_chromosome)
+                self._chunks.append(part)
+                self.generation += done
+                self.n_entries += done
+                if on_chunk:
+                    on_chunk(part)
             if done < n:
                 break
-        return new
 
     # -- checkpoints --------------------------------------------------------------------------
 
@@ -459,7 +521,7 @@ class FastEngine:
         return dict(system=self.spec.to_dict(), seed=self.seed, target_ms=self.target_ms,
                     generation=self.generation, best=self.best, lfsr=self.lfsr_state,
                     parent=["".join(map(str, u)) for u in self.parent.tolist()],
-                    log_entries=len(self.log), wall_s=self._wall(),
+                    log_entries=self.n_entries, wall_s=self._wall(),
                     stats=[int(k) for k in self._stats])
 
     @classmethod
@@ -486,6 +548,7 @@ class FastEngine:
         engine._state[:] = (d["lfsr"], d["best"], 0)
         engine._stats[:] = d["stats"]
         engine.generation = d["generation"]
-        engine.log = list(log)
+        engine._entries = list(log)
+        engine.n_entries = len(log)
         engine._wall_offset = d["wall_s"]
         return engine

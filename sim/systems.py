@@ -4,6 +4,9 @@
   by the control program) + reducing-layer vFPGA + the beam simulator in hardware; target 300 s,
   STEP 1250. ``pipelined`` picks the clocked vFPGA (the simulation steps every 10 clocks: the
   thesis' 5 MHz on 50 MHz) or the combinational one (a step every clock).
+* ``fixed-ch9`` — the fixed-layer vFPGA (one 704-bit GA unit, 10-bit positions) on the ch.9
+  simulation, start state and rate schedule: the architecture comparison of SPEC section 7
+  (models and fast engine only; no hardware top-level).
 * ``ch8-1ms``, ``ch8-2ms`` — software simulation (thesis ch. 8): four GA units (176
   configuration bits + 2 rate bits each, 10-bit positions, the rate evolves) + fixed-layer
   vFPGA; the control program runs the beam simulation and writes the state word; target 500 s;
@@ -122,6 +125,9 @@ SYSTEMS = {
     "ch9": SystemSpec("ch9", "reducing", units=1, unit_length=383, pos_width=9,
                       rate_from_chromosome=False, hardware_simulation=True,
                       beam=BeamParams(step=1250, max_fitness=300_000), pipelined=True),
+    "fixed-ch9": SystemSpec("fixed-ch9", "fixed", units=1, unit_length=704, pos_width=10,
+                            rate_from_chromosome=False, hardware_simulation=True,
+                            beam=BeamParams(step=1250, max_fitness=300_000)),
     "ch8-1ms": SystemSpec("ch8-1ms", "fixed", units=4, unit_length=178, pos_width=10,
                           rate_from_chromosome=True, hardware_simulation=False,
                           beam=BeamParams(step=10_000, max_fitness=500_000)),
