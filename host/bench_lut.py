@@ -3,8 +3,9 @@
 Figures: population evaluations per second (beam, pendulum; random tables as in generation 0,
 and tables that balance, the expensive case); the beam GA's generations and wall time until a
 table holds every catchable start (median over seeds; a run that never solves counts as
-infinitely slow), at the thesis' +-12 degree spread and at a +-6 degree spread where every start
-can be caught, i.e. the thesis' 420 s; the pendulum GA's best fitness after 200 generations.
+infinitely slow), at the thesis' +-12 degree spread, at a +-6 degree spread where every start
+can be caught (the thesis' 420 s), and on the virtual FPGAs' ch. 9 task (300 s); the pendulum
+GA's best fitness after 200 generations.
 """
 
 import statistics
@@ -23,8 +24,11 @@ from .lut_ga import PENDULUM_GA, evolve, random_population
 __all__ = ["lut"]
 
 _SEEDS = (1, 2, 3, 4, 5)
-_BEAM_CASES = ((2, 4), (11, 8))
-_NARROW_DEG = 6.0
+#: (speeds, pulse ms, start): the thesis' spread, a spread where every start can be caught,
+#: and the virtual FPGAs' ch. 9 task (1-bit motor, 8 ms, one start).
+_BEAM_CASES = ((2, 4, dict(spread=12.0)), (11, 8, dict(spread=12.0)),
+               (2, 4, dict(spread=6.0)), (11, 8, dict(spread=6.0)),
+               (2, 8, dict(start="hardware")))
 _PENDULUM_GENERATIONS = 200
 
 
@@ -54,23 +58,22 @@ def _throughput(pendulum_best):
     return figures
 
 
-def _beam_figures(seeds, spread):
-    figures = []
-    for speeds, pulse_ms in _BEAM_CASES:
-        task, ga = make_task("beam", speeds=speeds, pulse_ms=pulse_ms, spread=spread)
-        runs = [evolve(task, ga, seed) for seed in seeds]
-        solved = sum(r["success"] for r in runs)
-        wall = [r["wall_s"] if r["success"] else float("inf") for r in runs]
-        gens = [r["generations"] if r["success"] else float("inf") for r in runs]
-        what = (f"beam {speeds} speeds / {pulse_ms} ms, +-{spread:g} deg: "
-                + ("420 s" if task.best_possible_s == task.max_s
-                   else "every catchable start"))
-        note = (f"median over seeds {seeds[0]}-{seeds[-1]} (unsolved = inf), solved "
-                f"{solved}/{len(seeds)} within {ga.generations} generations; best "
-                f"{max(r['best_s'] for r in runs):.3f} of {task.best_possible_s:.3f} s possible")
-        figures.append(Figure(f"{what}, wall time", statistics.median(wall), "s", note))
-        figures.append(Figure(f"{what}, generations", statistics.median(gens), "generations", note))
-    return figures
+def _beam_figures(seeds, speeds, pulse_ms, **start):
+    task, ga = make_task("beam", speeds=speeds, pulse_ms=pulse_ms, **start)
+    runs = [evolve(task, ga, seed) for seed in seeds]
+    solved = sum(r["success"] for r in runs)
+    wall = [r["wall_s"] if r["success"] else float("inf") for r in runs]
+    gens = [r["generations"] if r["success"] else float("inf") for r in runs]
+    where = ("ch. 9 reset" if task.start == "hardware"
+             else f"+-{task.starts_deg[-1]:g} deg")
+    goal = ("every catchable start" if task.best_possible_s < task.max_s
+            else f"{task.max_s:g} s")
+    what = f"beam {speeds} speeds / {pulse_ms} ms, {where}: {goal}"
+    note = (f"median over seeds {seeds[0]}-{seeds[-1]} (unsolved = inf), solved "
+            f"{solved}/{len(seeds)} within {ga.generations} generations; best "
+            f"{max(r['best_s'] for r in runs):.3f} of {task.best_possible_s:.3f} s possible")
+    return [Figure(f"{what}, wall time", statistics.median(wall), "s", note),
+            Figure(f"{what}, generations", statistics.median(gens), "generations", note)]
 
 
 def _pendulum_figures(generations):
@@ -92,5 +95,6 @@ def _pendulum_figures(generations):
 def lut(quick):
     seeds = _SEEDS[:3] if quick else _SEEDS
     pendulum, best = _pendulum_figures(40 if quick else _PENDULUM_GENERATIONS)
-    return (_throughput(best) + _beam_figures(seeds, 12.0) + _beam_figures(seeds, _NARROW_DEG)
-            + pendulum)
+    beam = [f for speeds, pulse_ms, start in _BEAM_CASES
+            for f in _beam_figures(seeds, speeds, pulse_ms, **start)]
+    return _throughput(best) + beam + pendulum

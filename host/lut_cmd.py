@@ -1,5 +1,9 @@
 """`evohw lut`: evolve lookup-table controllers (thesis ch. 7) with the software GA.
 
+``--plant pendulum`` evolves the 13 x 13 table (:class:`sim.lut_pendulum.PendulumTask`),
+``--plant beam`` the 19 x 10 x 3 table (:class:`sim.lut_beam.BeamTask`) on the ch. 7 fitness or,
+with ``--start hardware``, on the virtual FPGAs' ch. 9 fitness (for the comparison).
+
 Each invocation writes a run set directory (``--out``, default
 ``runs/lut-<plant>-<UTC time>-s<seed>``), itself a :class:`host.runs.RunRecord`:
 
@@ -29,7 +33,7 @@ from .runs import DEFAULT_RUNS_DIR, RunRecord
 
 __all__ = ["add_arguments", "run", "make_task", "run_one"]
 
-_DEFAULTS = dict(speeds=2, pulse_ms=4, angles=18, spread=max(START_DEGREES))
+_DEFAULTS = dict(speeds=2, pulse_ms=4, start="lut", spread=max(START_DEGREES), angles=18)
 
 
 def add_arguments(parser):
@@ -41,6 +45,11 @@ def add_arguments(parser):
     parser.add_argument("--pulse-ms", type=int, choices=tuple(PULSE_STEPS),
                         help=f"beam: motor pulse period at full speed, 8 ms = 125 pulses/s, "
                              f"4 ms = 250 pulses/s (default: {_DEFAULTS['pulse_ms']})")
+    parser.add_argument("--start", choices=("lut", "hardware"),
+                        help="beam: 'lut' = thesis ch. 7 fitness (7 starts, beam horizontal, "
+                             "60 s each); 'hardware' = ch. 9 fitness (reset state, 300 s), the "
+                             "virtual FPGAs' task with --speeds 2 --pulse-ms 8 "
+                             f"(default: {_DEFAULTS['start']})")
     parser.add_argument("--spread", type=float, metavar="DEG",
                         help=f"beam: the 7 start positions spread evenly over +-DEG degrees "
                              f"of ball angle from the top (default: {_DEFAULTS['spread']:g})")
@@ -69,24 +78,26 @@ def add_arguments(parser):
 def _options(args):
     """The plant's options with defaults filled in; options of the other plant are refused."""
     given = {k: getattr(args, k) for k in _DEFAULTS if getattr(args, k) is not None}
-    other = {"beam": ("angles",), "pendulum": ("speeds", "pulse_ms", "spread")}[args.plant]
-    wrong = [k for k in other if k in given]
+    other = {"beam": ("angles",), "pendulum": ("speeds", "pulse_ms", "start", "spread")}
+    wrong = [k for k in other[args.plant] if k in given]
     if wrong:
         flags = ", ".join("--" + k.replace("_", "-") for k in wrong)
         raise ValueError(f"{flags} does not apply to --plant {args.plant}")
+    if given.get("start") == "hardware" and "spread" in given:
+        raise ValueError("--spread does not apply to --start hardware")
     if args.runs < 1:
         raise ValueError(f"--runs must be >= 1, got {args.runs}")
     if args.spread is not None and not 0 < args.spread < 90:
         raise ValueError(f"--spread must be between 0 and 90 degrees, got {args.spread:g}")
-    keys = ("speeds", "pulse_ms", "spread") if args.plant == "beam" else ("angles",)
+    keys = ("speeds", "pulse_ms", "start", "spread") if args.plant == "beam" else ("angles",)
     return {k: given.get(k, _DEFAULTS[k]) for k in keys}
 
 
-def make_task(plant, speeds=2, pulse_ms=4, spread=12.0, angles=18):
+def make_task(plant, speeds=2, pulse_ms=4, start="lut", spread=12.0, angles=18):
     """The task and GA settings of an experiment. Returns ``(task, GAConfig)``."""
     if plant == "beam":
         starts = tuple(spread * k / 3 for k in range(-3, 4))
-        return BeamTask(speeds, pulse_ms, starts_deg=starts), BEAM_GA
+        return BeamTask(speeds, pulse_ms, starts_deg=starts, start=start), BEAM_GA
     if plant == "pendulum":
         return PendulumTask(angles), PENDULUM_GA
     raise ValueError(f"plant must be 'pendulum' or 'beam', got {plant!r}")
@@ -96,17 +107,16 @@ def _plots(task, result, run_dir):
     from . import lut_plots
     best = result["best"]
     traces = task.traces(best)
+    labels = task.start_labels
     if isinstance(task, BeamTask):
-        labels = [f"{d:+g} deg" for d in task.starts_deg]
         moves = task.moves[best]
         show = max(range(len(traces)), key=lambda k: (len(traces[k]["cell"]), k))
         lut_plots.plot_beam_table(run_dir / "table.png", moves, task.step, traces[show],
                                   task.params, title=f"Evolved beam table ({task.speeds} speeds, "
                                   f"{task.pulse_ms} ms), path from {labels[show]}")
         lut_plots.plot_beam_motion(run_dir / "motion.png", list(zip(labels, traces)),
-                                   task.params)
+                                   task.params, seconds=min(10.0, task.run_ms / 1000))
     else:
-        labels = [f"{d:+g} deg" for d in task.starts_deg]
         ends = [0, len(traces) - 1]
         lut_plots.plot_pendulum_table(run_dir / "table.png", best,
                                       [(labels[k], traces[k]) for k in ends],
@@ -176,8 +186,9 @@ def run(args):
             record.log({k: v for k, v in summary.items() if k != "history"})
     if not args.no_plots:
         from .lut_plots import plot_fitness
-        what = (f"beam, {options['speeds']} speeds, {options['pulse_ms']} ms" if
-                args.plant == "beam" else f"pendulum, starts +-{options['angles']} deg")
+        what = (f"beam, {options['speeds']} speeds, {options['pulse_ms']} ms, "
+                f"{options['start']} start" if args.plant == "beam"
+                else f"pendulum, starts +-{options['angles']} deg")
         plot_fitness(out / "fitness.png", [(f"seed {s['seed']}", s["history"])
                                            for s in summaries],
                      max_s=task.max_s, goal_s=task.best_possible_s,

@@ -228,7 +228,7 @@ def max_recoverable_x(step, params=None):
 
 
 class BeamTask:
-    """The ch. 7 beam experiment as a GA task (protocol of :func:`host.lut_ga.evolve`).
+    """A beam experiment as a GA task (protocol of :func:`host.lut_ga.evolve`).
 
     Parameters
     ----------
@@ -237,38 +237,57 @@ class BeamTask:
         Full motor speed: one pulse per 8 ms (step 1250 per ms) or per 4 ms (2500).
     params : BeamParams
     starts_deg : sequence of float
-        Ball angles of the starts (default :data:`START_DEGREES`, +-12 degrees).
+        Ball angles of the ch. 7 starts (default :data:`START_DEGREES`, +-12 degrees).
+    start : "lut" or "hardware"
+        ``"lut"``: the ch. 7 fitness (:func:`lut_fitness_ms`: 7 starts, 60 s each);
+        ``"hardware"``: the ch. 9 fitness (:func:`hardware_fitness_ms`: the ``params`` reset
+        state, cap ``params.max_fitness``) - with ``speeds=2, pulse_ms=8`` exactly the plant and
+        start state the virtual FPGAs evolve on.
 
     Members
     -------
     shape : (19, 10, 3)
     cut_axes : 2
         Crossover cuts the ball and beam axes; the speed axis goes whole.
-    bound : int64 (7,)
-        :func:`fitness_bound_ms` per start.
-    goal : int64 (7,)
+    bound : int64 (starts,)
+        The most any controller can hold each start (:func:`fitness_bound_ms`; the cap for
+        the ch. 9 start, which the linear table of :mod:`sim.reference_controllers` reaches).
+    goal : int64 (starts,)
         A table *solves* the task when it holds every start that can be caught for the whole
-        60 s (``RUN_MS`` where ``bound == RUN_MS``, else 0: a start no controller can catch
-        asks for nothing). With every start catchable that is the thesis' 420 s.
+        run (the run length where ``bound`` is the run length, else 0: a start no controller
+        can catch asks for nothing). With every ch. 7 start catchable that is the thesis' 420 s.
     """
     cut_axes = 2
     shape = TABLE_SHAPE
 
-    def __init__(self, speeds=2, pulse_ms=4, params=None, starts_deg=START_DEGREES):
+    def __init__(self, speeds=2, pulse_ms=4, params=None, starts_deg=START_DEGREES, *,
+                 start="lut"):
         if pulse_ms not in PULSE_STEPS:
             raise ValueError(f"pulse_ms must be one of {tuple(PULSE_STEPS)}, got {pulse_ms!r}")
+        if start not in ("lut", "hardware"):
+            raise ValueError(f"start must be 'lut' or 'hardware', got {start!r}")
         self.speeds, self.pulse_ms, self.step = speeds, pulse_ms, PULSE_STEPS[pulse_ms]
-        self.params = BeamParams() if params is None else params
+        self.start = start
+        p = self.params = BeamParams() if params is None else params
         self.moves = level_moves(speeds, self.step)
-        self.starts_deg = tuple(float(d) for d in starts_deg)
-        self.starts = start_positions(self.starts_deg)
-        self.bound = fitness_bound_ms(self.step, self.starts, self.params)
-        self.goal = np.where(self.bound == RUN_MS, RUN_MS, 0)
+        if start == "lut":
+            self.starts_deg = tuple(float(d) for d in starts_deg)
+            self.starts, self.start_v, self.start_b = start_positions(self.starts_deg), 0, 0
+            self.run_ms = RUN_MS
+            self.bound = fitness_bound_ms(self.step, self.starts, p)
+            self.start_labels = [f"{d:+g} deg" for d in self.starts_deg]
+        else:
+            self.starts_deg = ()
+            self.starts, self.start_v, self.start_b = np.array([p.start_x]), p.start_v, p.start_b
+            self.run_ms = p.max_fitness
+            self.bound = np.array([self.run_ms], np.int64)
+            self.start_labels = ["ch. 9 reset"]
+        self.goal = np.where(self.bound == self.run_ms, self.run_ms, 0)
 
     @property
     def max_s(self):
-        """The thesis' maximum fitness (420 s for 7 starts)."""
-        return RUN_MS * len(self.starts) / 1000.0
+        """The thesis' maximum fitness (420 s for the 7 ch. 7 starts, 300 s for ch. 9)."""
+        return self.run_ms * len(self.starts) / 1000.0
 
     @property
     def best_possible_s(self):
@@ -276,14 +295,16 @@ class BeamTask:
         return float(self.bound.sum()) / 1000.0
 
     def describe(self):
-        return dict(plant="beam", speeds=self.speeds, pulse_ms=self.pulse_ms, step=self.step,
-                    starts_deg=list(self.starts_deg), starts_x=self.starts.tolist(),
-                    run_ms=RUN_MS, bound_ms=self.bound.tolist(), goal_ms=self.goal.tolist(),
-                    params=self.params.to_dict())
+        return dict(plant="beam", start=self.start, speeds=self.speeds, pulse_ms=self.pulse_ms,
+                    step=self.step, starts_deg=list(self.starts_deg),
+                    starts_x=self.starts.tolist(), start_v=self.start_v, start_b=self.start_b,
+                    run_ms=self.run_ms, bound_ms=self.bound.tolist(),
+                    goal_ms=self.goal.tolist(), params=self.params.to_dict())
 
     def evaluate(self, levels):
-        """ms balanced per start, int64 (P, 7), of a population (P, 19, 10, 3) of levels."""
-        return lut_fitness_ms(self.moves[np.asarray(levels)], self.params, starts=self.starts)
+        """ms balanced per start, int64 (P, starts), of a population (P, 19, 10, 3) of levels."""
+        return _run_batch(self.moves[np.asarray(levels)], self.starts, self.start_v,
+                          self.start_b, self.run_ms, self.params)
 
     @staticmethod
     def seconds(score):
@@ -298,7 +319,8 @@ class BeamTask:
     def traces(self, levels):
         """One :func:`trace` per start for one level table."""
         moves = self.moves[np.asarray(levels)]
-        return [trace(moves, x0, params=self.params) for x0 in self.starts]
+        return [trace(moves, x0, v0=self.start_v, b0=self.start_b, cap=self.run_ms,
+                      params=self.params) for x0 in self.starts]
 
 
 def compare_tables(controllers, params=None):

@@ -132,6 +132,7 @@ class PendulumTask:
     def __init__(self, angles=18, params=None):
         self.angles = angles
         self.starts_deg = start_angles_deg(angles)
+        self.start_labels = [f"{d:+g} deg" for d in self.starts_deg]
         self.params, cap, _ = _setup(params)
         self.goal = np.full(self.starts_deg.size, cap, np.int64)
 

@@ -146,6 +146,20 @@ def test_the_task_scores_a_population_per_start():
     assert task.seconds(got.sum(axis=1)).tolist() == (got.sum(axis=1) / 1000).tolist()
 
 
+def test_the_hardware_start_task_is_the_ch9_fitness():
+    rng = np.random.default_rng(SEED + 5)
+    task = BeamTask(2, 8, start="hardware")
+    levels = rng.integers(0, 11, (6, 19, 10, 3)).astype(np.uint8)
+    levels[0] = linear_table() * 10
+    got = task.evaluate(levels)
+    assert got.shape == (6, 1)
+    assert got[:, 0].tolist() == [table_fitness(P, t >= 5) for t in levels]
+    assert got[0, 0] == P.max_fitness == task.goal[0] and task.max_s == 300.0
+    assert len(task.traces(levels[1])[0]["cell"]) == got[1, 0]
+    with pytest.raises(ValueError, match="start"):
+        BeamTask(2, 8, start="ch9")
+
+
 def test_compare_tables_rows():
     bits = linear_table()
     rows = compare_tables({"linear 4 ms": bit_moves(bits, 2500),

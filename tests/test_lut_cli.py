@@ -57,6 +57,18 @@ def test_the_same_seed_gives_the_same_run(tmp_path, capsys):
     assert not list((tmp_path / "a" / "s9").glob("*.png"))
 
 
+def test_the_hardware_start_evolves_on_the_ch9_fitness(tmp_path, capsys):
+    assert main(["lut", "--plant", "beam", "--start", "hardware", "--pulse-ms", "8", "--seed",
+                 "1", "--generations", "2", "--population", "8", "--no-plots", "--json",
+                 "--out", str(tmp_path / "hw")]) == 0
+    final = json.loads(capsys.readouterr().out)
+    assert final["start"] == "hardware" and final["max_fitness_s"] == 300.0
+    assert len(final["runs"][0]["best_per_start_s"]) == 1
+    assert main(["lut", "--plant", "beam", "--start", "hardware", "--spread", "6", "--seed", "1",
+                 "--out", str(tmp_path / "x")]) == 1
+    assert "--spread does not apply to --start hardware" in capsys.readouterr().err
+
+
 def test_options_of_the_other_plant_are_refused(tmp_path, capsys):
     assert main(["lut", "--plant", "pendulum", "--speeds", "3", "--seed", "1",
                  "--out", str(tmp_path / "x")]) == 1
