@@ -37,9 +37,7 @@ class BeamMath(wiring.Component):
     """
 
     def __init__(self, params=None):
-        params = BeamParams() if params is None else params
-        if not isinstance(params, BeamParams):
-            raise TypeError(f"params must be a BeamParams, not {params!r}")
+        params = BeamParams.ensure(params)
         self._params = params
         super().__init__({
             "en":       In(1),

@@ -53,9 +53,7 @@ class BeamSimulator(wiring.Component):
     """
 
     def __init__(self, params=None, *, period=1):
-        params = BeamParams() if params is None else params
-        if not isinstance(params, BeamParams):
-            raise TypeError(f"params must be a BeamParams, not {params!r}")
+        params = BeamParams.ensure(params)
         self._params = params
         ClockSpeedUnit.check_period(period)
         self._period = period

@@ -4,7 +4,7 @@ from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from sim.ga_model import MAX_POINTS
+from sim.ga_model import MAX_POINTS, check_unit
 
 __all__ = ["GAUnit"]
 
@@ -60,12 +60,7 @@ class GAUnit(wiring.Component):
     """
 
     def __init__(self, length, pos_width, *, rate_from_chromosome=False):
-        if not isinstance(length, int) or length < 2:
-            raise ValueError(f"length must be an integer >= 2, not {length!r}")
-        if not isinstance(pos_width, int) or not 1 <= pos_width <= 32:
-            raise ValueError(f"pos_width must be an integer in 1..32, not {pos_width!r}")
-        if 2**pos_width < length:
-            raise ValueError(f"pos_width {pos_width} cannot address all {length} bits")
+        check_unit(length, pos_width)
         self._length = length
         self._pos_width = pos_width
         self._rate_from_chromosome = bool(rate_from_chromosome)

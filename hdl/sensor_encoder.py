@@ -27,9 +27,7 @@ class SensorEncoder(wiring.Component):
     """
 
     def __init__(self, params=None):
-        params = BeamParams() if params is None else params
-        if not isinstance(params, BeamParams):
-            raise TypeError(f"params must be a BeamParams, not {params!r}")
+        params = BeamParams.ensure(params)
         self._params = params
         super().__init__({
             "x":    In(signed(32)),

@@ -30,6 +30,7 @@ def _load():
     # Each benchmark module registers itself on import.
     from . import bench_beam  # noqa: F401
     from . import bench_systems  # noqa: F401
+    from . import bench_engine  # noqa: F401
     from . import bench_lut  # noqa: F401
     from . import bench_vfpga  # noqa: F401
 

@@ -42,6 +42,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("evohw: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:             # `evohw ... | head`: the reader went away, not an error
+        sys.stderr.close()
+        return 0
     except (ValueError, OSError) as exc:
         print(f"evohw {args.command}: error: {exc}", file=sys.stderr)
         return 1

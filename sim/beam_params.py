@@ -139,6 +139,16 @@ class BeamParams:
                                  f"32-bit state registers (limit={self.limit}, end-stops "
                                  f"{self.stop_left}..{self.stop_right})")
 
+    @classmethod
+    def ensure(cls, params, name="params"):
+        """``params`` itself if it is a BeamParams, the defaults for None; TypeError otherwise
+        (for constructors that take optional parameters)."""
+        if params is None:
+            return cls()
+        if not isinstance(params, cls):
+            raise TypeError(f"{name} must be a BeamParams, not {params!r}")
+        return params
+
     def with_(self, **changes):
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)

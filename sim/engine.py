@@ -29,7 +29,7 @@ import time
 import numpy as np
 from numba import njit
 
-from .beam_fast import next_state
+from .beam_fast import bin_index, next_state
 from .chromosome import get_architecture
 from .engine_vfpga import (ARCH_CODES, LANES, decoded_buffers, input_planes, motor_plane,
                            plane_bit)
@@ -70,15 +70,6 @@ def _draw(lfsr, n):
 #   count[r]                   number of cells the run visited
 #   cells[r], steps[r], states[r]  the visits in order: cell, step of the first visit, (x, v, b)
 #   order[r]    int64[570]     position of each cell in that list, -1 if not visited
-
-@njit(cache=True, inline="always")
-def _bin(value, edges):
-    n = 0
-    for e in edges:
-        if value >= e:
-            n += 1
-    return n
-
 
 @njit(cache=True, inline="always")
 def _track(value, index, edges):
@@ -133,9 +124,9 @@ def _simulate(r, x, v, b, fitness, beam_args, motor, count, cells, steps, states
     plane, n_r, cells_r, steps_r, states_r, order_r = (motor[r], count[r:r + 1], cells[r],
                                                        steps[r], states[r], order[r])
     start = fitness
-    ball = _bin(x, ball_edges)
-    speed = _bin(v, speed_edges)
-    beam = _bin(b, beam_edges)
+    ball = bin_index(x, ball_edges)
+    speed = bin_index(v, speed_edges)
+    beam = bin_index(b, beam_edges)
     x_lo, x_hi = _window(ball, ball_edges)
     v_lo, v_hi = _window(speed, speed_edges)
     b_lo, b_hi = _window(beam, beam_edges)

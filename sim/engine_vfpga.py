@@ -19,6 +19,7 @@ from numba import njit
 
 from .chromosome import FIXED, REDUCING
 from .sensor_table import TABLE_SIZE, reachable_words
+from .vfpga_fast import _bool_fn, _field  # the same field reader and LE functions
 from .vfpga_model import MOTOR_BIT
 
 __all__ = ["LANES", "ARCH_CODES", "decoded_buffers", "input_planes", "decode", "motor_plane",
@@ -51,14 +52,6 @@ def input_planes():
     return planes
 
 
-@njit(cache=True, inline="always")
-def _field(bits, offset, width):
-    value = 0
-    for k in range(width):
-        value |= np.int64(bits[offset + k]) << k
-    return value
-
-
 @njit(cache=True)
 def decode(arch, bits, sel, func):
     """Decode a chromosome (arch 0: reducing, 1: fixed) into ``sel`` and ``func``."""
@@ -73,26 +66,6 @@ def decode(arch, bits, sel, func):
                 sel[row, m] = _field(bits, o + m * sel_bits, sel_bits)
             func[row] = _field(bits, o + muxes * sel_bits, func_bits)
             row += 1
-
-
-@njit(cache=True, inline="always")
-def _bit_fn(code, a, b):
-    # fixed layer (SPEC 2.1): 0 A, 1 NOT A, 2 B, 3 NOT B, 4 AND, 5 OR, 6 NAND, 7 NOR
-    if code == 0:
-        return a
-    if code == 1:
-        return ~a
-    if code == 2:
-        return b
-    if code == 3:
-        return ~b
-    if code == 4:
-        return a & b
-    if code == 5:
-        return a | b
-    if code == 6:
-        return ~(a & b)
-    return ~(a | b)
 
 
 @njit(cache=True)
@@ -147,7 +120,7 @@ def _fixed(sel, func, planes, work, out):
             row = 16 * layer + j
             f, a, b = func[row], sel[row, 0], sel[row, 1]
             for ln in range(LANES):
-                cur[j, 0, ln] = _bit_fn(f, prev[a, 0, ln], prev[b, 0, ln])
+                cur[j, 0, ln] = _bool_fn(f, prev[a, 0, ln], prev[b, 0, ln])
         prev, cur = cur, prev
     out[:] = 0
     for j in range(16):                          # the motor is the XOR of the 16 outputs

@@ -17,7 +17,7 @@ import numpy as np
 
 from .lfsr_model import LFSRModel
 
-__all__ = ["MAX_POINTS", "rate_from_bits", "GAUnitModel", "mutation_probability"]
+__all__ = ["MAX_POINTS", "rate_from_bits", "check_unit", "GAUnitModel", "mutation_probability"]
 
 MAX_POINTS = 4
 
@@ -33,6 +33,16 @@ def mutation_probability(length, pos_width, points, units=1):
     (Two points hitting the same bit cancel out; that second-order effect is ignored here as in
     the thesis.)"""
     return 1 - (1 - length / 2**pos_width) ** (points * units)
+
+
+def check_unit(length, pos_width):
+    """Validate a GA unit's parameters (shared by the model and :class:`hdl.ga_unit.GAUnit`)."""
+    if not isinstance(length, int) or length < 2:
+        raise ValueError(f"length must be an integer >= 2, not {length!r}")
+    if not isinstance(pos_width, int) or not 1 <= pos_width <= 32:
+        raise ValueError(f"pos_width must be an integer in 1..32, not {pos_width!r}")
+    if 2**pos_width < length:
+        raise ValueError(f"pos_width {pos_width} cannot address all {length} bits")
 
 
 class GAUnitModel:
@@ -51,12 +61,7 @@ class GAUnitModel:
     """
 
     def __init__(self, length, pos_width, lfsr=None, *, rate_from_chromosome=False):
-        if not isinstance(length, int) or length < 2:
-            raise ValueError(f"length must be an integer >= 2, not {length!r}")
-        if not isinstance(pos_width, int) or not 1 <= pos_width <= 32:
-            raise ValueError(f"pos_width must be an integer in 1..32, not {pos_width!r}")
-        if 2**pos_width < length:
-            raise ValueError(f"pos_width {pos_width} cannot address all {length} bits")
+        check_unit(length, pos_width)
         self.length = length
         self.pos_width = pos_width
         self.rate_from_chromosome = rate_from_chromosome

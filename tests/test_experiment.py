@@ -1,0 +1,77 @@
+"""Experiments: many recorded runs, statistics that match their runs, plots; and the CLI of the
+fast engine."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from host.cli import main
+from host.experiment import quartiles, run_experiment
+from host.runs import RunRecord
+
+
+def test_quartiles_of_small_samples():
+    assert quartiles([]) == (None, None, None)
+    assert quartiles([5]) == (5, 5, 5)
+    assert quartiles([1, 2, 3, 4, 5]) == (2, 3, 4)
+
+
+def test_an_experiment_records_every_run_and_summarises_them(tmp_path):
+    out, summary = run_experiment("ch8-1ms", runs=3, jobs=2, out=tmp_path / "exp")
+    variant = summary["variants"]["fixed"]
+    runs = summary["runs"]["fixed"]
+    assert [r["seed"] for r in runs] == [1, 2, 3] == variant["seeds"]
+    for r in runs:
+        log = RunRecord.open(r["run_dir"]).read_log()
+        assert log[-1]["generation"] == r["generations"] and log[-1]["best"] == 500_000
+    gens = sorted(r["generations"] for r in runs)
+    assert variant["success_rate"] == 1.0
+    assert variant["generations_q1_median_q3"][1] == gens[1]
+    for name in ("summary.json", "summary.md", "fitness_vs_generation.png",
+                 "fitness_vs_time.png"):
+        assert (out / name).stat().st_size > 0
+    assert json.loads((out / "summary.json").read_text())["experiment"] == "ch8-1ms"
+    with pytest.raises(FileExistsError, match="already holds an experiment"):
+        run_experiment("ch8-1ms", runs=1, out=out)
+
+
+def test_failed_runs_count_as_failures(tmp_path):
+    _, summary = run_experiment("fixed-vs-reducing", runs=1, out=tmp_path / "exp",
+                                max_generations=300)
+    for variant in summary["variants"].values():
+        assert variant["runs"] == 1 and variant["successes"] == 0
+        assert variant["generations_q1_median_q3"][1] is None
+
+
+def test_evolve_fast_json_summary(tmp_path, capsys):
+    assert main(["evolve", "--engine", "fast", "--system", "ch8", "--seed", "3",
+                 "--out", str(tmp_path / "run"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert {"generations", "best_fitness_ms", "success", "wall_s", "seed", "run_dir"} <= set(summary)
+    assert summary["success"] and summary["best_fitness_ms"] == 500_000
+    for name in ("log.jsonl", "best.chrom", "replay.jsonl", "evolution.png", "replay.png",
+                 "checkpoint.json"):
+        assert (tmp_path / "run" / name).exists()
+
+
+def test_only_fast_runs_resume(tmp_path, capsys):
+    assert main(["evolve", "--engine", "model", "--seed", "1", "--generations", "3",
+                 "--out", str(tmp_path / "m"), "--no-replay"]) == 0
+    assert main(["evolve", "--resume", str(tmp_path / "m")]) == 1
+    assert "only fast-engine runs can be resumed" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["evolve", "--engine", "fast"], "--seed is required"),
+    (["evolve", "--seed", "1", "--generations", "0"], "invalid positive integer value: '0'"),
+    (["evolve", "--seed", "1", "--target-ms", "400000"], "--target-ms must be at most 300000"),
+    (["experiment", "nope"], "invalid choice: 'nope'"),
+    (["experiment", "ch9", "--runs", "0"], "--runs must be at least 1"),
+])
+def test_bad_options_are_named(argv, needle):
+    proc = subprocess.run([sys.executable, "-m", "host.cli", *argv], capture_output=True,
+                          text=True)
+    assert proc.returncode != 0
+    assert needle in proc.stderr
