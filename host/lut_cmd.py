@@ -117,7 +117,10 @@ def _plots(task, result, run_dir):
         lut_plots.plot_beam_motion(run_dir / "motion.png", list(zip(labels, traces)),
                                    task.params, seconds=min(10.0, task.run_ms / 1000))
     else:
-        ends = [0, len(traces) - 1]
+        # Per side, the start held longest (the larger angle on a tie).
+        sides = (np.nonzero(task.starts_deg < 0)[0], np.nonzero(task.starts_deg > 0)[0])
+        ends = [max(side, key=lambda k: (len(traces[k]["t"]), abs(task.starts_deg[k])))
+                for side in sides]
         lut_plots.plot_pendulum_table(run_dir / "table.png", best,
                                       [(labels[k], traces[k]) for k in ends],
                                       title=f"Evolved pendulum table (starts +-{task.angles})")

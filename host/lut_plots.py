@@ -43,10 +43,10 @@ def _heat(ax, values, extent, vmin=-1, vmax=1):
                      extent=extent, interpolation="nearest")
 
 
-def plot_pendulum_table(path, table, traces, *, title="Evolved pendulum table"):
+def plot_pendulum_table(path, table, traces, *, seconds=3.0, title="Evolved pendulum table"):
     """The (13, 13) table as a heat map of the command u = (level - 5) / 5 over (omega, angle),
-    with the path of each ``(label, trace)`` drawn in table coordinates (saturated at the
-    table's edge, as the lookup sees it)."""
+    with the path of each ``(label, trace)`` over its first ``seconds`` drawn in table
+    coordinates (saturated at the table's edge, as the lookup sees it)."""
     angles, omegas = pendulum_axes_deg()
     da, dw = PENDULUM_ANGLE_STEP_DEG / 2, PENDULUM_OMEGA_STEP_DEG / 2
     fig, ax = plt.subplots(figsize=(7.5, 6))
@@ -57,9 +57,11 @@ def plot_pendulum_table(path, table, traces, *, title="Evolved pendulum table"):
             ax.text(omegas[j], angles[k], str(int(table[k, j])), ha="center", va="center",
                     fontsize=6, color="0.25")
     for n, (label, tr) in enumerate(traces):
-        w = np.clip(np.degrees(tr["omega"]), omegas[0] - dw * 0.9, omegas[-1] + dw * 0.9)
-        a = np.clip(np.degrees(tr["theta"]), angles[0] - da * 0.9, angles[-1] + da * 0.9)
-        ax.plot(w, a, color=f"C{n + 2}", lw=0.9, alpha=0.9, label=label)
+        early = tr["t"] <= seconds
+        w = np.clip(np.degrees(tr["omega"][early]), omegas[0] - dw * 0.9, omegas[-1] + dw * 0.9)
+        a = np.clip(np.degrees(tr["theta"][early]), angles[0] - da * 0.9, angles[-1] + da * 0.9)
+        ax.plot(w, a, color=f"C{n + 2}", lw=0.9, alpha=0.9,
+                label=f"{label}, first {min(seconds, tr['t'][-1]):g} s")
         ax.plot(w[:1], a[:1], "o", color=f"C{n + 2}", ms=5)
     fig.colorbar(im, ax=ax, label="command u (level 0 ... 10 printed)")
     ax.set_xlabel("angular velocity (deg/s; the edge columns also hold everything beyond)")
