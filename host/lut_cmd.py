@@ -90,7 +90,10 @@ def _options(args):
     if args.spread is not None and not 0 < args.spread < 90:
         raise ValueError(f"--spread must be between 0 and 90 degrees, got {args.spread:g}")
     keys = ("speeds", "pulse_ms", "start", "spread") if args.plant == "beam" else ("angles",)
-    return {k: given.get(k, _DEFAULTS[k]) for k in keys}
+    options = {k: given.get(k, _DEFAULTS[k]) for k in keys}
+    if options.get("start") == "hardware":
+        del options["spread"]
+    return options
 
 
 def make_task(plant, speeds=2, pulse_ms=4, start="lut", spread=12.0, angles=18):

@@ -63,6 +63,7 @@ def test_the_hardware_start_evolves_on_the_ch9_fitness(tmp_path, capsys):
                  "--out", str(tmp_path / "hw")]) == 0
     final = json.loads(capsys.readouterr().out)
     assert final["start"] == "hardware" and final["max_fitness_s"] == 300.0
+    assert "spread" not in final
     assert len(final["runs"][0]["best_per_start_s"]) == 1
     assert main(["lut", "--plant", "beam", "--start", "hardware", "--spread", "6", "--seed", "1",
                  "--out", str(tmp_path / "x")]) == 1
