@@ -67,21 +67,23 @@ def plot_evolution(path, runs, *, target_ms=None, title="Best fitness vs generat
                    log_x=False):
     """Best fitness over generations for one or more runs: ``runs`` is a list of
     ``(label, log entries)``."""
-    return _plot_best(path, runs, "generation", "generation", target_ms, title, log_x)
+    return _plot_best(path, runs, "generation", "generation", target_ms, title, log_x, floor=1)
 
 
 def plot_fitness_vs_time(path, runs, *, target_ms=None, title="Best fitness vs wall time"):
     """Best fitness over wall-clock time (the log's ``wall_s``) for one or more runs."""
-    return _plot_best(path, runs, "wall_s", "wall time (s)", target_ms, title, True)
+    return _plot_best(path, runs, "wall_s", "wall time (s)", target_ms, title, True,
+                      floor=1e-3)
 
 
-def _plot_best(path, runs, key, xlabel, target_ms, title, log_x):
+def _plot_best(path, runs, key, xlabel, target_ms, title, log_x, floor):
+    # (on a log axis, generation 0 and the first milliseconds are drawn at ``floor``)
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for label, log in runs:
         # A step plot of the best fitness only needs the entries where it changes.
         log = [e for i, e in enumerate(log)
                if i == 0 or i == len(log) - 1 or e["best"] != log[i - 1]["best"]]
-        xs = [max(e[key], 1e-3) if log_x else e[key] for e in log]
+        xs = [max(e[key], floor) if log_x else e[key] for e in log]
         ax.step(xs, [e["best"] / 1000 for e in log], where="post", lw=1.0, label=label)
     if target_ms:
         ax.axhline(target_ms / 1000, color="tab:red", lw=0.8, ls="--", label="target")
