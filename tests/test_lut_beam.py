@@ -160,6 +160,18 @@ def test_the_hardware_start_task_is_the_ch9_fitness():
         BeamTask(2, 8, start="ch9")
 
 
+@pytest.mark.parametrize("arch", ["fixed", "reducing"])
+def test_virtual_fpga_equivalent_tables_plug_straight_in(arch):
+    from sim.chromosome import get_architecture
+    from sim.vfpga_fast import equivalent_tables
+    rng = np.random.default_rng(SEED + 6)
+    chromosomes = rng.integers(0, 2, (4, get_architecture(arch).length))
+    tables = equivalent_tables(arch, chromosomes)
+    got = evaluate_bit_tables(tables)
+    assert got["hardware_ms"].tolist() == [table_fitness(P, t) for t in tables]
+    assert got["lut_ms"].tolist() == lut_fitness_ms(bit_moves(tables, P.step)).sum(1).tolist()
+
+
 def test_compare_tables_rows():
     bits = linear_table()
     rows = compare_tables({"linear 4 ms": bit_moves(bits, 2500),
