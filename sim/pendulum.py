@@ -24,8 +24,9 @@ A plant with ``stall_torque = 0`` has free wheels (no torque at all); the energy
 
 Integration: classical RK4 with a fixed step ``dt`` = 5 ms; the controller reads the state and
 sets ``u`` every ``control_steps`` = 2 steps (10 ms, zero-order hold). RK4 at 5 ms is within
-1e-6 rad of a 10 us reference over a 0.3 s fall (see the tests); the body's unstable time
-constant with braking motors is ~70 ms.
+1e-6 rad of a 10 us reference over a 0.3 s fall (see the tests). The upright robot is unstable
+with a time constant of 69 ms with free wheels (growth rate 14.5 1/s) and 139 ms with the motors
+braking (u = 0); the motors' back-EMF damps the wheels with a time constant of ~9 ms.
 """
 
 import math
