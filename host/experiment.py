@@ -20,7 +20,8 @@ from sim.systems import get_system
 
 from .runs import RunRecord
 
-__all__ = ["EXPERIMENTS", "add_arguments", "run", "run_experiment", "quartiles"]
+__all__ = ["EXPERIMENTS", "add_arguments", "run", "run_experiment", "quartiles",
+           "control_quality"]
 
 #: experiment -> (description, [(variant label, system name)])
 EXPERIMENTS = {
@@ -46,24 +47,38 @@ def quartiles(values):
 
 
 def _one_run(system, seed, out, max_generations, replay):
-    """One recorded fast-engine run (in a worker process); returns its summary."""
+    """One recorded fast-engine run (in a worker process); returns its summary, with the
+    control quality of its best controller."""
     from .evolve import run_fast
     spec = get_system(system)
     record = RunRecord.create("experiment", dict(system=system, engine="fast",
                                                  generations=max_generations,
                                                  spec=spec.to_dict()),
                               seed=seed, out=out)
-    _, summary, _ = run_fast(spec, seed, record=record, max_generations=max_generations,
-                             replay=replay)
+    engine, summary, _ = run_fast(spec, seed, record=record, max_generations=max_generations,
+                                  replay=replay)
+    summary["lut_7_starts_s"] = control_quality(spec, engine.parent)
     return summary
+
+
+def control_quality(spec, units):
+    """How well a controller generalises beyond the start it was evolved on: its fitness (s,
+    max 420) on the thesis' ch. 7 task (7 starts, beam level, ball at rest, 60 s each;
+    :func:`sim.lut_beam.evaluate_bit_tables`) at the system's beam speed."""
+    from sim.lut_beam import evaluate_bit_tables
+    from sim.vfpga_fast import equivalent_table
+    table = equivalent_table(spec.arch, spec.vfpga_config(units))
+    return float(evaluate_bit_tables(table, spec.beam)["lut_ms"]) / 1000.0
 
 
 def _variant_summary(runs):
     done = [r for r in runs if r["success"]]
     gens = quartiles(sorted(r["generations"] for r in done))
     walls = quartiles(sorted(r["wall_s"] for r in done))
+    quality = quartiles(sorted(r["lut_7_starts_s"] for r in done))
     return dict(runs=len(runs), successes=len(done), success_rate=len(done) / len(runs),
                 generations_q1_median_q3=gens, wall_s_q1_median_q3=walls,
+                lut_7_starts_s_q1_median_q3=quality,
                 median_simulated_ms=statistics.median(r["simulated_ms"] for r in runs),
                 seeds=[r["seed"] for r in runs])
 
@@ -71,7 +86,8 @@ def _variant_summary(runs):
 def _markdown(name, description, variants):
     lines = [f"# Experiment {name}", "", description, "",
              "| variant | runs | success | generations (q1 / median / q3) | "
-             "wall s (q1 / median / q3) |", "|---|---|---|---|---|"]
+             "wall s (q1 / median / q3) | ch. 7 task s (q1 / median / q3) |",
+             "|---|---|---|---|---|---|"]
 
     def fmt(triple, spec):
         return " / ".join("-" if v is None else format(v, spec) for v in triple)
@@ -79,7 +95,11 @@ def _markdown(name, description, variants):
     for label, s in variants.items():
         lines.append(f"| {label} | {s['runs']} | {s['successes']}/{s['runs']} | "
                      f"{fmt(s['generations_q1_median_q3'], ',.0f')} | "
-                     f"{fmt(s['wall_s_q1_median_q3'], '.2f')} |")
+                     f"{fmt(s['wall_s_q1_median_q3'], '.2f')} | "
+                     f"{fmt(s['lut_7_starts_s_q1_median_q3'], '.1f')} |")
+    lines += ["", "Control quality: the ch. 7 task is the lookup-table experiments' fitness "
+              "(7 starts over +-12 degrees, beam level, 60 s each, max 420 s) at the system's "
+              "beam speed, for the successful runs' best controllers."]
     return "\n".join(lines) + "\n"
 
 

@@ -26,6 +26,7 @@ def test_an_experiment_records_every_run_and_summarises_them(tmp_path):
     for r in runs:
         log = RunRecord.open(r["run_dir"]).read_log()
         assert log[-1]["generation"] == r["generations"] and log[-1]["best"] == 500_000
+        assert 0 <= r["lut_7_starts_s"] <= 420
     gens = sorted(r["generations"] for r in runs)
     assert variant["success_rate"] == 1.0
     assert variant["generations_q1_median_q3"][1] == gens[1]
