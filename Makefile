@@ -15,8 +15,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[synth]'
 	touch $(STAMP)
 
+# Test files run in parallel on all cores; one file's tests stay in one worker (they share
+# simulator build directories).
 test: $(STAMP)
-	$(PY) -m pytest $(PYTEST_ARGS)
+	$(PY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
 
 # The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
 # clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads

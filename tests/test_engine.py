@@ -22,9 +22,9 @@ CH9 = get_system("ch9")
 FIXED_CH9 = get_system("fixed-ch9")
 
 
-def _model(spec, seed, generations):
+def _model(spec, seed, generations, replay=True):
     program, _, rows = asyncio.run(run_evolution(ModelSystem(spec), spec, seed=seed,
-                                                 max_generations=generations))
+                                                 max_generations=generations, replay=replay))
     return program, rows
 
 
@@ -46,10 +46,18 @@ def test_engine_log_equals_the_clear_model(spec, seeds, generations):
 def test_a_whole_ch9_evolution_equals_the_clear_model():
     engine = FastEngine(CH9, 1)
     engine.run()
-    program, rows = _model(CH9, 1, None)
+    program, _ = _model(CH9, 1, None, replay=False)
     assert engine.success and program.success
     assert comparable(engine.log) == comparable(program.log)
-    assert replay_rows(CH9, list(engine.parent)) == rows
+
+
+def test_the_engine_replay_is_the_control_programs():
+    spec = CH9.with_(beam=CH9.beam.with_(max_fitness=5_000))
+    engine = FastEngine(spec, 2)
+    engine.run()
+    program, rows = _model(spec, 2, None)
+    assert engine.success and len(rows) == 5_001
+    assert replay_rows(spec, list(engine.parent)) == rows
 
 
 @pytest.mark.parametrize("neutral,resume", [(True, False), (False, True), (False, False)])

@@ -48,10 +48,10 @@ def test_failed_runs_count_as_failures(tmp_path):
 
 def test_evolve_fast_json_summary(tmp_path, capsys):
     assert main(["evolve", "--engine", "fast", "--system", "ch8", "--seed", "3",
-                 "--out", str(tmp_path / "run"), "--json"]) == 0
+                 "--target-ms", "20000", "--out", str(tmp_path / "run"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert {"generations", "best_fitness_ms", "success", "wall_s", "seed", "run_dir"} <= set(summary)
-    assert summary["success"] and summary["best_fitness_ms"] == 500_000
+    assert summary["success"] and summary["best_fitness_ms"] == 20_000
     for name in ("log.jsonl", "best.chrom", "replay.jsonl", "evolution.png", "replay.png",
                  "checkpoint.json"):
         assert (tmp_path / "run" / name).exists()

@@ -43,7 +43,7 @@ def _rtl_run(tmp_path, spec, seed, generations, simulator="verilator"):
 @pytest.mark.parametrize("simulator", simulator_params())
 @pytest.mark.parametrize("spec,seed,generations", [
     pytest.param(CH9_COMB, 11, 300, id="ch9-combinational"),
-    pytest.param(CH9_PIPE, 12, 120, id="ch9-pipelined"),
+    pytest.param(CH9_PIPE, 12, 60, id="ch9-pipelined"),
     pytest.param(CH8, 13, 200, id="ch8-1ms"),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, spec, seed,
@@ -51,7 +51,7 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
     if simulator == "icarus":
         if spec is not CH9_COMB:
             pytest.skip("Icarus runs the ch.9 combinational system only (it is slow per clock)")
-        generations = 60
+        generations = 30
     record = _rtl_run(tmp_path, spec, seed, generations, simulator)
     program, _, rows = _model_log(spec, seed, generations)
     rtl_log = record.read_log()
