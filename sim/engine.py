@@ -29,7 +29,7 @@ import time
 import numpy as np
 from numba import njit
 
-from .beam_fast import bin_index, next_state
+from .beam_fast import bin_index, next_state, params_tuple
 from .chromosome import get_architecture
 from .engine_vfpga import (ARCH_CODES, LANES, decoded_buffers, input_planes, motor_plane,
                            plane_bit)
@@ -374,12 +374,7 @@ class FastEngine:
         self.neutral, self.resume = bool(neutral), bool(resume)
         arch = get_architecture(spec.arch)
         self._vfpga = (np.int64(ARCH_CODES[arch.name]), input_planes(), *decoded_buffers())
-        p = spec.beam
-        self._beam_args = (np.int64(p.start_x), np.int64(p.start_v), np.int64(p.start_b),
-                           np.int64(p.step), np.int64(p.limit), np.int64(p.stop_left),
-                           np.int64(p.stop_right), np.int64(p.max_fitness),
-                           np.array(p.ball_edges, np.int64), np.array(p.speed_edges, np.int64),
-                           np.array(p.beam_edges, np.int64))
+        self._beam_args = params_tuple(spec.beam)
         self._config = np.zeros(arch.length, np.uint8)
         shape = (spec.units, spec.unit_length)
         self.parent = np.zeros(shape, np.uint8)
