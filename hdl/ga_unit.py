@@ -6,7 +6,7 @@ from amaranth.lib.wiring import In, Out
 
 from sim.ga_model import MAX_POINTS, check_unit
 
-__all__ = ["GAUnit"]
+__all__ = ["GAUnit", "system_ga_lines"]
 
 
 class GAUnit(wiring.Component):
@@ -155,3 +155,15 @@ class GAUnit(wiring.Component):
             m.d.sync += index.eq(index + 1)
         m.d.comb += self.ser_data.eq(self.parent.bit_select(index, 1))
         return m
+
+
+def system_ga_lines():
+    """The GA control lines every system exposes to its control program: the LFSR seed and its
+    load strobe, and the GA commands (reset, mutate, replace) of thesis Fig. 9-3."""
+    return {
+        "seed":      In(32),
+        "seed_load": In(1),
+        "ga_reset":  In(1),
+        "mutate":    In(1),
+        "replace":   In(1),
+    }

@@ -5,7 +5,7 @@ from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
 from sim.systems import SystemSpec, get_system
-from .ga_unit import GAUnit
+from .ga_unit import GAUnit, system_ga_lines
 from .layouts import SensorWord
 from .lfsr import LFSR
 from .vfpga_fixed import FixedLayerVFPGA
@@ -50,11 +50,7 @@ class SoftwareSimulationSystem(wiring.Component):
                              f"fixed-layer GA units), not {spec!r}")
         self._spec = spec
         super().__init__({
-            "seed":      In(32),
-            "seed_load": In(1),
-            "ga_reset":  In(1),
-            "mutate":    In(1),
-            "replace":   In(1),
+            **system_ga_lines(),
             "ser_unit":  In(2),
             "ser_reset": In(1),
             "ser_clk":   In(1),

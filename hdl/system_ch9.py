@@ -6,7 +6,7 @@ from amaranth.lib.wiring import In, Out
 
 from sim.systems import SystemSpec, get_system
 from .beam_simulator import BeamSimulator
-from .ga_unit import GAUnit
+from .ga_unit import GAUnit, system_ga_lines
 from .layouts import SensorWord
 from .lfsr import LFSR
 from .vfpga_reducing import ReducingLayerVFPGA
@@ -61,11 +61,7 @@ class HardwareSimulationSystem(wiring.Component):
                              f"reducing-layer GA unit), not {spec!r}")
         self._spec = spec
         super().__init__({
-            "seed":      In(32),
-            "seed_load": In(1),
-            "ga_reset":  In(1),
-            "mutate":    In(1),
-            "replace":   In(1),
+            **system_ga_lines(),
             "rate":      In(2),
             "sim_reset": In(1),
             "single":    In(1),
