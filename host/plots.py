@@ -30,7 +30,7 @@ def plot_free_roll(path, curves, *, edges=(), stops=(), title="Free roll from re
         ax.axhline(e / 1e4, color="0.85", lw=0.7, zorder=0)
     for s in stops:
         ax.axhline(s / 1e4, color="tab:red", lw=0.8, ls="--", zorder=0)
-    ref_label, ref_t, ref_x = curves[0]
+    ref_label, _, ref_x = curves[0]
     for label, t, x in curves:
         ax.plot(t, [v / 1e4 for v in x], label=label, lw=1.4)
     for label, t, x in curves[1:]:
