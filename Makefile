@@ -44,7 +44,7 @@ synth: $(STAMP)
 	$(VENV)/bin/evohw synth --pnr beam_simulator system_ch9 system_ch9_comb system_ch8 $(SYNTH_ARGS)
 
 calibrate: $(STAMP)
-	$(PY) -m sim.calibrate
+	$(PY) -m sim.beam.calibrate
 
 clean:
 	rm -rf build .pytest_cache

@@ -1,23 +1,33 @@
-"""The `evohw` command line."""
+"""The `evohw` command line.
+
+Each command is a module of :mod:`host.commands` with ``add_arguments(parser)`` and
+``run(args)``. Only the module of the command being run is imported (by name, from
+:data:`COMMANDS`), so ``evohw --help`` answers at once and a command loads only the libraries it
+needs (numba, Amaranth, cocotb and matplotlib each take a large fraction of a second).
+"""
 
 import argparse
+import importlib
 import sys
 
-from . import bench, evolve_cmd, experiment, freeroll, lut_cmd, verilog_cmd
-from . import synth, vfpga_cmd
+__all__ = ["main", "build_parser", "COMMANDS"]
 
-__all__ = ["main", "build_parser"]
-
-_COMMANDS = {
-    "freeroll": (freeroll, "the discretised free roll from reset, like thesis Table 9-3"),
-    "evolve": (evolve_cmd, "evolve a controller on one of the thesis' systems"),
-    "experiment": (experiment, "many seeded runs of a thesis experiment on the fast engine, "
-                               "with statistics and plots"),
-    "verilog": (verilog_cmd, "write the systems' Verilog for a real FPGA under build/verilog/"),
-    "vfpga": (vfpga_cmd, "virtual-FPGA chromosome files: LE table, equivalent lookup table"),
-    "synth": (synth, "Yosys synth_ecp5 of the designs, cell counts"),
-    "bench": (bench, "measured speed figures of models, simulators and engines"),
-    "lut": (lut_cmd, "evolve lookup-table controllers (pendulum, beam) with the software GA"),
+#: command -> (module, one-line help)
+COMMANDS = {
+    "freeroll": ("host.commands.freeroll",
+                 "the discretised free roll from reset, like thesis Table 9-3"),
+    "evolve": ("host.commands.evolve", "evolve a controller on one of the thesis' systems"),
+    "experiment": ("host.commands.experiment",
+                   "many seeded runs of a thesis experiment on the fast engine, with statistics "
+                   "and plots"),
+    "verilog": ("host.commands.verilog",
+                "write the systems' Verilog for a real FPGA under build/verilog/"),
+    "vfpga": ("host.commands.vfpga",
+              "virtual-FPGA chromosome files: LE table, equivalent lookup table"),
+    "synth": ("host.commands.synth", "Yosys synth_ecp5 of the designs, cell counts"),
+    "bench": ("host.commands.bench", "measured speed figures of models, simulators and engines"),
+    "lut": ("host.commands.lut",
+            "evolve lookup-table controllers (pendulum, beam) with the software GA"),
 }
 
 
@@ -32,22 +42,33 @@ class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         return super()._get_help_string(action)
 
 
-def build_parser():
+def build_parser(commands=None):
+    """The parser; the arguments of ``commands`` (default: all) are added, the other commands
+    are listed by name and help only."""
     parser = argparse.ArgumentParser(
         prog="evohw",
         description="Evolvable robotic controllers in synthesizable hardware.",
         formatter_class=_HelpFormatter)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name, (module, help_text) in _COMMANDS.items():
+    for name, (module_name, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text,
                            formatter_class=_HelpFormatter)
-        module.add_arguments(p)
-        p.set_defaults(handler=module.run)
+        if commands is None or name in commands:
+            module = importlib.import_module(module_name)
+            module.add_arguments(p)
+            p.set_defaults(handler=module.run)
     return parser
 
 
+def _command(argv):
+    """The command named in ``argv`` (its first word that is not an option), if any."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command(argv)
+    args = build_parser([command] if command in COMMANDS else ()).parse_args(argv)
     try:
         return args.handler(args)
     except KeyboardInterrupt:

@@ -1,206 +1,54 @@
-"""One recorded evolution: on a control-program backend (model, RTL) or on the fast engine.
+"""One recorded evolution from start to finish: the run directory, the engine's run, the plots
+and the summary. ``evohw evolve`` is this module behind a command line."""
 
-Either way the run directory receives ``log.jsonl`` (one line per generation, as it goes),
-``best.chrom`` (the best chromosome in the codec's file format, ch.8 rate bits as comments),
-``units.npy``, ``replay.jsonl`` (the final run state by state) and ``summary.json``; the fast
-engine also keeps ``checkpoint.json`` so a run can be resumed exactly.
-"""
+from host.engines import make_engine
+from host.plots.evolution import plot_evolution, plot_replay
+from host.runs import RunRecord
+from params.systems import SystemSpec
 
-import hashlib
-import json
-import time
-
-import numpy as np
-
-from sim.beam_model import BeamModel
-from sim.chromosome import write_chromosome
-from sim.engine import FastEngine
-from sim.ga_model import rate_from_bits
-from sim.vfpga_fast import equivalent_table
-
-from .control import ControlProgram, Observation
-from .runs import RunFileError
-
-__all__ = ["run_evolution", "run_fast", "summarize", "replay_rows", "CheckpointError",
-           "write_checkpoint", "read_checkpoint"]
-
-_CHECKPOINT = "checkpoint.json"
-_CHECKPOINT_FORMAT = "evohw-checkpoint 1"
+__all__ = ["create_run", "open_run", "evolve"]
 
 
-class CheckpointError(RunFileError):
-    """A checkpoint is missing, truncated, corrupt or does not fit its run."""
+def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
+    """A new run directory for an evolution of ``spec`` from ``seed`` on ``engine`` (a
+    :class:`host.engines.Engine`), its configuration written."""
+    config = dict(system=spec.name, engine=engine.name,
+                  **{k: getattr(engine, k) for k in engine.options},
+                  generations=generations, replay=replay, spec=spec.to_dict())
+    return RunRecord.create("evolve", config, seed=seed, out=out)
 
 
-def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, simulated_ms,
-              cycles=None):
-    """The JSON summary of a finished run. ``simulated_ms`` is the total simulated time of all
-    evaluations (the sum of the fitnesses); ``cycles`` the clocks a clocked backend simulated."""
-    return dict(system=spec.name, seed=seed, generations=generations, evaluations=evaluations,
-                best_fitness_ms=int(best), success=best >= target_ms, target_ms=target_ms,
-                wall_s=round(wall_s, 3), cycles=cycles, simulated_ms=simulated_ms)
+def open_run(run_dir):
+    """``(record, spec, seed, engine, generations, replay)`` of an interrupted run, to resume
+    it with the options it was started with; ValueError if its engine cannot resume."""
+    record = RunRecord.open(run_dir)
+    config = record.config["config"]
+    engine = make_engine(config.get("engine"),
+                         **{k: v for k, v in config.items() if v is not None})
+    if not engine.resumable:
+        raise ValueError(f"{run_dir}: only fast-engine runs can be resumed (this one ran on "
+                         f"{config.get('engine')!r})")
+    return (record, SystemSpec.from_dict(config["spec"]), record.config["seed"], engine,
+            config.get("generations"), config.get("replay", True))
 
 
-def replay_rows(spec, units):
-    """The run of the best controller from reset, state by state, computed by the clear model:
-    the rows the control program's replay reads from the hardware."""
-    table = equivalent_table(spec.arch, spec.vfpga_config(units))
-    beam = BeamModel(spec.beam)
-    rows = []
-    while True:
-        ball, speed, beam_bin = beam.fields
-        motor = int(table[ball, beam_bin, speed])
-        s = beam.state
-        rows.append(Observation(beam.fitness, s.x, s.v, s.b, beam.word, motor,
-                                int(beam.done)).row())
-        if beam.done:
-            return rows
-        beam.step(motor)
-
-
-def _write_results(record, spec, seed, units, best, rows, summary):
-    comments = [f"system {spec.name}, seed {seed}, fitness {best} ms"]
-    if spec.rate_from_chromosome:
-        comments += [f"unit {k} rate bits {u[-2]}{u[-1]} (rate {rate_from_bits(u)})"
-                     for k, u in enumerate(units)]
-    write_chromosome(record.path("best.chrom"), spec.arch, spec.vfpga_config(units),
-                     comments=comments)
-    np.save(record.path("units.npy"), np.array(units, np.uint8))
-    if rows is not None:
-        with open(record.path("replay.jsonl"), "w") as f:
-            for row in rows:
-                f.write(json.dumps(row, separators=(",", ":")) + "\n")
-    summary["run_dir"] = str(record.dir)
+def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,
+           should_stop=None, resume=False):
+    """Run the evolution into ``record`` and draw its plots (``evolution.png`` and, when the
+    final controller was replayed, ``replay.png``). Returns ``(summary, replay rows)``, or
+    ``(None, None)`` when the run was stopped by ``should_stop`` before it finished."""
+    summary, rows = engine.run(spec, seed, record, max_generations=generations, replay=replay,
+                               on_generation=on_generation, should_stop=should_stop,
+                               resume=resume)
+    if summary is None:
+        return None, None
+    summary["engine"] = engine.name
+    plot_evolution(record.path("evolution.png"), [(f"seed {seed}", record.read_log())],
+                   target_ms=spec.target_ms, title=f"{spec.name}: best fitness vs generation")
+    if rows:
+        plot_replay(record.path("replay.png"), rows,
+                    title=f"{spec.name}, seed {seed}: replay of the final controller "
+                          f"({summary['best_fitness_ms']:,} ms)",
+                    stops=(spec.beam.stop_left, spec.beam.stop_right))
     record.finish(summary)
-
-
-async def run_evolution(hw, spec, *, seed, record=None, target_ms=None, max_generations=None,
-                        replay=True, on_generation=None):
-    """Evolve with the control program on backend ``hw``, read the chromosome back (checked
-    against the model's parent), replay, and with a :class:`host.runs.RunRecord` record it all.
-    Returns ``(program, summary, replay rows or None)``."""
-    t0 = time.perf_counter()
-
-    def on_entry(entry):
-        if record is not None:
-            record.log(entry)
-        if on_generation is not None:
-            on_generation(entry)
-
-    program = ControlProgram(hw, spec, seed=seed, target_ms=target_ms,
-                             max_generations=max_generations, on_generation=on_entry)
-    await program.evolve()
-    units = await program.read_back()           # raises if the hardware disagrees with the model
-    rows = await program.replay() if replay and program.log[-1]["accepted"] else None
-    log = program.log
-    summary = summarize(spec, seed, generations=log[-1]["generation"], evaluations=len(log),
-                        best=program.best, target_ms=program.target_ms,
-                        wall_s=time.perf_counter() - t0,
-                        simulated_ms=sum(e["fitness"] for e in log), cycles=hw.cycles)
-    summary["readback_ok"] = True
-    if record is not None:
-        _write_results(record, spec, seed, units, program.best, rows, summary)
-    return program, summary, rows
-
-
-# --- the fast engine, with checkpoints ------------------------------------------------------------
-
-def write_checkpoint(record, engine):
-    """Write the engine's state atomically, with a checksum of its content."""
-    state = engine.state_dict()
-    digest = hashlib.sha256(json.dumps(state, sort_keys=True).encode()).hexdigest()
-    record.write_json(_CHECKPOINT, dict(format=_CHECKPOINT_FORMAT, sha256=digest, state=state))
-
-
-def read_checkpoint(record):
-    """The checked state of a run's checkpoint; :class:`CheckpointError` names what is wrong."""
-    path = record.path(_CHECKPOINT)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise CheckpointError(f"{path}: cannot read: {exc.strerror}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise CheckpointError(f"{path}: truncated or corrupt (JSON error at line {exc.lineno}: "
-                              f"{exc.msg}); nothing was changed") from None
-    if not isinstance(data, dict) or data.get("format") != _CHECKPOINT_FORMAT \
-            or not isinstance(data.get("state"), dict):
-        raise CheckpointError(f"{path}: not an {_CHECKPOINT_FORMAT!r} file; nothing was changed")
-    digest = hashlib.sha256(json.dumps(data["state"], sort_keys=True).encode()).hexdigest()
-    if digest != data.get("sha256"):
-        raise CheckpointError(f"{path}: checksum mismatch, the file is corrupt; nothing was "
-                              f"changed")
-    return data["state"]
-
-
-def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_generation=None,
-             checkpoint_every=None, should_stop=None, resume=False):
-    """Evolve on the fast engine. ``on_generation`` sees the last entry of each compiled chunk
-    (for progress). With ``record`` everything is recorded and, every
-    ``checkpoint_every`` generations and when ``should_stop()`` turns true, a checkpoint is
-    written. ``resume=True`` continues the run in ``record`` from its checkpoint: the log is cut
-    back to the checkpoint's generation and the run goes on exactly as if never stopped.
-
-    Returns ``(engine, summary or None, replay rows or None)``; the summary is None when the
-    run was stopped by ``should_stop`` before finishing.
-    """
-    if resume:
-        state = read_checkpoint(record)
-        log = record.read_log()
-        n = state.get("log_entries")
-        if not isinstance(n, int) or n > len(log):
-            raise CheckpointError(f"{record.path(_CHECKPOINT)}: expects {n} log entries, "
-                                  f"{record.path('log.jsonl')} has {len(log)}; nothing was "
-                                  f"changed")
-        try:
-            engine = FastEngine.from_state_dict(state, log[:n])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise CheckpointError(f"{record.path(_CHECKPOINT)}: does not fit this run: "
-                                  f"{exc}; nothing was changed") from None
-        record.truncate_log(n)
-    else:
-        engine = FastEngine(spec, seed)
-
-    def on_chunk(chunk):
-        if isinstance(chunk, list):                 # generation 0, a dict
-            entries, text = chunk, None
-        else:
-            entries, text = None, chunk.jsonl()
-        if record is not None:
-            if text is None:
-                record.log_many(entries)
-            else:
-                record.log_text(text)
-        if on_generation is not None:
-            on_generation(entries[-1] if entries else dict(
-                generation=engine.generation, best=engine.best))
-
-    stopped = False
-    while not engine.success and (max_generations is None
-                                  or engine.n_entries < max_generations):
-        limit = max_generations
-        if checkpoint_every and record is not None:
-            step = engine.n_entries + checkpoint_every - engine.n_entries % checkpoint_every
-            limit = step if limit is None else min(limit, step)
-        engine.run(limit, on_chunk=on_chunk, should_stop=should_stop)
-        if record is not None and checkpoint_every:
-            write_checkpoint(record, engine)
-        if should_stop is not None and should_stop():
-            stopped = True
-            break
-    if record is not None and (checkpoint_every or stopped):
-        write_checkpoint(record, engine)
-    if stopped:
-        return engine, None, None
-    units = [u.copy() for u in engine.parent]
-    rows = replay_rows(spec, units) if replay else None
-    # wall time of the whole run, earlier sessions of a resumed run included
-    summary = summarize(engine.spec, engine.seed, generations=engine.generation,
-                        evaluations=engine.n_entries, best=engine.best,
-                        target_ms=engine.target_ms, wall_s=engine.wall_s,
-                        simulated_ms=engine.simulated_ms)
-    summary["steps_simulated"] = engine.stats.steps_simulated
-    if record is not None:
-        _write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)
-    return engine, summary, rows
+    return summary, rows

@@ -16,12 +16,14 @@ from pathlib import Path
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from sim.systems import get_system
+from host.evolution import run_fast
+from host.plots.evolution import plot_evolution, plot_fitness_vs_time
+from host.runs import RunRecord
+from params.systems import get_system
+from sim.lut.beam import evaluate_bit_tables
+from sim.vfpga.fast import equivalent_table
 
-from .runs import RunRecord
-
-__all__ = ["EXPERIMENTS", "add_arguments", "run", "run_experiment", "quartiles",
-           "control_quality"]
+__all__ = ["EXPERIMENTS", "run_experiment", "quartiles", "control_quality"]
 
 #: experiment -> (description, [(variant label, system name)])
 EXPERIMENTS = {
@@ -31,7 +33,8 @@ EXPERIMENTS = {
                 [("fixed", "ch8-1ms")]),
     "ch8-2ms": ("fixed layer, four GA units, target 500 s, a motor pulse every 2 ms",
                 [("fixed", "ch8-2ms")]),
-    "fixed-vs-reducing": ("both architectures on the ch.9 simulation and GA (SPEC section 7)",
+    "fixed-vs-reducing": ("both architectures on the ch.9 simulation and GA (the thesis' open "
+                          "question)",
                           [("reducing", "ch9"), ("fixed", "fixed-ch9")]),
 }
 
@@ -49,7 +52,6 @@ def quartiles(values):
 def _one_run(system, seed, out, max_generations, replay):
     """One recorded fast-engine run (in a worker process); returns its summary, with the
     control quality of its best controller."""
-    from .evolve import run_fast
     spec = get_system(system)
     record = RunRecord.create("experiment", dict(system=system, engine="fast",
                                                  generations=max_generations,
@@ -64,9 +66,7 @@ def _one_run(system, seed, out, max_generations, replay):
 def control_quality(spec, units):
     """How well a controller generalises beyond the start it was evolved on: its fitness (s,
     max 420) on the thesis' ch. 7 task (7 starts, beam level, ball at rest, 60 s each;
-    :func:`sim.lut_beam.evaluate_bit_tables`) at the system's beam speed."""
-    from sim.lut_beam import evaluate_bit_tables
-    from sim.vfpga_fast import equivalent_table
+    :func:`sim.lut.beam.evaluate_bit_tables`) at the system's beam speed."""
     table = equivalent_table(spec.arch, spec.vfpga_config(units))
     return float(evaluate_bit_tables(table, spec.beam)["lut_ms"]) / 1000.0
 
@@ -150,7 +150,6 @@ def run_experiment(name, *, runs, jobs=1, out=None, seed_base=1, max_generations
 
 
 def _plots(out, name, results):
-    from .plots import plot_evolution, plot_fitness_vs_time
     logs = []
     for label, runs in results.items():
         for r in runs:
@@ -162,35 +161,3 @@ def _plots(out, name, results):
                    title=f"{name}: best fitness vs generation", log_x=True)
     plot_fitness_vs_time(out / "fitness_vs_time.png", logs, target_ms=target,
                          title=f"{name}: best fitness vs wall time (fast engine, one core)")
-
-
-def add_arguments(parser):
-    parser.add_argument("name", choices=tuple(EXPERIMENTS), metavar="NAME",
-                        help="; ".join(f"{k}: {v[0]}" for k, v in EXPERIMENTS.items()))
-    parser.add_argument("--runs", type=int, default=10, help="seeded runs per variant")
-    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
-    parser.add_argument("--out", type=Path, metavar="DIR",
-                        help="experiment directory (default: runs/experiment-NAME-<time>)")
-    parser.add_argument("--seed-base", type=int, default=1, help="first seed")
-    parser.add_argument("--max-generations", type=int, default=5_000_000,
-                        help="a run that has not reached the target by then counts as failed")
-    parser.add_argument("--replay", action="store_true",
-                        help="also write each run's replay (slow: 300,000 rows per run)")
-    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-
-
-def run(args):
-    for flag in ("runs", "jobs", "max_generations"):
-        if getattr(args, flag) < 1:
-            raise ValueError(f"--{flag.replace('_', '-')} must be at least 1")
-    console = Console(stderr=args.json)
-    out, summary = run_experiment(args.name, runs=args.runs, jobs=args.jobs, out=args.out,
-                                  seed_base=args.seed_base,
-                                  max_generations=args.max_generations, replay=args.replay,
-                                  console=console)
-    if args.json:
-        print(json.dumps({k: v for k, v in summary.items() if k != "runs"}))
-    else:
-        console.print((out / "summary.md").read_text())
-        console.print(f"records and plots: {out}/")
-    return 0

@@ -1,9 +1,9 @@
 """Two-wheeled mobile inverted pendulum on one axis: parameters, equations, RK4, LQR reference.
 
-The thesis (ch. 7) published no parameter values for its robot, so this is a plausible small
-robot (SPEC section 6.1, "Open choices"). Generalised coordinates: the body's tilt ``theta``
-from upright (rad, positive = leaning towards +x) and the wheel-axle position ``x`` (m); the
-wheels roll without slipping, so the wheel angle is ``x / r`` (same sense as ``theta``).
+The thesis (ch. 7) published no parameter values for its robot, so this is a plausible small robot
+(docs/lookup-tables.md, Pendulum; docs/choices.md). Generalised coordinates: the body's tilt
+``theta`` from upright (rad, positive = leaning towards +x) and the wheel-axle position ``x`` (m);
+the wheels roll without slipping, so the wheel angle is ``x / r`` (same sense as ``theta``).
 
 Lagrange's equations with the motor torque ``T`` acting between body and wheels (it turns the
 wheels forwards and the body backwards, work ``T d(x/r - theta)``)::

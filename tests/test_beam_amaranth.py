@@ -6,14 +6,14 @@ import pytest
 from amaranth.hdl import Const
 from amaranth.sim import Simulator
 
-from hdl.beam_math import BeamMath
-from hdl.beam_simulator import BeamSimulator
-from hdl.clock_speed import ClockSpeedUnit
-from hdl.completion import CompletionUnit
-from hdl.sensor_encoder import SensorEncoder
-from sim.beam_model import BeamState, sensor_word
-from sim.beam_params import STEPS, BeamParams
-from sim.beam_vectors import OUTPUTS, beam_vectors, first_mismatch
+from hdl.beam.clock_speed import ClockSpeedUnit
+from hdl.beam.completion import CompletionUnit
+from hdl.beam.math_unit import BeamMath
+from hdl.beam.sensor_encoder import SensorEncoder
+from hdl.beam.simulator import BeamSimulator
+from params.beam import STEPS, BeamParams
+from sim.beam.model import BeamState, sensor_word
+from sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
 
 
 def _simulate(dut, bench):

@@ -2,10 +2,10 @@
 
 import pytest
 
-from hdl.beam_simulator import BeamSimulator
-from sim.beam_params import STEPS, BeamParams
-from sim.runner import run_bench
-from tests.conftest import simulator_params
+from hdl.designs import DESIGNS
+from params.beam import STEPS, BeamParams
+from sim.toolchain.cocotb_runner import run_bench
+from tests.support import simulator_params
 
 # >= 20 seeded vector sets of >= 2,000 clocks for every STEP value (the vectors reset after each
 # fall, so every set holds many runs).
@@ -14,8 +14,8 @@ CYCLES = 2000
 
 
 def _run(simulator, params, seeds, cycles, testcase=None):
-    run_bench(BeamSimulator(params), name="beam_simulator", design_key=params.to_dict(),
-              bench_module="sim.benches.beam_bench", simulator=simulator, testcase=testcase,
+    run_bench(DESIGNS["beam_simulator"], params, bench_module="sim.benches.beam_bench",
+              simulator=simulator, testcase=testcase,
               config=dict(params=params.to_dict(), seeds=seeds, cycles=cycles))
 
 

@@ -2,22 +2,35 @@
 
 import numpy as np
 import pytest
+from amaranth.hdl import Shape
 
-from hdl.layouts import SensorWord, field_span
-from sim.beam_fast import BeamBatch
-from sim.beam_model import (BeamModel, BeamState, bin_index, decode_sensor_word, freeroll_rows,
-                            next_state, sensor_fields, sensor_word, wrap_s32)
-from sim.beam_params import EQ, STEPS, BeamParams, reachable_bounds
-from sim.beam_vectors import balancing_motor, beam_vectors
-from sim.thesis_data import TABLE_9_3
+from hdl.layouts import SensorWord
+from params.beam import EQ, STEPS, BeamParams, reachable_bounds
+from params.sensors import field_span
+from params.thesis import TABLE_9_3
+from sim.beam.fast import BeamBatch
+from sim.beam.model import (
+    BeamModel,
+    BeamState,
+    bin_index,
+    decode_sensor_word,
+    freeroll_rows,
+    next_state,
+    sensor_fields,
+    sensor_word,
+    wrap_s32,
+)
+from sim.beam.vectors import balancing_motor, beam_vectors
 
 WIDE = dict(stop_left=-1_000_000, stop_right=1_000_000)   # no end-stop in the way
 
 
 def test_sensor_word_bit_order_is_the_documented_one():
     # ball bits 0-18, speed bits 19-21, beam bits 22-31
-    assert [field_span(SensorWord, f) for f in ("ball", "speed", "beam")] \
+    assert [field_span(f) for f in ("ball", "speed", "beam")] \
         == [(0, 19), (19, 3), (22, 10)]
+    assert [(SensorWord[f].offset, Shape.cast(SensorWord[f].shape).width)
+            for f in ("ball", "speed", "beam")] == [(0, 19), (19, 3), (22, 10)]
     p = BeamParams()
     s = BeamState(p.start_x, 0, p.start_b)                    # ball 0, speed 1, beam 9
     assert sensor_word(s, p) == (1 << 0) | (1 << 20) | (1 << 31)
@@ -74,7 +87,7 @@ def test_end_stops_finish_and_freeze():
         model.step(0)                       # driven left from reset
     assert model.finished and not model.capped
     assert model.state.x < p.stop_left
-    assert 250 <= model.fitness <= 300      # SPEC: "after roughly 250-300 ms"
+    assert 250 <= model.fitness <= 300      # the thesis: "after roughly 250-300 ms"
     frozen = (model.state, model.fitness)
     model.step(1)
     assert (model.state, model.fitness) == frozen
@@ -207,7 +220,7 @@ def test_params_round_trip_through_a_dict():
 
 
 def test_sensor_table_order_matches_the_sensor_word():
-    from sim.sensor_table import TABLE_SHAPE, flat_index, reachable_words
+    from params.sensors import TABLE_SHAPE, flat_index, reachable_words
     words = reachable_words()
     assert len(set(words.tolist())) == len(words) == 570
     for ball, beam, speed in [(0, 0, 0), (18, 9, 2), (4, 7, 1)]:
@@ -217,8 +230,8 @@ def test_sensor_table_order_matches_the_sensor_word():
 
 @pytest.mark.parametrize("seed", range(6))
 def test_table_fitness_equals_stepping_the_clear_model(seed):
-    from sim.beam_fast import table_fitness
-    from sim.sensor_table import TABLE_SHAPE
+    from params.sensors import TABLE_SHAPE
+    from sim.beam.fast import table_fitness
     rng = np.random.default_rng(seed)
     # Random tables fall off fast; a table biased towards balancing (motor = 1 on the left,
     # 0 on the right, with random noise) runs longer.
@@ -235,7 +248,7 @@ def test_table_fitness_equals_stepping_the_clear_model(seed):
 
 
 def test_the_hand_made_linear_table_reaches_the_cap():
-    from sim.beam_fast import table_fitness
-    from sim.reference_controllers import linear_table
+    from sim.beam.fast import table_fitness
+    from sim.beam.reference import linear_table
     assert table_fitness(BeamParams(), linear_table()) == 300_000
     assert table_fitness(BeamParams(), 1 - linear_table()) < 1_000      # the inverse falls off

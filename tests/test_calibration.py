@@ -2,8 +2,8 @@
 
 import pytest
 
-from sim.beam_params import BeamParams
-from sim.calibrate import calibrate, residual_table, roundest_in
+from params.beam import BeamParams
+from sim.beam.calibrate import calibrate, residual_table, roundest_in
 
 
 def test_the_fit_reproduces_the_committed_constants():

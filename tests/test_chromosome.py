@@ -3,10 +3,23 @@
 import numpy as np
 import pytest
 
-from sim.chromosome import (FIXED, REDUCING, LogicElement, as_chromosome, bits_to_int, decode,
-                            encode, format_chromosome, get_architecture, input_name,
-                            int_to_bits, join_layers, parse_chromosome, random_chromosome,
-                            read_chromosome, split_layers, write_chromosome)
+from params.sensors import input_name
+from params.vfpga import FIXED, REDUCING, get_architecture
+from sim.vfpga.codec import (
+    LogicElement,
+    as_chromosome,
+    bits_to_int,
+    decode,
+    encode,
+    format_chromosome,
+    int_to_bits,
+    join_layers,
+    parse_chromosome,
+    random_chromosome,
+    read_chromosome,
+    split_layers,
+    write_chromosome,
+)
 
 ARCHS = [pytest.param(FIXED, id="fixed"), pytest.param(REDUCING, id="reducing")]
 

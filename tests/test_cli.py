@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from host.cli import main
-from sim.thesis_data import TABLE_9_3
+from params.thesis import TABLE_9_3
 
 
 def test_freeroll_json_reproduces_table_9_3_within_15_ms(capsys):

@@ -2,13 +2,13 @@
 
 import numpy as np
 
-from sim.beam_model import BeamModel
-from sim.beam_params import BeamParams
-from sim.continuous import A, K_B, K_X, accel, free_roll
+from params.beam import BeamParams
+from sim.beam.continuous import K_B, K_X, A, accel, free_roll
+from sim.beam.model import BeamModel
 
 
 def test_small_angle_form_is_the_sensor_unit_equation():
-    # a = 12 x + 2.8 b (SPEC 1.1)
+    # a = 12 x + 2.8 b (docs/beam.md, Continuous model)
     assert np.isclose(accel(1.0, 0.0, linear=True), 12.0)
     assert np.isclose(accel(0.0, 1.0, linear=True), 2.8)
     # the start tilt of +900,000 (90 pulses) is the thesis' 20 degrees

@@ -8,22 +8,29 @@ import json
 import numpy as np
 import pytest
 
-from host.backend_model import ModelSystem
-from host.control import comparable
-from host.evolve import CheckpointError, replay_rows, run_evolution, run_fast
-from host.runs import RunRecord
-from sim.engine import CH9_THRESHOLDS, FastEngine
-from sim.engine_vfpga import (ARCH_CODES, LANES, decoded_buffers, input_planes, motor_plane,
-                              plane_bit)
-from sim.systems import ch9_rate, get_system
-from sim.vfpga_fast import equivalent_table
+from host.access.model import ModelAccess
+from host.control.program import comparable
+from host.evolution import replay_rows, run_evolution, run_fast
+from host.runs import CheckpointError, RunRecord
+from params.ga import ch9_rate
+from params.systems import get_system
+from sim.engine.evolution import CH9_THRESHOLDS, FastEngine
+from sim.engine.planes import (
+    ARCH_CODES,
+    LANES,
+    decoded_buffers,
+    input_planes,
+    motor_plane,
+    plane_bit,
+)
+from sim.vfpga.fast import equivalent_table
 
 CH9 = get_system("ch9")
 FIXED_CH9 = get_system("fixed-ch9")
 
 
 def _model(spec, seed, generations, replay=True):
-    program, _, rows = asyncio.run(run_evolution(ModelSystem(spec), spec, seed=seed,
+    program, _, rows = asyncio.run(run_evolution(ModelAccess(spec), spec, seed=seed,
                                                  max_generations=generations, replay=replay))
     return program, rows
 

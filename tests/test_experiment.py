@@ -50,11 +50,29 @@ def test_evolve_fast_json_summary(tmp_path, capsys):
     assert main(["evolve", "--engine", "fast", "--system", "ch8", "--seed", "3",
                  "--target-ms", "20000", "--out", str(tmp_path / "run"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert {"generations", "best_fitness_ms", "success", "wall_s", "seed", "run_dir"} <= set(summary)
+    assert {"generations", "best_fitness_ms", "success", "wall_s", "seed",
+            "run_dir"} <= set(summary)
     assert summary["success"] and summary["best_fitness_ms"] == 20_000
     for name in ("log.jsonl", "best.chrom", "replay.jsonl", "evolution.png", "replay.png",
                  "checkpoint.json"):
         assert (tmp_path / "run" / name).exists()
+
+
+@pytest.mark.parametrize("system", ["ch9", "ch8"])
+def test_generations_mean_mutate_and_evaluate_generations_after_generation_0(
+        tmp_path, capsys, system):
+    summaries = {}
+    for engine in ("fast", "model"):
+        out = tmp_path / engine
+        assert main(["evolve", "--engine", engine, "--system", system, "--seed", "4",
+                     "--generations", "150", "--out", str(out), "--no-replay", "--json"]) == 0
+        summaries[engine] = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+        log = RunRecord.open(out).read_log()
+        assert [e["generation"] for e in log] == list(range(151))
+        assert RunRecord.open(out).config["config"]["generations"] == 150
+    assert summaries["fast"]["generations"] == summaries["model"]["generations"] == 150
+    assert summaries["fast"]["evaluations"] == summaries["model"]["evaluations"] == 151
+    assert summaries["fast"]["best_fitness_ms"] == summaries["model"]["best_fitness_ms"]
 
 
 def test_only_fast_runs_resume(tmp_path, capsys):

@@ -6,11 +6,12 @@ import pytest
 from amaranth.hdl import Elaboratable, Module
 from amaranth.sim import Simulator
 
-from hdl.ga_unit import GAUnit
-from hdl.lfsr import LFSR
-from sim.ga_model import GAUnitModel, mutation_probability, rate_from_bits
-from sim.lfsr_model import MASK, PERIOD, WIDTH, LFSRModel, state_from_seed, step
-
+from hdl.ga.lfsr import LFSR
+from hdl.ga.unit import GAUnit
+from params.ga import LFSR_WIDTH as WIDTH
+from params.ga import MASK, PERIOD, mutation_probability, rate_from_bits, state_from_seed
+from sim.ga.lfsr import LFSRModel, step
+from sim.ga.unit import GAUnitModel
 
 # --- LFSR -------------------------------------------------------------------------------------
 

@@ -5,16 +5,26 @@ import math
 import numpy as np
 import pytest
 
-from sim.beam_fast import table_fitness
-from sim.beam_model import BeamModel, BeamState, next_state, sensor_fields
-from sim.beam_params import BeamParams
-from sim.continuous import K_X
-from sim.lut_beam import (RUN_MS, BeamTask, compare_tables, evaluate_bit_tables, evaluate_tables,
-                          fitness_bound_ms, hardware_fitness_ms, lut_fitness_ms,
-                          max_recoverable_x, start_positions, trace)
-from sim.lut_tables import bit_moves, level_moves
-from sim.reference_controllers import linear_table
-from sim.sensor_table import flat_index
+from params.beam import BeamParams
+from params.sensors import flat_index
+from sim.beam.continuous import K_X
+from sim.beam.fast import table_fitness
+from sim.beam.model import BeamModel, BeamState, next_state, sensor_fields
+from sim.beam.reference import linear_table
+from sim.lut.beam import (
+    RUN_MS,
+    BeamTask,
+    compare_tables,
+    evaluate_bit_tables,
+    evaluate_tables,
+    fitness_bound_ms,
+    hardware_fitness_ms,
+    lut_fitness_ms,
+    max_recoverable_x,
+    start_positions,
+    trace,
+)
+from sim.lut.tables import bit_moves, level_moves
 
 P = BeamParams()
 SEED = 20240611
@@ -162,8 +172,8 @@ def test_the_hardware_start_task_is_the_ch9_fitness():
 
 @pytest.mark.parametrize("arch", ["fixed", "reducing"])
 def test_virtual_fpga_equivalent_tables_plug_straight_in(arch):
-    from sim.chromosome import get_architecture
-    from sim.vfpga_fast import equivalent_tables
+    from params.vfpga import get_architecture
+    from sim.vfpga.fast import equivalent_tables
     rng = np.random.default_rng(SEED + 6)
     chromosomes = rng.integers(0, 2, (4, get_architecture(arch).length))
     tables = equivalent_tables(arch, chromosomes)

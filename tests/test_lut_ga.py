@@ -5,11 +5,21 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from host.lut_ga import (BEAM_GA, PENDULUM_GA, GAConfig, creep, crossover, crossover_cuts,
-                         evolve, mutate_children, next_generation, random_population,
-                         tournament)
-from sim.lut_beam import BeamTask
-from sim.lut_pendulum import PendulumTask
+from host.lut.ga import (
+    BEAM_GA,
+    PENDULUM_GA,
+    GAConfig,
+    creep,
+    crossover,
+    crossover_cuts,
+    evolve,
+    mutate_children,
+    next_generation,
+    random_population,
+    tournament,
+)
+from sim.lut.beam import BeamTask
+from sim.lut.pendulum import PendulumTask
 
 SEED = 11
 

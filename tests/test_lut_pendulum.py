@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sim.lut_pendulum import PendulumTask, fitness_steps, start_angles_deg, trace
-from sim.lut_tables import pendulum_axes_deg, pendulum_cell
+from sim.lut.pendulum import PendulumTask, fitness_steps, start_angles_deg, trace
+from sim.lut.tables import pendulum_axes_deg, pendulum_cell
 from sim.pendulum import PendulumParams, rk4_step, run_state_feedback
 
 P = PendulumParams()

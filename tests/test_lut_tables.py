@@ -5,8 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from sim.lut_tables import (bit_moves, command, level_fraction, level_moves, pendulum_axes_deg,
-                            pendulum_cell)
+from sim.lut.tables import (
+    bit_moves,
+    command,
+    level_fraction,
+    level_moves,
+    pendulum_axes_deg,
+    pendulum_cell,
+)
 
 # Beam move per ms of levels 0 ... 10, in tenths of full speed (the module docstring's table).
 EXPECTED_TENTHS = {

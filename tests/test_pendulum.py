@@ -6,8 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from sim.pendulum import (PendulumParams, derivatives, energy, lqr_gains, rk4_step,
-                          run_state_feedback)
+from sim.pendulum import (
+    PendulumParams,
+    derivatives,
+    energy,
+    lqr_gains,
+    rk4_step,
+    run_state_feedback,
+)
 
 P = PendulumParams()
 FREE = dataclasses.replace(P, stall_torque=0.0)          # free wheels: no torque at all

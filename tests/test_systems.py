@@ -4,18 +4,23 @@ parent, and replays; plus the control program's own rules."""
 
 import asyncio
 import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from host.backend_model import ModelSystem
-from host.backend_verilator import VerilatedSystem, system_component
-from host.control import ControlProgram, ReadbackMismatch, comparable
-from host.evolve import run_evolution
+from host.access.model import ModelAccess
+from host.access.verilator import VerilatedAccess
+from host.control.program import ControlProgram, ReadbackMismatch, comparable
+from host.engines import RtlEngine
+from host.evolution import run_evolution
 from host.runs import RunRecord
-from sim.runner import run_bench
-from sim.systems import ch9_rate, get_system
-from tests.conftest import simulator_params
+from params.ga import ch9_rate
+from params.systems import get_system
+from tests.support import simulator_params
 
 CH9_COMB = get_system("ch9").with_(pipelined=False)
 CH9_PIPE = get_system("ch9")
@@ -24,17 +29,13 @@ CH8 = get_system("ch8-1ms")
 
 def _model_log(spec, seed, generations):
     program, summary, rows = asyncio.run(run_evolution(
-        ModelSystem(spec), spec, seed=seed, max_generations=generations))
+        ModelAccess(spec), spec, seed=seed, max_generations=generations))
     return program, summary, rows
 
 
 def _rtl_run(tmp_path, spec, seed, generations, simulator="verilator"):
     record = RunRecord.create("test", spec.to_dict(), seed=seed, out=tmp_path / "rtl")
-    component, name = system_component(spec)
-    run_bench(component, name=name, design_key=spec.to_dict(),
-              bench_module="sim.benches.system_bench", simulator=simulator,
-              config=dict(spec=spec.to_dict(), seed=seed, run_dir=str(record.dir),
-                          max_generations=generations, replay=True))
+    RtlEngine(simulator).run(spec, seed, record, max_generations=generations, replay=True)
     return record
 
 
@@ -55,12 +56,12 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
     record = _rtl_run(tmp_path, spec, seed, generations, simulator)
     program, _, rows = _model_log(spec, seed, generations)
     rtl_log = record.read_log()
-    assert len(rtl_log) == generations
+    assert len(rtl_log) == generations + 1      # generation 0 and G generations
     assert comparable(rtl_log) == comparable(program.log), f"seed {seed}"
     summary = record.summary()
     assert summary["readback_ok"] and summary["best_fitness_ms"] == program.best
     # The chromosome file holds the read-back configuration, which is the model's parent.
-    from sim.chromosome import read_chromosome
+    from sim.vfpga.codec import read_chromosome
     _, bits = read_chromosome(record.path("best.chrom"))
     assert np.array_equal(bits, spec.vfpga_config([u.parent for u in program.shadow]))
     if rows is not None:                        # the last offspring was accepted: replayed
@@ -77,7 +78,7 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
     pytest.param(CH8, 22, 300, id="ch8-1ms"),
 ])
 def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generations):
-    hw = VerilatedSystem(spec)
+    hw = VerilatedAccess(spec)
     rtl, summary, rtl_rows = asyncio.run(run_evolution(hw, spec, seed=seed,
                                                        max_generations=generations))
     model, _, model_rows = _model_log(spec, seed, generations)
@@ -131,10 +132,10 @@ def test_the_same_seed_gives_the_same_run_and_another_seed_another():
     assert comparable(a.log) == comparable(b.log) != comparable(c.log)
 
 
-class _CorruptReadback(ModelSystem):
-    async def read_ser_data(self):
-        bit = await super().read_ser_data()
-        return bit ^ (self.ser_index == 7)
+class _CorruptReadback(ModelAccess):
+    def get(self, port):
+        value = super().get(port)
+        return value ^ (self.ser_index == 7) if port == "ser_data" else value
 
 
 def test_a_wrong_read_back_is_caught():
@@ -147,4 +148,28 @@ def test_a_wrong_read_back_is_caught():
 
 def test_target_outside_the_cap_is_refused():
     with pytest.raises(ValueError, match="target_ms must be in 1..300000"):
-        ControlProgram(ModelSystem(CH9_COMB), CH9_COMB, seed=1, target_ms=400_000)
+        ControlProgram(ModelAccess(CH9_COMB), CH9_COMB, seed=1, target_ms=400_000)
+
+
+# --- the command line, across process boundaries -------------------------------------------------
+
+@pytest.mark.cocotb
+def test_evolve_on_rtl_from_the_repo_root_with_the_default_run_directory():
+    # The cocotb simulator runs in its build directory: the relative default run directory
+    # must reach it as an absolute path.
+    root = Path(__file__).resolve().parent.parent
+    summaries = {}
+    for engine in ("rtl", "model"):
+        proc = subprocess.run([sys.executable, "-m", "host.cli", "evolve", "--engine", engine,
+                               "--seed", "7", "--generations", "150", "--json"],
+                              cwd=root, capture_output=True, text=True, timeout=900)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        summaries[engine] = json.loads(proc.stdout.strip().splitlines()[-1])
+        run_dir = Path(summaries[engine]["run_dir"])
+        assert run_dir.is_relative_to(root / "runs")
+        log = RunRecord.open(run_dir).read_log()
+        shutil.rmtree(run_dir)
+        assert len(log) == 151 and log[-1]["generation"] == 150
+    for engine, summary in summaries.items():
+        assert summary["generations"] == 150 and summary["evaluations"] == 151, engine
+    assert summaries["rtl"]["best_fitness_ms"] == summaries["model"]["best_fitness_ms"]

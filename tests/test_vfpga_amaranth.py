@@ -7,13 +7,14 @@ import pytest
 from amaranth.hdl import Module
 from amaranth.sim import Simulator
 
-from hdl.vfpga_fixed import FixedLayerVFPGA
-from hdl.vfpga_reducing import ReducingLayerVFPGA
-from sim.chromosome import FIXED, REDUCING, bits_to_int
-from sim.sensor_table import reachable_words
-from sim.vfpga_fast import outputs
-from sim.vfpga_model import random_vectors
-from tests.test_vfpga_model import HAND_BUILT, function_code_chromosome
+from hdl.vfpga.fixed import FixedLayerVFPGA
+from hdl.vfpga.reducing import ReducingLayerVFPGA
+from params.sensors import reachable_words
+from params.vfpga import FIXED, REDUCING
+from sim.vfpga.codec import bits_to_int
+from sim.vfpga.fast import outputs
+from sim.vfpga.model import random_vectors
+from tests.support import HAND_BUILT, function_code_chromosome
 
 SEEDS = range(1000, 1010)      # 10 chromosomes x (570 reachable + 100 random words) per design
 N_RANDOM = 100

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from host.cli import main
-from sim.chromosome import FIXED, REDUCING, random_chromosome, read_chromosome, write_chromosome
-from sim.vfpga_analysis import active_cone, describe, format_table
-from sim.vfpga_fast import equivalent_table, motors, outputs
-from tests.test_vfpga_model import HAND_BUILT, function_code_chromosome
+from params.vfpga import FIXED, REDUCING
+from sim.vfpga.analysis import active_cone, describe, format_table
+from sim.vfpga.codec import random_chromosome, read_chromosome, write_chromosome
+from sim.vfpga.fast import equivalent_table, motors, outputs
+from tests.support import HAND_BUILT, function_code_chromosome
 
 HAND = {name: (arch, bits) for name, arch, bits, _, _ in HAND_BUILT}
 ARCHS = [pytest.param(FIXED, id="fixed"), pytest.param(REDUCING, id="reducing")]

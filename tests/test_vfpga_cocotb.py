@@ -1,22 +1,18 @@
-# amaranth: UnusedElaboratable=no
 """Cocotb tier: the generated Verilog of both virtual FPGAs (and the pipelined variant) equals the
 model on 200 seeded random chromosomes x (570 reachable + random 32-bit words) each."""
 
 import json
 
 import pytest
+from amaranth.hdl import Fragment
 
-from hdl.vfpga_fixed import FixedLayerVFPGA
-from hdl.vfpga_reducing import ReducingLayerVFPGA
-from sim.runner import run_bench
-from tests.conftest import simulator_params
-from tests.test_vfpga_model import N_RANDOM, SEEDS
+from hdl.designs import DESIGNS as REGISTRY
+from sim.toolchain.cocotb_runner import run_bench
+from tests.support import N_RANDOM, SEEDS, simulator_params
 
-DESIGNS = {
-    "vfpga_fixed": ("fixed", FixedLayerVFPGA, {}),
-    "vfpga_reducing": ("reducing", ReducingLayerVFPGA, {"pipelined": False}),
-    "vfpga_reducing_pipelined": ("reducing", ReducingLayerVFPGA, {"pipelined": True}),
-}
+#: design -> architecture
+DESIGNS = {"vfpga_fixed": "fixed", "vfpga_reducing": "reducing",
+           "vfpga_reducing_pipelined": "reducing"}
 #: Icarus evaluates these wide multiplexer networks ~10x slower than Verilator (its continuous
 #: assignments re-propagate every glitch): the default suite gives it the first 100 chromosomes
 #: with every reachable word and 100 random words each; the slow-marked test gives it the full
@@ -26,13 +22,13 @@ ICARUS_RANDOM = 100
 
 
 def _run(simulator, design, seeds, n_random, tmp_path):
-    arch, make, kwargs = DESIGNS[design]
-    dut = make(**kwargs)
     out = tmp_path / "checked.json"
-    run_bench(dut, name=design, design_key=dict(design=design, **kwargs),
-              bench_module="sim.benches.vfpga_bench", simulator=simulator,
-              config=dict(arch=arch, latency=dut.latency, seeds=list(seeds), n_random=n_random,
-                          out=str(out)))
+    dut = REGISTRY[design].build()
+    Fragment.get(dut, None)               # elaborated: only its latency is wanted here
+    latency = dut.latency
+    run_bench(REGISTRY[design], bench_module="sim.benches.vfpga_bench", simulator=simulator,
+              config=dict(arch=DESIGNS[design], latency=latency, seeds=list(seeds),
+                          n_random=n_random, out=str(out)))
     checked = json.loads(out.read_text())
     assert checked == {"chromosomes": len(seeds), "vectors": len(seeds) * (570 + n_random)}
 

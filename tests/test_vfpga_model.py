@@ -4,19 +4,23 @@ fast (numba) engine equal to the clear model on the seeded vectors of every tier
 import numpy as np
 import pytest
 
-from hdl.layouts import BALL_BINS
-from sim.chromosome import FIXED, REDUCING, LogicElement, encode, random_chromosome
-from sim.sensor_table import TABLE_SHAPE, reachable_words, word_of
-from sim.vfpga_fast import equivalent_table, equivalent_tables, motors, outputs
-from sim.vfpga_model import evaluate, evaluate_words, layer_values, motor, random_vectors
+from params.sensors import BALL_BINS, TABLE_SHAPE, reachable_words, word_of
+from params.vfpga import FIXED, REDUCING
+from sim.vfpga.codec import random_chromosome
+from sim.vfpga.fast import equivalent_table, equivalent_tables, motors, outputs
+from sim.vfpga.model import evaluate, evaluate_words, layer_values, motor, random_vectors
+from tests.support import (
+    CELL_BALL,
+    CELL_BEAM,
+    HAND_BUILT,
+    HAND_IDS,
+    N_RANDOM,
+    SEEDS,
+    bit,
+    function_code_chromosome,
+)
 
-# Sensor-word bit positions, written out (the layout of hdl.layouts.SensorWord).
-BALL0, SPEED0, BEAM0 = 0, 19, 22
-#: The seeded chromosomes of every tier (the cocotb bench checks the same ones).
-SEEDS = range(200)
-N_RANDOM = 1000
-
-# Textbook definitions, by the codes of SPEC 2.1 / 2.2 (independent of the model's tables).
+# Textbook definitions of the function codes (docs/vfpga.md), independent of the model's tables.
 FIXED_SPEC = {0b000: lambda a, b: a, 0b001: lambda a, b: 1 - a, 0b010: lambda a, b: b,
               0b011: lambda a, b: 1 - b, 0b100: lambda a, b: a & b, 0b101: lambda a, b: a | b,
               0b110: lambda a, b: 1 - (a & b), 0b111: lambda a, b: 1 - (a | b)}
@@ -24,93 +28,6 @@ REDUCING_SPEC = {0b000: lambda a, b: a, 0b001: lambda a, b: 7 - a,
                  0b010: lambda a, b: (a + b) % 8, 0b011: lambda a, b: a & b,
                  0b100: lambda a, b: a | b, 0b101: lambda a, b: 7 - (a & b),
                  0b110: lambda a, b: 7 - (a | b), 0b111: lambda a, b: a ^ b}
-
-
-def bit(words, i):
-    return (np.asarray(words, np.uint64) >> np.uint64(i)).astype(np.int64) & 1
-
-
-def any_bit(words, positions):
-    return np.bitwise_or.reduce([bit(words, i) for i in positions])
-
-
-def build(arch, les):
-    """A chromosome from ``{(layer, index): (selects, function)}``; every other LE routes
-    signal 0 (function A). Fixed layer: layer-4 LEs 1-15 not given are the constant 0
-    (L3.14 AND L3.15 = s AND NOT s), so the motor is the XOR of L4.0 and the given ones."""
-    defaults = {}
-    if arch is FIXED:
-        defaults = {(3, 14): ((15, 0), 0), (3, 15): ((15, 0), 1),
-                    **{(4, j): ((14, 15), 4) for j in range(1, 16)}}
-    layers = []
-    for n, layer in enumerate(arch.layers, start=1):
-        row = []
-        for j in range(layer.les):
-            selects, func = les.get((n, j), defaults.get((n, j), ((0,) * layer.muxes, 0)))
-            row.append(LogicElement(n, j, selects, None if layer.func_bits == 0 else func))
-        layers.append(row)
-    return encode(arch, layers)
-
-
-def _right_half_fixed():
-    les = {(1, k): ((BALL0 + 10 + k, 0), 0) for k in range(9)}
-    les |= {(2, k): ((2 * k, 2 * k + 1), 0b101) for k in range(4)} | {(2, 4): ((8, 0), 0)}
-    les |= {(3, 0): ((0, 1), 0b101), (3, 1): ((2, 3), 0b101), (3, 2): ((4, 0), 0)}
-    les |= {(4, 0): ((0, 1), 0b101), (4, 1): ((2, 0), 0)}
-    return build(FIXED, les)
-
-
-def _right_half_reducing():
-    les = {(1, k): ((SPEED0, BEAM0 + 9, BALL0 + 10 + k), None) for k in range(9)}
-    les |= {(2, k): ((2 * k, 2 * k + 1), 0b100) for k in range(4)} | {(2, 4): ((8, 0), 0)}
-    les |= {(3, 0): ((0, 1), 0b100), (3, 1): ((2, 3), 0b100), (3, 2): ((4, 0), 0)}
-    les |= {(4, 0): ((0, 1), 0b100), (4, 1): ((2, 0), 0), (5, 0): ((0, 1), 0b100)}
-    return build(REDUCING, les)
-
-
-def _route(first, last):
-    """Layers first..last pass signals 0 and 1 straight on (function A)."""
-    return {(n, j): ((j, 0), 0) for n in range(first, last + 1) for j in (0, 1)}
-
-
-#: (name, arch, chromosome, expected output for any words, expected 19x10x3 motor table)
-_ball, _beam, _speed = np.indices(TABLE_SHAPE)
-HAND_BUILT = [
-    ("fixed: motor = NOT beam bin 9", FIXED,
-     build(FIXED, {(1, 0): ((0, BEAM0 + 9), 1)}),
-     lambda w: 1 - bit(w, BEAM0 + 9), _beam != 9),
-    ("fixed: motor right iff ball in right half", FIXED, _right_half_fixed(),
-     lambda w: any_bit(w, range(10, 18)) ^ bit(w, 18), _ball >= 10),
-    ("fixed: parity of inputs 0-15 (16-way XOR)", FIXED,
-     build(FIXED, {(n, j): ((j, 0), 0) for n in range(1, 5) for j in range(16)}),
-     lambda w: np.bitwise_xor.reduce([bit(w, i) for i in range(16)]),
-     (_ball < 16).astype(int)),
-    ("fixed: parity of NOT inputs 16-31 (layer-1 NOT B)", FIXED,
-     build(FIXED, {(1, j): ((0, 16 + j), 1) for j in range(16)}
-           | {(n, j): ((j, 0), 0) for n in range(2, 5) for j in range(16)}),
-     lambda w: np.bitwise_xor.reduce([bit(w, i) for i in range(16, 32)]),
-     (_ball >= 16)),                    # with one speed and one beam bit among inputs 16-31
-    ("reducing: motor = NOT beam bin 9", REDUCING,
-     build(REDUCING, {(1, 0): ((SPEED0, BALL0, BEAM0 + 9), None), (2, 0): ((0, 0), 0b001)}),
-     lambda w: 7 - (bit(w, SPEED0) | bit(w, BALL0) << 1 | bit(w, BEAM0 + 9) << 2),
-     _beam != 9),
-    ("reducing: motor right iff ball in right half", REDUCING, _right_half_reducing(),
-     lambda w: bit(w, SPEED0) | bit(w, BEAM0 + 9) << 1 | any_bit(w, range(10, 19)) << 2,
-     _ball >= 10),
-]
-HAND_IDS = [h[0] for h in HAND_BUILT]
-
-
-def function_code_chromosome(arch, layer, code):
-    """The function ``code`` at LE 0 of ``layer`` on signals 0 (A) and 1 (B), which carry
-    input 3 and input 26 (fixed) or the groups (in0, in1, in2) and (in3, in4, in5) (reducing),
-    routed straight through the layers before; the layers after pass signal 0 on."""
-    if arch is FIXED:
-        les = {(1, 0): ((3, 0), 0), (1, 1): ((26, 0), 0)}
-    else:
-        les = {(1, 0): ((0, 1, 2), None), (1, 1): ((3, 4, 5), None)}
-    les |= _route(2, layer - 1) | {(layer, 0): ((0, 1), code)}
-    return build(arch, les)
 
 
 def _operands(arch, words):
@@ -157,7 +74,7 @@ def test_every_fixed_function_code(layer, code):
     a, b = _operands(FIXED, words)
     check_model(FIXED, bits, words, FIXED_SPEC[code](a, b), f"fixed layer {layer} code {code:03b}")
     table = equivalent_table(FIXED, bits)
-    a_t, b_t = (_ball == 3).astype(int), (_beam == 4).astype(int)
+    a_t, b_t = (CELL_BALL == 3).astype(int), (CELL_BEAM == 4).astype(int)
     np.testing.assert_array_equal(table, FIXED_SPEC[code](a_t, b_t), err_msg=f"code {code:03b}")
 
 

@@ -1,37 +1,28 @@
-"""cocotb bench: the generated Verilog of hdl.beam_simulator.BeamSimulator against the clear model.
+"""cocotb bench: the generated Verilog of hdl.beam.simulator.BeamSimulator against the clear model.
 
-Run through :func:`sim.runner.run_bench` (from pytest: tests/test_beam_cocotb.py). Configuration
-(``EVOHW_BENCH``): ``params`` (BeamParams dict), ``seeds``, ``cycles``.
+Run through :func:`sim.toolchain.cocotb_runner.run_bench` (from pytest:
+tests/test_beam_cocotb.py). Configuration: ``params`` (BeamParams dict), ``seeds``, ``cycles``.
 """
 
 import cocotb
 import numpy as np
-from cocotb.clock import Clock
-from cocotb.triggers import ClockCycles, FallingEdge
+from cocotb.triggers import FallingEdge
 
-from sim.beam_model import BeamModel
-from sim.beam_params import BeamParams
-from sim.beam_vectors import OUTPUTS, beam_vectors, first_mismatch
-from sim.runner import bench_config
+from params.beam import BeamParams
+from sim.beam.model import BeamModel
+from sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
+from sim.benches.config import bench_config
+from sim.benches.tb import TB, signed, uint
 
 
 def _read(dut):
-    return (dut.x.value.to_signed(), dut.v.value.to_signed(), dut.b.value.to_signed(),
-            dut.state.value.to_unsigned(), dut.fitness.value.to_unsigned(),
-            int(dut.done.value))
+    return (signed(dut.x), signed(dut.v), signed(dut.b), uint(dut.state), uint(dut.fitness),
+            uint(dut.done))
 
 
 async def _start(dut):
-    """Clock, then the domain reset held for two edges; returns at a falling edge (clock low)."""
-    Clock(dut.clk, 10, unit="ns").start(start_high=False)
-    dut.rst.value = 1
-    dut.reset.value = 0
-    dut.motor.value = 0
-    dut.single.value = 0
-    dut.strobe.value = 0
-    await ClockCycles(dut.clk, 2)
-    dut.rst.value = 0
-    await FallingEdge(dut.clk)
+    """Clock and domain reset, the inputs low; returns at a falling edge (clock low)."""
+    await TB(dut).start(reset=0, motor=0, single=0, strobe=0)
 
 
 def _config():

@@ -1,6 +1,6 @@
 """cocotb bench: the free roll from reset on the generated Verilog, recorded for display.
 
-Configuration (``EVOHW_BENCH``): ``out`` (JSON file to write), ``max_cycles``. Writes
+Configuration: ``out`` (JSON file to write), ``max_cycles``. Writes
 ``{"rows": [{ms, ball, speed, beam}, ...], "x": [...], "b": [...], "cycles": n, "wall_s": s}``:
 one row per change of the discretised state, like thesis Table 9-3.
 """
@@ -9,25 +9,18 @@ import json
 import time
 
 import cocotb
-from cocotb.clock import Clock
-from cocotb.triggers import ClockCycles, FallingEdge
+from cocotb.triggers import FallingEdge
 
-from sim.beam_model import decode_sensor_word
-from sim.runner import bench_config
+from sim.beam.model import decode_sensor_word
+from sim.benches.config import bench_config
+from sim.benches.tb import TB
 
 
 @cocotb.test()
 async def free_roll(dut):
     cfg = bench_config()
-    Clock(dut.clk, 10, unit="ns").start(start_high=False)
-    dut.rst.value = 1
-    dut.reset.value = 0
-    dut.single.value = 0
-    dut.strobe.value = 0
-    dut.motor.value = 1            # drive towards +limit: holds the beam still at +900,000
-    await ClockCycles(dut.clk, 2)
-    dut.rst.value = 0
-    await FallingEdge(dut.clk)
+    # motor 1 drives towards +limit: it holds the beam still at +900,000
+    await TB(dut).start(reset=0, single=0, strobe=0, motor=1)
     rows, xs, bs, last = [], [], [], None
     start = time.perf_counter()
     while True:

@@ -7,28 +7,21 @@ Two ways of driving it, for the benchmark (``make bench``):
 * ``free_running``: the clock is driven from C (``Clock(impl="gpi")``) and Python wakes once per
   evaluation, on ``done``, to restart the simulation: the way long evolutions are run.
 
-Configuration (``EVOHW_BENCH``): ``out`` (JSON file), ``cycles`` (clocks to run in each mode).
+Configuration: ``out`` (JSON file), ``cycles`` (clocks to run in each mode).
 """
 
 import json
 import time
 
 import cocotb
-from cocotb.clock import Clock
-from cocotb.triggers import ClockCycles, FallingEdge, RisingEdge
+from cocotb.triggers import FallingEdge, RisingEdge
 
-from sim.runner import bench_config
+from sim.benches.config import bench_config
+from sim.benches.tb import TB
 
 
 async def _start(dut, impl):
-    Clock(dut.clk, 10, unit="ns", impl=impl).start(start_high=False)
-    for name in ("reset", "single", "strobe"):
-        getattr(dut, name).value = 0
-    dut.motor.value = 1
-    dut.rst.value = 1
-    await ClockCycles(dut.clk, 2)
-    dut.rst.value = 0
-    await FallingEdge(dut.clk)
+    await TB(dut, impl=impl).start(reset=0, single=0, strobe=0, motor=1)
 
 
 def _record(cfg, key, cycles, wall, **extra):

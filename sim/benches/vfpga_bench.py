@@ -1,17 +1,18 @@
 """cocotb bench: the generated Verilog of a virtual FPGA against the fast model, every vector.
 
-Run through :func:`sim.runner.run_bench` (from pytest: tests/test_vfpga_cocotb.py) on the
+Run through :func:`sim.toolchain.cocotb_runner.run_bench` (from pytest:
+tests/test_vfpga_cocotb.py) on the
 design itself: ports ``state``, ``config``, ``motor`` (and ``out`` for the reducing layer;
 ``clk``/``rst`` when pipelined).
 
-Configuration (``EVOHW_BENCH``): ``arch`` ("fixed" or "reducing"), ``latency`` (0:
+Configuration: ``arch`` ("fixed" or "reducing"), ``latency`` (0:
 combinational, no clock: each word is read 1 ns after it is driven; otherwise the pipeline
 latency: one word per clock, each read ``latency`` clocks later), ``seeds`` (one random
 chromosome per seed with the 570 reachable words and ``n_random`` random words:
-:func:`sim.vfpga_model.random_vectors`), ``n_random``, optional ``out`` (JSON file receiving the
+:func:`sim.vfpga.model.random_vectors`), ``n_random``, optional ``out`` (JSON file receiving the
 number of vectors checked).
 
-The expected outputs come from :func:`sim.vfpga_fast.outputs`, itself tested equal to the clear
+The expected outputs come from :func:`sim.vfpga.fast.outputs`, itself tested equal to the clear
 model on the same seeded vectors (tests/test_vfpga_model.py).
 """
 
@@ -19,32 +20,26 @@ import json
 
 import cocotb
 import numpy as np
-from cocotb.clock import Clock
-from cocotb.handle import Immediate
-from cocotb.triggers import ClockCycles, FallingEdge, Timer
-from cocotb.types import Logic
+from cocotb.triggers import FallingEdge, Timer
 
-from sim.chromosome import bits_to_int, get_architecture
-from sim.runner import bench_config
-from sim.vfpga_fast import outputs
-from sim.vfpga_model import MOTOR_BIT, random_vectors
-
-
-def _uint(handle):
-    value = handle.value
-    return int(value) if isinstance(value, Logic) else value.to_unsigned()
+from params.vfpga import MOTOR_BIT, get_architecture
+from sim.benches.config import bench_config
+from sim.benches.tb import TB, immediate_writer, uint
+from sim.vfpga.codec import bits_to_int
+from sim.vfpga.fast import outputs
+from sim.vfpga.model import random_vectors
 
 
 def _reader(dut, arch):
     """A function reading the design's output (motor bit, or 3-bit ``out`` after checking that
     ``motor`` is its MSB)."""
     if arch.group_bits == 1:
-        return lambda: _uint(dut.motor)
+        return lambda: uint(dut.motor)
     out, motor = dut.out, dut.motor
 
     def read():
-        value = _uint(out)
-        assert _uint(motor) == (value >> MOTOR_BIT) & 1, f"motor is not bit 2 of out {value}"
+        value = uint(out)
+        assert uint(motor) == (value >> MOTOR_BIT) & 1, f"motor is not bit 2 of out {value}"
         return value
     return read
 
@@ -65,20 +60,9 @@ async def outputs_match_model(dut):
     cfg = bench_config()
     arch, latency = get_architecture(cfg["arch"]), cfg["latency"]
     read, state = _reader(dut, arch), dut.state
-    # Verilator: immediate writes (2-3x faster than scheduled ones). Icarus does not propagate
-    # an immediate write on an input net through continuous assignments: scheduled writes.
-    if cocotb.SIM_NAME.lower().startswith("verilator"):
-        def write(handle, value):
-            handle.set(Immediate(value))
-    else:
-        def write(handle, value):
-            handle.value = value
+    write = immediate_writer()
     if latency:
-        Clock(dut.clk, 10, unit="ns", impl="gpi").start(start_high=False)
-        dut.rst.value = 1
-        await ClockCycles(dut.clk, 2)
-        dut.rst.value = 0
-        await FallingEdge(dut.clk)
+        await TB(dut, impl="gpi").start()
     checked = 0
     for seed in cfg["seeds"]:
         bits, words = random_vectors(arch, seed, cfg["n_random"])

@@ -1,0 +1,79 @@
+"""Mathematical simulation unit: the ball-beam state registers and their 1-ms update."""
+
+from amaranth.hdl import Module, Mux, signed
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from params.beam import EQ, BeamParams
+
+__all__ = ["BeamMath"]
+
+
+class BeamMath(wiring.Component):
+    """The integer ball-beam equations in hardware: five multipliers by constants, shifts, no
+    dividers. Bit-exact with :func:`sim.beam.model.next_state`.
+
+    All three registers update together from the current state on a clock where ``en`` is high.
+    Products are formed at their full width (Amaranth widens arithmetic), so no intermediate can
+    wrap; only the 32-bit registers truncate, which the reachable range never exercises
+    (:func:`params.beam.reachable_bounds`).
+
+    Parameters
+    ----------
+    params : BeamParams
+
+    Members
+    -------
+    en : In(1)
+        Take one simulation step on this clock.
+    reset : In(1)
+        Load the start state on this clock (wins over ``en``).
+    motor : In(1)
+        Motor direction for the step: 1 moves the beam towards +limit, 0 towards -limit.
+    x, v, b : Out(signed(32))
+        Ball position, ball speed and beam position registers.
+    finished : Out(1)
+        The ball is beyond an end-stop (combinational from ``x``).
+    """
+
+    def __init__(self, params=None):
+        params = BeamParams.ensure(params)
+        self._params = params
+        super().__init__({
+            "en":       In(1),
+            "reset":    In(1),
+            "motor":    In(1),
+            "x":        Out(signed(32), init=params.start_x),
+            "v":        Out(signed(32), init=params.start_v),
+            "b":        Out(signed(32), init=params.start_b),
+            "finished": Out(1),
+        })
+
+    @property
+    def params(self):
+        return self._params
+
+    #: Clocks from ``en`` (motor sampled) to the new state on ``x``, ``v``, ``b``.
+    latency = 1
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self._params
+        x, v, b = self.x, self.v, self.b
+
+        # x_next = x + 1049 v / 2^20 + (101 x + 24 b) / 2^24   (floor: arithmetic shifts)
+        x_next = x + ((v * EQ.c_xv) >> EQ.s_xv) + ((x * EQ.c_xx + b * EQ.c_xb) >> EQ.s_xa)
+        # v_next = v + (786 x + 184 b) / 2^16
+        v_next = v + ((x * EQ.c_vx + b * EQ.c_vb) >> EQ.s_va)
+        # b_next = min(b + STEP, +limit) if motor else max(b - STEP, -limit)
+        b_up, b_down = b + p.step, b - p.step
+        b_next = Mux(self.motor, Mux(b_up > p.limit, p.limit, b_up),
+                                 Mux(b_down < -p.limit, -p.limit, b_down))
+
+        with m.If(self.reset):
+            m.d.sync += [x.eq(p.start_x), v.eq(p.start_v), b.eq(p.start_b)]
+        with m.Elif(self.en):
+            m.d.sync += [x.eq(x_next), v.eq(v_next), b.eq(b_next)]
+
+        m.d.comb += self.finished.eq((x < p.stop_left) | (x > p.stop_right))
+        return m

@@ -1,0 +1,60 @@
+"""Sensor encoder: the beam state as the controller's 32-bit one-hot input word."""
+
+from amaranth.hdl import Cat, Module, signed
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from hdl.layouts import SensorWord
+from params.beam import BeamParams
+
+__all__ = ["SensorEncoder"]
+
+
+class SensorEncoder(wiring.Component):
+    """Comparators against the bin edges, giving a thermometer code per field that is turned into
+    one-hot: bin k is set when the value is >= edge k-1 and < edge k. Bit-exact with
+    :func:`sim.beam.model.sensor_word`. Combinational.
+
+    Parameters
+    ----------
+    params : BeamParams
+
+    Members
+    -------
+    x, v, b : In(signed(32))
+    word : Out(SensorWord)
+        One-hot ball, speed and beam fields.
+    """
+
+    def __init__(self, params=None):
+        params = BeamParams.ensure(params)
+        self._params = params
+        super().__init__({
+            "x":    In(signed(32)),
+            "v":    In(signed(32)),
+            "b":    In(signed(32)),
+            "word": Out(SensorWord),
+        })
+
+    @property
+    def params(self):
+        return self._params
+
+    #: Combinational.
+    latency = 0
+
+    @staticmethod
+    def _one_hot(value, edges):
+        # thermometer[k] = value >= edges[k-1], with thermometer[0] = 1 and a 0 appended on top
+        therm = Cat(1, *(value >= e for e in edges), 0)
+        return Cat(therm[k] & ~therm[k + 1] for k in range(len(edges) + 1))
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self._params
+        m.d.comb += [
+            self.word.ball.eq(self._one_hot(self.x, p.ball_edges)),
+            self.word.speed.eq(self._one_hot(self.v, p.speed_edges)),
+            self.word.beam.eq(self._one_hot(self.b, p.beam_edges)),
+        ]
+        return m

@@ -1,0 +1,121 @@
+"""The hardware simulation unit: maths, sensor encoder, fitness, completion and clock speed."""
+
+from amaranth.hdl import Module, Signal, signed
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from hdl.beam.clock_speed import ClockSpeedUnit
+from hdl.beam.completion import CompletionUnit
+from hdl.beam.fitness_counter import FitnessCounter
+from hdl.beam.math_unit import BeamMath
+from hdl.beam.sensor_encoder import SensorEncoder
+from hdl.layouts import SensorWord
+from params.beam import BeamParams
+
+__all__ = ["BeamSimulator"]
+
+
+class BeamSimulator(wiring.Component):
+    """Thesis Fig. 9-6 in one block. Bit-exact with :class:`sim.beam.model.BeamModel`.
+
+    A simulation step is taken on each clock-speed tick while not ``done``; the fitness counts the
+    steps taken; once ``done`` the state freezes until ``reset``. The motor bit sampled on a tick
+    is the controller's response to ``state`` (the state after the previous step).
+
+    Parameters
+    ----------
+    params : BeamParams
+    period : int
+        System clocks per step in fast mode (see :class:`hdl.beam.clock_speed.ClockSpeedUnit`).
+
+    Members
+    -------
+    motor : In(1)
+        Motor direction from the controller.
+    reset : In(1)
+        Simulation reset control line: start state, fitness 0 (the domain reset does the same).
+    single : In(1)
+        Single-step mode select.
+    strobe : In(1)
+        Single-step control line: one step per rising edge in single-step mode.
+    state : Out(SensorWord)
+        The 32-bit one-hot controller input word.
+    fitness : Out(32)
+        Steps (ms) since reset.
+    done : Out(1)
+        Simulation complete: end-stop reached or fitness at ``params.max_fitness``.
+    finished : Out(1)
+        The ball is beyond an end-stop.
+    tick : Out(1)
+        A step is taken on this clock (observation).
+    x, v, b : Out(signed(32))
+        Observation ports: ball position, ball speed, beam position.
+    """
+
+    def __init__(self, params=None, *, period=1):
+        params = BeamParams.ensure(params)
+        self._params = params
+        ClockSpeedUnit.check_period(period)
+        self._period = period
+        super().__init__({
+            "motor":    In(1),
+            "reset":    In(1),
+            "single":   In(1),
+            "strobe":   In(1),
+            "state":    Out(SensorWord),
+            "fitness":  Out(32),
+            "done":     Out(1),
+            "finished": Out(1),
+            "tick":     Out(1),
+            "x":        Out(signed(32)),
+            "v":        Out(signed(32)),
+            "b":        Out(signed(32)),
+        })
+
+    @property
+    def params(self):
+        return self._params
+
+    @property
+    def period(self):
+        return self._period
+
+    #: Clocks from the tick that samples ``motor`` to the new ``state``/``fitness``/``done``.
+    latency = BeamMath.latency + SensorEncoder.latency
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self._params
+        m.submodules.clock = clock = ClockSpeedUnit(self._period)
+        m.submodules.math = math = BeamMath(p)
+        m.submodules.encoder = encoder = SensorEncoder(p)
+        m.submodules.fitness_counter = fitness = FitnessCounter()
+        m.submodules.completion = completion = CompletionUnit(p.max_fitness)
+
+        step = Signal()                          # a step is taken: tick while not done
+        m.d.comb += [
+            step.eq(clock.tick & ~completion.done),
+            clock.single.eq(self.single),
+            clock.strobe.eq(self.strobe),
+            clock.reset.eq(self.reset),
+
+            math.en.eq(step),
+            math.reset.eq(self.reset),
+            math.motor.eq(self.motor),
+
+            fitness.en.eq(step),
+            fitness.reset.eq(self.reset),
+
+            completion.finished.eq(math.finished),
+            completion.fitness.eq(fitness.count),
+
+            self.state.eq(encoder.word),
+            self.fitness.eq(fitness.count),
+            self.done.eq(completion.done),
+            self.finished.eq(math.finished),
+            self.tick.eq(step),
+        ]
+        for name in ("x", "v", "b"):             # the state registers, to the encoder and out
+            value = getattr(math, name)
+            m.d.comb += [getattr(encoder, name).eq(value), getattr(self, name).eq(value)]
+        return m

@@ -1,0 +1,91 @@
+"""The design registry: every top-level design by name, with the factory that builds it from its
+parameters. Verilog export, synthesis, the Verilated harness and the cocotb runner all read it,
+and the design's name is its Verilog module name."""
+
+import hashlib
+import json
+from dataclasses import dataclass
+from typing import Callable
+
+from hdl.beam.simulator import BeamSimulator
+from hdl.systems.ch8 import SoftwareSimulationSystem
+from hdl.systems.ch9 import HardwareSimulationSystem
+from hdl.vfpga.fixed import FixedLayerVFPGA
+from hdl.vfpga.reducing import ReducingLayerVFPGA
+from params.beam import BeamParams
+from params.systems import SystemSpec, get_system
+
+__all__ = ["Design", "DESIGNS", "get_design", "system_design"]
+
+
+@dataclass(frozen=True)
+class Design:
+    """One top-level design.
+
+    Members
+    -------
+    name : str
+        Registry key and Verilog module name.
+    description : str
+    factory : callable(params) -> wiring.Component
+    default : BeamParams, SystemSpec or None
+        The parameters the design is built with when none are given (``None``: it takes none).
+    """
+
+    name: str
+    description: str
+    factory: Callable
+    default: object = None
+
+    def build(self, params=None):
+        """The Amaranth component, for ``params`` or the default."""
+        return self.factory(self.default if params is None else params)
+
+    def key(self, params=None):
+        """JSON-able identity of one build: the name and the parameters (one build directory
+        per distinct key)."""
+        params = self.default if params is None else params
+        return dict(design=self.name, params=None if params is None else params.to_dict())
+
+    def digest(self, params=None):
+        """A short digest of :meth:`key` (it names build directories)."""
+        text = json.dumps(self.key(params), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+DESIGNS = {d.name: d for d in (
+    Design("vfpga_fixed", "fixed-layer vFPGA, 704 config bits, combinational",
+           lambda _: FixedLayerVFPGA()),
+    Design("vfpga_reducing", "reducing-layer vFPGA, 383 config bits, combinational",
+           lambda _: ReducingLayerVFPGA(pipelined=False)),
+    Design("vfpga_reducing_pipelined", "reducing-layer vFPGA, every layer registered",
+           lambda _: ReducingLayerVFPGA(pipelined=True)),
+    Design("beam_simulator", "hardware simulation unit: maths, sensors, fitness, completion, "
+                             "clock speed", BeamSimulator, BeamParams()),
+    Design("system_ch9", "ch.9 system: GA unit + clocked reducing-layer vFPGA + beam simulator "
+                         "(a step every 10 clocks)", HardwareSimulationSystem, get_system("ch9")),
+    Design("system_ch9_comb", "ch.9 system with the combinational vFPGA (a step per clock)",
+           HardwareSimulationSystem, get_system("ch9").with_(pipelined=False)),
+    Design("system_ch8", "ch.8 system: four GA units + fixed-layer vFPGA (state word from the "
+                         "control program)", SoftwareSimulationSystem, get_system("ch8-1ms")),
+)}
+
+
+def get_design(name):
+    """The registered design ``name``; ValueError listing the known ones otherwise."""
+    try:
+        return DESIGNS[name]
+    except KeyError:
+        raise ValueError(f"unknown design {name!r}; known: {', '.join(DESIGNS)}") from None
+
+
+def system_design(spec):
+    """The top-level design of a system spec (ValueError if the system has no gateware)."""
+    if not isinstance(spec, SystemSpec):
+        raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
+    if spec.hardware_simulation and spec.arch == "reducing":
+        return DESIGNS["system_ch9" if spec.pipelined else "system_ch9_comb"]
+    if not spec.hardware_simulation and spec.arch == "fixed":
+        return DESIGNS["system_ch8"]
+    raise ValueError(f"system {spec.name} has no hardware top level (models and the fast "
+                     f"engine only)")

@@ -1,0 +1,57 @@
+"""The ports of the two kinds of system, as ``wiring.Signature``: what the control program sees.
+
+The system components are built on these signatures, and the host's control-line protocol
+(:mod:`host.control.lines`) reads its lines from them, so the list of lines exists once. A system
+spec without a gateware top level (the fixed layer on the ch.9 task) still has a signature: the
+one its kind of system would have, which the bit-exact model backend presents.
+"""
+
+from amaranth.hdl import signed
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from hdl.ga.unit import system_ga_lines
+from hdl.layouts import SensorWord
+from params.systems import SystemSpec
+
+__all__ = ["hardware_simulation_signature", "software_simulation_signature",
+           "system_signature"]
+
+
+def hardware_simulation_signature():
+    """ch.9 (thesis Fig. 9-3): the GA lines, the rate, the simulation's control and status lines
+    and the observation ports."""
+    return wiring.Signature({
+        **system_ga_lines(),
+        "rate":      In(2),
+        "sim_reset": In(1),
+        "single":    In(1),
+        "strobe":    In(1),
+        "done":      Out(1),
+        "fitness":   Out(32),
+        "state":     Out(SensorWord),
+        "motor":     Out(1),
+        "x":         Out(signed(32)),
+        "v":         Out(signed(32)),
+        "b":         Out(signed(32)),
+    })
+
+
+def software_simulation_signature(units):
+    """ch.8: the GA lines, the read-back unit select, the state word written by the control
+    program and the vFPGA's motor bit."""
+    return wiring.Signature({
+        **system_ga_lines(),
+        "ser_unit":  In(range(units)),
+        "state":     In(SensorWord),
+        "motor":     Out(1),
+    })
+
+
+def system_signature(spec):
+    """The signature of the system a spec describes."""
+    if not isinstance(spec, SystemSpec):
+        raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
+    if spec.hardware_simulation:
+        return hardware_simulation_signature()
+    return software_simulation_signature(spec.units)

@@ -1,0 +1,75 @@
+"""Fixed-layer virtual FPGA: 32 inputs, 4 x 16 two-input LEs, XOR-reduced to the motor bit."""
+
+from amaranth.hdl import Array, Cat, Module, Mux, Signal
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from hdl.layouts import SensorWord
+from params.vfpga import FIXED
+
+__all__ = ["FixedLayerVFPGA"]
+
+
+class FixedLayerVFPGA(wiring.Component):
+    """The fixed-layer virtual FPGA of thesis ch. 8 (docs/vfpga.md, Fixed layer), combinational.
+
+    Each LE picks A and B with two multiplexers from the layer before (layer 1: the 32 sensor
+    inputs, 5-bit selections; layers 2-4: the 16 outputs of the previous layer, 4-bit
+    selections). Layer-1 function bit: 0 A, 1 NOT B. Layers 2-4 function code:
+    000 A, 001 NOT A, 010 B, 011 NOT B, 100 AND, 101 OR, 110 NAND, 111 NOR. The motor bit is the
+    XOR of the 16 layer-4 outputs. Configuration bit order: :mod:`params.vfpga` (config bit i
+    is chromosome bit i). The configuration arrives in parallel, driven by the GA. Bit-exact
+    with :func:`sim.vfpga.model.evaluate` for ``"fixed"``.
+
+    Members
+    -------
+    state : In(SensorWord)
+        The 32-bit one-hot sensor word (input ``i`` is bit ``i``).
+    config : In(704)
+        The chromosome.
+    motor : Out(1)
+        Motor direction.
+    """
+
+    def __init__(self):
+        super().__init__({
+            "state":  In(SensorWord),
+            "config": In(FIXED.length),
+            "motor":  Out(1),
+        })
+
+    @property
+    def latency(self):
+        """Clocks from ``state``/``config`` to ``motor``: 0 (combinational)."""
+        return 0
+
+    @property
+    def arch(self):
+        """The chromosome layout (:data:`params.vfpga.FIXED`)."""
+        return FIXED
+
+    def elaborate(self, platform):
+        m = Module()
+        prev = self.state.as_value()
+        for n, layer in enumerate(FIXED.layers, start=1):
+            outs = []
+            for j in range(layer.les):
+                o = layer.le_offset(j)
+                w = layer.sel_bits
+                a = Signal(name=f"l{n}_le{j}_a")
+                b = Signal(name=f"l{n}_le{j}_b")
+                y = Signal(name=f"l{n}_le{j}")
+                func = self.config[o + 2 * w:o + layer.le_bits]
+                m.d.comb += [
+                    a.eq(prev.bit_select(self.config[o:o + w], 1)),
+                    b.eq(prev.bit_select(self.config[o + w:o + 2 * w], 1)),
+                ]
+                if n == 1:
+                    m.d.comb += y.eq(Mux(func, ~b, a))              # 0: A, 1: NOT B
+                else:
+                    m.d.comb += y.eq(Array([a, ~a, b, ~b, a & b, a | b,
+                                            ~(a & b), ~(a | b)])[func])
+                outs.append(y)
+            prev = Cat(outs)
+        m.d.comb += self.motor.eq(prev.xor())
+        return m

@@ -1,0 +1,103 @@
+"""Reducing-layer virtual FPGA: 16-8-4-2-1 LEs on 3-bit groups, combinational or pipelined."""
+
+from amaranth.hdl import Array, Cat, Module, Signal
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from hdl.layouts import SensorWord
+from params.vfpga import MOTOR_BIT, REDUCING
+
+__all__ = ["ReducingLayerVFPGA"]
+
+
+class ReducingLayerVFPGA(wiring.Component):
+    """The reducing-layer virtual FPGA of thesis ch. 9 (docs/vfpga.md, Reducing layer).
+
+    Layer 1: 16 LEs, each three 5-bit multiplexers choosing three of the 32 sensor inputs as
+    one 3-bit group (the first multiplexer drives group bit 0). Layers 2-5 (8, 4, 2, 1 LEs):
+    two multiplexers choose groups A and B of the layer before and a 3-bit code picks the
+    function: 000 A, 001 NOT A, 010 A+B (3-bit sum, carry dropped), 011 AND, 100 OR, 101 NAND,
+    110 NOR, 111 XOR. ``out`` is layer 5's group; the motor direction is its MSB
+    (bit :data:`params.vfpga.MOTOR_BIT` = 2). Configuration bit order: :mod:`params.vfpga`.
+    Bit-exact with :func:`sim.vfpga.model.evaluate` for ``"reducing"``.
+
+    Parameters
+    ----------
+    pipelined : bool
+        ``False``: combinational ("unclocked", latency 0). ``True``: every layer's output is
+        registered in the ``sync`` domain ("clocked"): ``out`` answers the ``state`` of
+        :attr:`latency` = 5 clocks earlier, one new state accepted per clock, no enable. The
+        configuration is not pipelined: it must be held for 5 clocks before the output is
+        that of the new configuration. Registers reset to 0.
+
+    Members
+    -------
+    state : In(SensorWord)
+        The 32-bit one-hot sensor word.
+    config : In(383)
+        The chromosome.
+    out : Out(3)
+        The 3-bit output group.
+    motor : Out(1)
+        Motor direction, ``out[2]``.
+
+    Raises
+    ------
+    TypeError
+        ``pipelined`` is not a bool.
+    """
+
+    def __init__(self, pipelined=False):
+        if not isinstance(pipelined, bool):
+            raise TypeError(f"pipelined must be a bool, not {pipelined!r}")
+        self._pipelined = pipelined
+        super().__init__({
+            "state":  In(SensorWord),
+            "config": In(REDUCING.length),
+            "out":    Out(REDUCING.group_bits),
+            "motor":  Out(1),
+        })
+
+    @property
+    def pipelined(self):
+        return self._pipelined
+
+    @property
+    def latency(self):
+        """Clocks from ``state`` to ``out``: 5 when pipelined (one register per layer), else 0."""
+        return len(REDUCING.layers) if self._pipelined else 0
+
+    @property
+    def arch(self):
+        """The chromosome layout (:data:`params.vfpga.REDUCING`)."""
+        return REDUCING
+
+    def elaborate(self, platform):
+        m = Module()
+        # A registered layer's output is a flip-flop group; an unregistered one a wire.
+        domain = m.d.sync if self._pipelined else m.d.comb
+        inputs = self.state.as_value()
+        cfg = self.config
+        prev = []
+        for n, layer in enumerate(REDUCING.layers, start=1):
+            w = layer.sel_bits
+            groups = []
+            for j in range(layer.les):
+                o = layer.le_offset(j)
+                y = Signal(REDUCING.group_bits, name=f"l{n}_le{j}")
+                if n == 1:
+                    # Group bit k = input chosen by multiplexer k.
+                    domain += y.eq(Cat(inputs.bit_select(cfg[o + k * w:o + (k + 1) * w], 1)
+                                       for k in range(layer.muxes)))
+                else:
+                    a = Signal(REDUCING.group_bits, name=f"l{n}_le{j}_a")
+                    b = Signal(REDUCING.group_bits, name=f"l{n}_le{j}_b")
+                    func = cfg[o + 2 * w:o + layer.le_bits]
+                    m.d.comb += [a.eq(Cat(prev).word_select(cfg[o:o + w], 3)),
+                                 b.eq(Cat(prev).word_select(cfg[o + w:o + 2 * w], 3))]
+                    domain += y.eq(Array([a, ~a, (a + b)[:3], a & b, a | b, ~(a & b),
+                                          ~(a | b), a ^ b])[func])
+                groups.append(y)
+            prev = groups
+        m.d.comb += [self.out.eq(prev[0]), self.motor.eq(prev[0][MOTOR_BIT])]
+        return m

@@ -1,0 +1,50 @@
+"""What every backend of the control program provides: a system's ports, and time.
+
+A backend only moves bits: it sets an input port, reads a port (unsigned, as on the wire),
+lets clocks pass and waits until an output shows a value. Everything the control program means
+by those bits (pulses, the rate encoding, the read-back unit, signed observation ports) is
+written once, in :class:`host.control.lines.SystemLines`. Glasgow's ``access`` backends are the
+model for this split.
+"""
+
+import abc
+
+__all__ = ["Access"]
+
+
+class Access(abc.ABC):
+    """One system under one backend.
+
+    Members
+    -------
+    signature : amaranth.lib.wiring.Signature
+        The system's ports (:func:`hdl.systems.signature.system_signature`).
+    cycles : int or None
+        Clocks simulated so far (``None``: a backend without clocks).
+    """
+
+    signature = None
+
+    @property
+    def cycles(self):
+        return None
+
+    @abc.abstractmethod
+    def set(self, port, value):
+        """Drive input ``port`` with the unsigned value ``value``."""
+
+    @abc.abstractmethod
+    def get(self, port):
+        """The unsigned value of ``port``."""
+
+    @abc.abstractmethod
+    async def tick(self, n=1):
+        """Let ``n`` clocks pass (inputs are sampled at their rising edges)."""
+
+    @abc.abstractmethod
+    async def wait_until(self, port, value):
+        """Return once output ``port`` shows ``value``."""
+
+    async def settle(self):
+        """Let combinational outputs follow the inputs just set (nothing to do where ``set``
+        evaluates the design at once)."""

@@ -1,0 +1,67 @@
+"""cocotb backend: the generated Verilog of a system, cycle-accurately, inside the simulator.
+
+The clock runs in C (``impl="gpi"``); Python wakes only to drive a line or when a status line it
+waits on changes (``done`` rising: one wake per fitness evaluation), never per simulation step.
+Inputs are driven and outputs sampled at falling edges, half a clock away from the rising edges
+where the design samples and updates.
+"""
+
+from amaranth.hdl import Shape
+from amaranth.lib import wiring
+from cocotb.simtime import get_sim_time
+from cocotb.triggers import FallingEdge, RisingEdge
+
+from hdl.systems.signature import system_signature
+from host.access.base import Access
+from sim.benches.tb import TB, uint
+
+__all__ = ["CocotbAccess"]
+
+_PERIOD_NS = 20            # a 50 MHz system clock, as on the thesis' board
+
+
+class CocotbAccess(Access):
+    """A system toplevel under cocotb.
+
+    Parameters
+    ----------
+    dut : cocotb handle of the system toplevel
+    spec : params.systems.SystemSpec
+    """
+
+    def __init__(self, dut, spec):
+        self.dut = dut
+        self.spec = spec
+        self.signature = system_signature(spec)
+        self.tb = TB(dut, _PERIOD_NS, impl="gpi")
+
+    async def start(self):
+        """Start the clock and apply the domain reset, every input low."""
+        await self.tb.start(**{name: 0 for name, member in self.signature.members.items()
+                               if member.flow == wiring.In})
+
+    @property
+    def cycles(self):
+        return int(get_sim_time("ns")) // _PERIOD_NS
+
+    def set(self, port, value):
+        getattr(self.dut, port).value = value
+
+    def get(self, port):
+        return uint(getattr(self.dut, port))
+
+    async def tick(self, n=1):
+        await self.tb.clocks(n)
+
+    async def wait_until(self, port, value):
+        handle = getattr(self.dut, port)
+        if Shape.cast(self.signature.members[port].shape).width == 1:
+            # One wake: on the line's own edge, then at the next falling clock edge.
+            if uint(handle) != value:
+                await (RisingEdge if value else FallingEdge)(handle)
+                await self.tb.falling
+        while uint(handle) != value:
+            await self.tb.falling
+
+    async def settle(self):
+        await self.tb.falling               # a clock for the written state to reach the vFPGA

@@ -1,0 +1,149 @@
+"""The bit-exact model backend: a whole system's blocks as Python models behind its ports.
+
+A command acts at the rising edge of its line, on the next tick, as in the hardware; ticks take
+no simulated time (the model counts no clocks). A simulation reset at full speed runs the whole
+evaluation at once, so the wait for ``done`` returns at once. The controller is the vFPGA's
+equivalent lookup table, rebuilt whenever the offspring changes: the state word is always
+one-hot, so the table gives exactly the motor bit the circuit computes (:mod:`sim.vfpga.fast` is
+tested equal to the clear evaluator).
+"""
+
+from amaranth.lib import wiring
+
+from hdl.systems.signature import system_signature
+from host.access.base import Access
+from params.ga import rate_from_lines
+from sim.beam.fast import table_fitness
+from sim.beam.model import BeamModel, decode_sensor_word
+from sim.ga.lfsr import LFSRModel
+from sim.ga.unit import GAUnitModel
+from sim.vfpga.fast import equivalent_table
+
+__all__ = ["ModelAccess"]
+
+_MASK32 = (1 << 32) - 1
+
+
+class ModelAccess(Access):
+    """A system (GA units + LFSR + vFPGA + beam simulator) as bit-exact models.
+
+    Parameters
+    ----------
+    spec : params.systems.SystemSpec
+    """
+
+    def __init__(self, spec):
+        self.spec = spec
+        self.signature = system_signature(spec)
+        self._inputs = {name: 0 for name, member in self.signature.members.items()
+                        if member.flow == wiring.In}
+        self._before = dict(self._inputs)          # input levels at the last tick
+        self.lfsr = LFSRModel()
+        self.units = [GAUnitModel(spec.unit_length, spec.pos_width, self.lfsr,
+                                  rate_from_chromosome=spec.rate_from_chromosome)
+                      for _ in range(spec.units)]
+        self.beam = BeamModel(spec.beam)
+        self.ser_index = 0
+        self._fitness = 0                          # of the last full-speed evaluation
+        self._evaluated = False
+        self._table = None
+        # What each command line does at its rising edge.
+        self._on_rise = {
+            "seed_load": lambda: self.lfsr.load(self._inputs["seed"]),
+            "ga_reset":  self._ga_reset,
+            "mutate":    self._mutate,
+            "replace":   self._replace,
+            "sim_reset": self._sim_reset,
+            "strobe":    self._strobe,
+            "ser_reset": self._ser_reset,
+            "ser_clk":   self._ser_clk,
+        }
+
+    # -- the vFPGA: its equivalent table, for the current offspring ------------------------------
+
+    @property
+    def table(self):
+        if self._table is None:
+            config = self.spec.vfpga_config([u.offspring for u in self.units])
+            self._table = equivalent_table(self.spec.arch, config)
+        return self._table
+
+    def _motor(self, word):
+        ball, speed, beam = decode_sensor_word(word)
+        return int(self.table[ball, beam, speed])
+
+    # -- commands -----------------------------------------------------------------------------
+
+    def _ga_reset(self):
+        for unit in self.units:
+            unit.reset()
+        self._table = None
+
+    def _mutate(self):
+        rate = rate_from_lines(self._inputs.get("rate", 0))
+        for unit in self.units:
+            unit.mutate(rate)
+        self._table = None
+
+    def _replace(self):
+        for unit in self.units:
+            unit.replace()
+
+    def _single(self):
+        return bool(self._inputs.get("single", 0))
+
+    def _sim_reset(self):
+        self.beam.reset()
+        self._evaluated = not self._single()
+        if self._evaluated:                       # full speed: the whole evaluation, at once
+            self._fitness = table_fitness(self.spec.beam, self.table)
+
+    def _strobe(self):
+        if self._single():
+            self.beam.step(self._motor(self.beam.word))
+
+    def _ser_reset(self):
+        self.ser_index = 0
+
+    def _ser_clk(self):
+        self.ser_index = min(self.ser_index + 1, self.spec.unit_length)
+
+    # -- the ports ------------------------------------------------------------------------------
+
+    def set(self, port, value):
+        if port not in self._inputs:
+            raise ValueError(f"{self.spec.name} has no input {port!r}")
+        self._inputs[port] = value
+
+    def get(self, port):
+        full_speed = self._evaluated and not self._single()
+        if port == "ga_busy":
+            return 0
+        if port == "done":
+            return int(full_speed or self.beam.done)
+        if port == "fitness":
+            return self._fitness if full_speed else self.beam.fitness
+        if port == "ser_data":
+            parent = self.units[self._inputs.get("ser_unit", 0)].parent
+            return int(parent[self.ser_index]) if self.ser_index < len(parent) else 0
+        if port == "state":
+            return self._inputs["state"] if "state" in self._inputs else self.beam.word
+        if port == "motor":
+            return self._motor(self.get("state"))
+        if port in ("x", "v", "b"):
+            return getattr(self.beam.state, port) & _MASK32
+        if port in self._inputs:
+            return self._inputs[port]
+        raise ValueError(f"{self.spec.name} has no port {port!r}")
+
+    async def tick(self, n=1):
+        # Levels are held over the n clocks: each line that went high acts once.
+        for line, act in self._on_rise.items():
+            if line in self._inputs and self._inputs[line] and not self._before[line]:
+                act()
+        self._before = dict(self._inputs)
+
+    async def wait_until(self, port, value):
+        if self.get(port) != value:
+            raise RuntimeError(f"{self.spec.name} model: {port} is {self.get(port)} and nothing "
+                               f"will change it to {value} without a command")

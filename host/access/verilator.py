@@ -1,0 +1,42 @@
+"""Direct-Verilator backend: a system's Verilated model, clocked from C++, without cocotb.
+
+The same cycle-by-cycle protocol as the cocotb backend (inputs change between clocks, the wait
+for a status line clocks in C++ until it shows its value): the fastest cycle-accurate backend,
+used by ``make sim``.
+"""
+
+from hdl.designs import system_design
+from host.access.base import Access
+from sim.toolchain.verilated import build_model
+
+__all__ = ["VerilatedAccess"]
+
+#: The longest wait for a status line, in clocks (far beyond any evaluation).
+_WAIT_LIMIT = 2**40
+
+
+class VerilatedAccess(Access):
+    """A system's Verilated model (built on first use, cached under ``build/verilated/``)."""
+
+    def __init__(self, spec):
+        self.spec = spec
+        self.model = build_model(system_design(spec), spec)
+        self.signature = self.model.signature
+
+    @property
+    def cycles(self):
+        return self.model.cycles
+
+    def set(self, port, value):
+        self.model.set(port, value)
+
+    def get(self, port):
+        return self.model.get(port)
+
+    async def tick(self, n=1):
+        self.model.tick(n)
+
+    async def wait_until(self, port, value):
+        self.model.run_until(port, value, _WAIT_LIMIT)
+        if self.model.get(port) != value:
+            raise RuntimeError(f"{port} did not show {value} within {_WAIT_LIMIT} clocks")

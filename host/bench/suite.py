@@ -1,0 +1,44 @@
+"""The benchmarks of ``evohw bench`` (``make bench``): measured figures, printed. Speed targets
+live here, not in timed tests.
+
+Each benchmark is a module of :mod:`host.bench` with ``run(quick) -> list[Figure]``; it is
+imported by name when it runs, so listing the benchmarks loads none of them.
+"""
+
+import importlib
+import time
+
+from rich.table import Table
+
+__all__ = ["BENCHMARKS", "run_benchmark", "figure_table"]
+
+#: name -> (module, what it measures)
+BENCHMARKS = {
+    "beam": ("host.bench.beam", "beam simulator: scalar and numba models, amaranth.sim, cocotb"),
+    "systems": ("host.bench.systems", "whole systems: RTL and model speed, hardware vs "
+                                      "software simulation, lockstep"),
+    "engine": ("host.bench.engine", "fast engine: inner loop, time to 300 s, its shortcuts"),
+    "lut": ("host.bench.lut", "lookup tables: evaluation speed, GA time to solve"),
+    "vfpga": ("host.bench.vfpga", "vFPGA models: equivalent tables, word throughput"),
+}
+
+
+def run_benchmark(name, quick=False):
+    """``(figures, seconds)`` of one benchmark; ValueError for an unknown name."""
+    if name not in BENCHMARKS:
+        raise ValueError(f"unknown benchmark {name!r}; known: {', '.join(BENCHMARKS)}")
+    module = importlib.import_module(BENCHMARKS[name][0])
+    t0 = time.perf_counter()
+    figures = module.run(quick)
+    return figures, time.perf_counter() - t0
+
+
+def figure_table(name, figures, seconds):
+    """A rich table of one benchmark's figures."""
+    table = Table(title=f"{name} ({seconds:.1f} s)", title_justify="left")
+    for col in ("figure", "value", "unit", "how"):
+        table.add_column(col, justify="right" if col == "value" else "left")
+    for f in figures:
+        value = f"{f.value:,.0f}" if abs(f.value) >= 100 else f"{f.value:.3g}"
+        table.add_row(f.name, value, f.unit, f.note)
+    return table

@@ -1,0 +1,42 @@
+"""`evohw experiment`: the thesis' evolution experiments, many seeded runs on the fast engine."""
+
+import json
+from pathlib import Path
+
+from rich.console import Console
+
+from host.experiment import EXPERIMENTS, run_experiment
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser):
+    parser.add_argument("name", choices=tuple(EXPERIMENTS), metavar="NAME",
+                        help="; ".join(f"{k}: {v[0]}" for k, v in EXPERIMENTS.items()))
+    parser.add_argument("--runs", type=int, default=10, help="seeded runs per variant")
+    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="experiment directory (default: runs/experiment-NAME-<time>)")
+    parser.add_argument("--seed-base", type=int, default=1, help="first seed")
+    parser.add_argument("--max-generations", type=int, default=5_000_000,
+                        help="a run that has not reached the target by then counts as failed")
+    parser.add_argument("--replay", action="store_true",
+                        help="also write each run's replay (slow: 300,000 rows per run)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def run(args):
+    for flag in ("runs", "jobs", "max_generations"):
+        if getattr(args, flag) < 1:
+            raise ValueError(f"--{flag.replace('_', '-')} must be at least 1")
+    console = Console(stderr=args.json)
+    out, summary = run_experiment(args.name, runs=args.runs, jobs=args.jobs, out=args.out,
+                                  seed_base=args.seed_base,
+                                  max_generations=args.max_generations, replay=args.replay,
+                                  console=console)
+    if args.json:
+        print(json.dumps({k: v for k, v in summary.items() if k != "runs"}))
+    else:
+        console.print((out / "summary.md").read_text())
+        console.print(f"records and plots: {out}/")
+    return 0

@@ -1,0 +1,28 @@
+"""`evohw verilog` (`make verilog`): the designs' Verilog for a real FPGA, under build/verilog/."""
+
+from pathlib import Path
+
+from hdl.designs import DESIGNS, get_design
+from hdl.export import BUILD_DIR, write_verilog
+from params.systems import SystemSpec
+
+__all__ = ["add_arguments", "run"]
+
+#: Written when no design is named: the whole systems.
+SYSTEMS = [name for name, d in DESIGNS.items() if isinstance(d.default, SystemSpec)]
+
+
+def add_arguments(parser):
+    parser.add_argument("designs", nargs="*", metavar="DESIGN",
+                        help=f"designs to write, of {', '.join(DESIGNS)} (default: "
+                             f"{', '.join(SYSTEMS)})")
+    parser.add_argument("--out", type=Path, default=BUILD_DIR / "verilog",
+                        help="output directory")
+
+
+def run(args):
+    designs = [get_design(name) for name in args.designs or SYSTEMS]
+    for design in designs:
+        path = write_verilog(design.build(), design.name, args.out / f"{design.name}.v")
+        print(f"{path}  ({path.stat().st_size:,} bytes): {design.description}")
+    return 0

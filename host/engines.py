@@ -1,0 +1,178 @@
+"""The engines of ``evohw evolve``: one interface, one class each.
+
+Every engine runs the same evolution of a system from a seed into a run record and, for the
+same seed, writes the same per-generation log:
+
+* ``model`` — the control program on the bit-exact models (:class:`host.access.model.ModelAccess`);
+* ``rtl`` — the control program inside cocotb, on the generated Verilog (Verilator or Icarus);
+* ``verilator`` — the control program on the Verilated model, clocked from C++;
+* ``fast`` — the compiled engine (:mod:`sim.engine.evolution`), which can also resume a run.
+
+A new engine (a board, say) is one more class in :data:`ENGINES`.
+"""
+
+import abc
+import asyncio
+import json
+import threading
+
+from hdl.designs import system_design
+from host.access.model import ModelAccess
+from host.access.verilator import VerilatedAccess
+from host.evolution import run_evolution, run_fast
+from sim.toolchain.cocotb_runner import run_bench
+from sim.toolchain.simulators import SIMULATORS
+
+__all__ = ["Engine", "ENGINES", "make_engine"]
+
+
+class Engine(abc.ABC):
+    """One way of running an evolution.
+
+    Members
+    -------
+    name : str
+    description : str
+    options : tuple of str
+        The keyword options the engine takes (others given to :func:`make_engine` are refused).
+    resumable : bool
+        The engine can continue an interrupted run from its checkpoint.
+    cycles : int or None
+        Clocks simulated so far by a clocked engine (for progress), else None.
+    """
+
+    name = description = None
+    options = ()
+    resumable = False
+
+    @property
+    def cycles(self):
+        return None
+
+    @abc.abstractmethod
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        """Evolve ``spec`` from ``seed`` into ``record`` (a :class:`host.runs.RunRecord`);
+        ``max_generations`` counts mutate-and-evaluate generations after generation 0.
+        ``on_generation(entry)`` sees log entries as they come (all of them, or the last of
+        each batch). Returns ``(summary, replay rows or None)``; the summary is None when the
+        run stopped early at ``should_stop()`` (engines that can stop early)."""
+
+
+class _ControlProgramEngine(Engine):
+    """The control program in this process, on one backend."""
+
+    access_class = None
+
+    def __init__(self):
+        self._access = None
+
+    @property
+    def cycles(self):
+        return None if self._access is None else self._access.cycles
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        self._access = self.access_class(spec)
+        _, summary, rows = asyncio.run(run_evolution(
+            self._access, spec, seed=seed, record=record, max_generations=max_generations,
+            replay=replay, on_generation=on_generation))
+        return summary, rows
+
+
+class ModelEngine(_ControlProgramEngine):
+    name = "model"
+    description = "bit-exact Python/numba models of every block"
+    access_class = ModelAccess
+
+
+class VerilatorEngine(_ControlProgramEngine):
+    name = "verilator"
+    description = "the generated Verilog, Verilated and clocked from C++ (fastest cycle-accurate)"
+    access_class = VerilatedAccess
+
+
+class RtlEngine(Engine):
+    """The control program inside the cocotb simulator process; its progress is read from the
+    log that process writes."""
+
+    name = "rtl"
+    description = "cocotb on the generated Verilog (Verilator, or --simulator icarus)"
+    options = ("simulator",)
+
+    def __init__(self, simulator="verilator"):
+        if simulator not in SIMULATORS:
+            raise ValueError(f"unknown simulator {simulator!r}; expected one of "
+                             f"{', '.join(SIMULATORS)}")
+        self.simulator = simulator
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        stop = threading.Event()
+        tail = threading.Thread(target=_tail_log, daemon=True,
+                                args=(record.path("log.jsonl"), on_generation, stop))
+        tail.start()
+        try:
+            run_bench(system_design(spec), spec, bench_module="host.access.cocotb_bench",
+                      simulator=self.simulator,
+                      config=dict(spec=spec.to_dict(), seed=seed, run_dir=str(record.dir),
+                                  max_generations=max_generations, replay=replay))
+        finally:
+            stop.set()
+            tail.join()
+        rows = None
+        if record.path("replay.jsonl").exists():
+            rows = [json.loads(line)
+                    for line in record.path("replay.jsonl").read_text().splitlines()]
+        return record.summary(), rows
+
+
+def _tail_log(path, on_generation, stop):
+    """Follow a log.jsonl written by another process, handing its last entry to
+    ``on_generation`` about three times a second."""
+    position, last = 0, None
+    while not stop.is_set():
+        try:
+            with open(path) as f:
+                f.seek(position)
+                for line in f:
+                    if line.endswith("\n"):
+                        last = json.loads(line)
+                        position = f.tell()
+        except (OSError, ValueError):
+            pass
+        if last is not None and on_generation is not None:
+            on_generation(last)
+        stop.wait(0.3)
+
+
+class CompiledEngine(Engine):
+    name = "fast"
+    description = "the compiled bit-exact engine: same log, thousands of times faster"
+    options = ("checkpoint_every",)
+    resumable = True
+
+    def __init__(self, checkpoint_every=100_000):
+        self.checkpoint_every = checkpoint_every
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        _, summary, rows = run_fast(spec, seed, record=record, max_generations=max_generations,
+                                    replay=replay, on_generation=on_generation,
+                                    checkpoint_every=self.checkpoint_every,
+                                    should_stop=should_stop, resume=resume)
+        return summary, rows
+
+
+#: name -> engine class, in the order ``evohw evolve --help`` lists them.
+ENGINES = {cls.name: cls for cls in (ModelEngine, RtlEngine, VerilatorEngine, CompiledEngine)}
+
+
+def make_engine(name, **options):
+    """An engine by name, given the options that apply to it (the others are dropped)."""
+    try:
+        cls = ENGINES[name]
+    except KeyError:
+        raise ValueError(f"unknown engine {name!r}; expected one of {', '.join(ENGINES)}") \
+            from None
+    return cls(**{k: v for k, v in options.items() if k in cls.options})

@@ -1,0 +1,173 @@
+"""One recorded evolution: on a control-program backend (model, RTL) or on the fast engine.
+
+Either way the run directory receives ``log.jsonl`` (one line per generation, as it goes),
+``best.chrom`` (the best chromosome in the codec's file format, ch.8 rate bits as comments),
+``units.npy``, ``replay.jsonl`` (the final run state by state) and ``summary.json``; the fast
+engine also keeps ``checkpoint.json`` so a run can be resumed exactly.
+"""
+
+import json
+import time
+
+import numpy as np
+
+from host.control.lines import Observation
+from host.control.program import ControlProgram
+from host.runs import CheckpointError, read_checkpoint, write_checkpoint
+from params.ga import rate_from_bits
+from sim.beam.model import BeamModel
+from sim.engine.evolution import FastEngine
+from sim.vfpga.codec import write_chromosome
+from sim.vfpga.fast import equivalent_table
+
+__all__ = ["run_evolution", "run_fast", "summarize", "replay_rows"]
+
+
+def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, simulated_ms,
+              cycles=None):
+    """The JSON summary of a finished run. ``simulated_ms`` is the total simulated time of all
+    evaluations (the sum of the fitnesses); ``cycles`` the clocks a clocked backend simulated."""
+    return dict(system=spec.name, seed=seed, generations=generations, evaluations=evaluations,
+                best_fitness_ms=int(best), success=best >= target_ms, target_ms=target_ms,
+                wall_s=round(wall_s, 3), cycles=cycles, simulated_ms=simulated_ms)
+
+
+def replay_rows(spec, units):
+    """The run of the best controller from reset, state by state, computed by the clear model:
+    the rows the control program's replay reads from the hardware."""
+    table = equivalent_table(spec.arch, spec.vfpga_config(units))
+    beam = BeamModel(spec.beam)
+    rows = []
+    while True:
+        ball, speed, beam_bin = beam.fields
+        motor = int(table[ball, beam_bin, speed])
+        s = beam.state
+        rows.append(Observation(beam.fitness, s.x, s.v, s.b, beam.word, motor,
+                                int(beam.done)).row())
+        if beam.done:
+            return rows
+        beam.step(motor)
+
+
+def _write_results(record, spec, seed, units, best, rows, summary):
+    comments = [f"system {spec.name}, seed {seed}, fitness {best} ms"]
+    if spec.rate_from_chromosome:
+        comments += [f"unit {k} rate bits {u[-2]}{u[-1]} (rate {rate_from_bits(u)})"
+                     for k, u in enumerate(units)]
+    write_chromosome(record.path("best.chrom"), spec.arch, spec.vfpga_config(units),
+                     comments=comments)
+    np.save(record.path("units.npy"), np.array(units, np.uint8))
+    if rows is not None:
+        with open(record.path("replay.jsonl"), "w") as f:
+            for row in rows:
+                f.write(json.dumps(row, separators=(",", ":")) + "\n")
+    summary["run_dir"] = str(record.dir)
+    record.finish(summary)
+
+
+async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
+                        max_generations=None, replay=True, on_generation=None):
+    """Evolve with the control program on a backend (:mod:`host.access`), read the chromosome
+    back (checked against the model's parent), replay, and with a :class:`host.runs.RunRecord`
+    record it all. Returns ``(program, summary, replay rows or None)``."""
+    t0 = time.perf_counter()
+
+    def on_entry(entry):
+        if record is not None:
+            record.log(entry)
+        if on_generation is not None:
+            on_generation(entry)
+
+    program = ControlProgram(access, spec, seed=seed, target_ms=target_ms,
+                             max_generations=max_generations, on_generation=on_entry)
+    await program.evolve()
+    units = await program.read_back()           # raises if the hardware disagrees with the model
+    rows = await program.replay() if replay and program.log[-1]["accepted"] else None
+    log = program.log
+    summary = summarize(spec, seed, generations=log[-1]["generation"], evaluations=len(log),
+                        best=program.best, target_ms=program.target_ms,
+                        wall_s=time.perf_counter() - t0,
+                        simulated_ms=sum(e["fitness"] for e in log), cycles=access.cycles)
+    summary["readback_ok"] = True
+    if record is not None:
+        _write_results(record, spec, seed, units, program.best, rows, summary)
+    return program, summary, rows
+
+
+# --- the fast engine, with checkpoints ------------------------------------------------------------
+
+def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_generation=None,
+             checkpoint_every=None, should_stop=None, resume=False):
+    """Evolve on the fast engine. ``on_generation`` sees the last entry of each compiled chunk
+    (for progress). With ``record`` everything is recorded and, every
+    ``checkpoint_every`` generations and when ``should_stop()`` turns true, a checkpoint is
+    written. ``resume=True`` continues the run in ``record`` from its checkpoint: the log is cut
+    back to the checkpoint's generation and the run goes on exactly as if never stopped.
+
+    ``max_generations`` counts mutate-and-evaluate generations after generation 0, as in the
+    control program. Returns ``(engine, summary or None, replay rows or None)``; the summary is
+    None when the run was stopped by ``should_stop`` before finishing.
+    """
+    if resume:
+        state = read_checkpoint(record)
+        log = record.read_log()
+        n = state.get("log_entries")
+        if not isinstance(n, int) or n > len(log):
+            raise CheckpointError(f"{record.checkpoint_path}: expects {n} log entries, "
+                                  f"{record.path('log.jsonl')} has {len(log)}; nothing was "
+                                  f"changed")
+        try:
+            engine = FastEngine.from_state_dict(state, log[:n])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise CheckpointError(f"{record.checkpoint_path}: does not fit this run: "
+                                  f"{exc}; nothing was changed") from None
+        record.truncate_log(n)
+    else:
+        engine = FastEngine(spec, seed)
+
+    def on_chunk(chunk):
+        if isinstance(chunk, list):                 # generation 0, a dict
+            entries, text = chunk, None
+        else:
+            entries, text = None, chunk.jsonl()
+        if record is not None:
+            if text is None:
+                record.log_many(entries)
+            else:
+                record.log_text(text)
+        if on_generation is not None:
+            on_generation(entries[-1] if entries else dict(
+                generation=engine.generation, best=engine.best))
+
+    def unfinished():
+        return engine.generation is None or not engine.success and (
+            max_generations is None or engine.generation < max_generations)
+
+    stopped = False
+    while unfinished():
+        limit = max_generations
+        if checkpoint_every and record is not None:
+            done = engine.generation or 0
+            step = done + checkpoint_every - done % checkpoint_every
+            limit = step if limit is None else min(limit, step)
+        engine.run(limit, on_chunk=on_chunk, should_stop=should_stop)
+        if record is not None and checkpoint_every:
+            write_checkpoint(record, engine.state_dict())
+        if should_stop is not None and should_stop():
+            stopped = True
+            break
+    if record is not None and (checkpoint_every or stopped):
+        write_checkpoint(record, engine.state_dict())
+    if stopped:
+        return engine, None, None
+    units = [u.copy() for u in engine.parent]
+    rows = replay_rows(spec, units) if replay else None
+    # wall time of the whole run, earlier sessions of a resumed run included
+    summary = summarize(engine.spec, engine.seed, generations=engine.generation,
+                        evaluations=engine.n_entries, best=engine.best,
+                        target_ms=engine.target_ms, wall_s=engine.wall_s,
+                        simulated_ms=engine.simulated_ms)
+    summary["steps_simulated"] = engine.stats.steps_simulated
+    if record is not None:
+        _write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)
+    return engine, summary, rows

@@ -1,0 +1,158 @@
+"""The two complete evolution systems of the thesis, as parameter sets shared by HDL and host.
+
+* ``ch9`` — hardware simulation (thesis ch. 9): one GA unit (383 bits, 9-bit positions, rate set
+  by the control program) + reducing-layer vFPGA + the beam simulator in hardware; target 300 s,
+  STEP 1250. ``pipelined`` picks the clocked vFPGA (the simulation steps every 10 clocks: the
+  thesis' 5 MHz on 50 MHz) or the combinational one (a step every clock).
+* ``fixed-ch9`` — the fixed-layer vFPGA (one 704-bit GA unit, 10-bit positions) on the ch.9
+  simulation, start state and rate schedule: the thesis' open question of fixed vs reducing
+  layer (models and fast engine only; no hardware top-level).
+* ``ch8-1ms``, ``ch8-2ms`` — software simulation (thesis ch. 8): four GA units (176
+  configuration bits + 2 rate bits each, 10-bit positions, the rate evolves) + fixed-layer
+  vFPGA; the control program runs the beam simulation and writes the state word; target 500 s;
+  a motor pulse every 1 ms (STEP 10,000 per ms) or every 2 ms (STEP 5,000 per ms).
+
+docs/systems.md describes them; the ch.9 rate schedule is :func:`params.ga.ch9_rate`.
+"""
+
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from params.beam import BeamParams, step_for_pulse
+from params.vfpga import get_architecture
+
+__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "ch8_system", "get_system", "system_spec"]
+
+#: Motor pulse periods (ms) of the ch.8 experiments.
+CH8_PULSE_MS = (1, 2)
+
+
+@dataclass(frozen=True)
+class SystemSpec:
+    """One evolution system.
+
+    Members
+    -------
+    name : str
+    arch : str
+        Virtual-FPGA architecture ("reducing" or "fixed", :mod:`params.vfpga`).
+    units : int
+        GA units; unit k holds the configuration bits of part k of the architecture.
+    unit_length : int
+        Bits per GA unit (configuration part + 2 rate bits when the rate evolves).
+    pos_width : int
+        Bits per mutation position (positions 0 .. 2^pos_width - 1).
+    rate_from_chromosome : bool
+        The rate is encoded in each unit's last two bits (ch.8) instead of set by the program.
+    hardware_simulation : bool
+        The beam simulator is in hardware (ch.9) or run by the control program (ch.8).
+    beam : BeamParams
+    pipelined : bool
+        ch.9: the clocked reducing-layer vFPGA (5-clock latency, a step every 10 clocks).
+    """
+
+    name: str
+    arch: str
+    units: int
+    unit_length: int
+    pos_width: int
+    rate_from_chromosome: bool
+    hardware_simulation: bool
+    beam: BeamParams = field(default_factory=BeamParams)
+    pipelined: bool = False
+
+    def __post_init__(self):
+        arch = get_architecture(self.arch)
+        part = arch.length // self.units
+        if part * self.units != arch.length:
+            raise ValueError(f"{arch.name}: {arch.length} bits do not split into {self.units}")
+        extra = 2 if self.rate_from_chromosome else 0
+        if self.unit_length != part + extra:
+            raise ValueError(f"unit_length must be {part + extra} for {self.units} unit(s) of "
+                             f"{arch.name}, not {self.unit_length}")
+
+    @property
+    def config_bits(self):
+        """Configuration bits per unit (what the unit contributes to the vFPGA)."""
+        return self.unit_length - (2 if self.rate_from_chromosome else 0)
+
+    @property
+    def target_ms(self):
+        return self.beam.max_fitness
+
+    @property
+    def controller_latency(self):
+        """Clocks from a new state word to the vFPGA's motor bit (the pipelined reducing layer
+        registers each of its 5 layers; ``hdl.systems.ch9`` checks this against the HDL)."""
+        return 5 if self.pipelined else 0
+
+    @property
+    def step_period(self):
+        """System clocks per simulation step (ch.9 hardware simulation)."""
+        return 10 if self.pipelined else 1
+
+    def vfpga_config(self, unit_bits):
+        """The vFPGA configuration (chromosome bits) made of the units' chromosomes."""
+        if len(unit_bits) != self.units:
+            raise ValueError(f"{self.name} has {self.units} GA unit(s), got {len(unit_bits)}")
+        return np.concatenate([np.asarray(u, np.uint8)[:self.config_bits] for u in unit_bits])
+
+    def with_(self, **changes):
+        return replace(self, **changes)
+
+    def to_dict(self):
+        """JSON-ready description (the beam parameters in full)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d["beam"] = self.beam.to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, d):
+        d = dict(d)
+        d["beam"] = BeamParams.from_dict(d["beam"])
+        return cls(**d)
+
+
+def ch8_system(pulse_ms):
+    """The ch.8 software-simulation system for a motor pulse period of 1 or 2 ms."""
+    return SystemSpec(f"ch8-{pulse_ms}ms", "fixed", units=4, unit_length=178, pos_width=10,
+                      rate_from_chromosome=True, hardware_simulation=False,
+                      beam=BeamParams(step=step_for_pulse(pulse_ms, CH8_PULSE_MS),
+                                      max_fitness=500_000))
+
+
+SYSTEMS = {spec.name: spec for spec in (
+    SystemSpec("ch9", "reducing", units=1, unit_length=383, pos_width=9,
+               rate_from_chromosome=False, hardware_simulation=True,
+               beam=BeamParams(step=1250, max_fitness=300_000), pipelined=True),
+    SystemSpec("fixed-ch9", "fixed", units=1, unit_length=704, pos_width=10,
+               rate_from_chromosome=False, hardware_simulation=True,
+               beam=BeamParams(step=1250, max_fitness=300_000)),
+    *(ch8_system(pulse_ms) for pulse_ms in CH8_PULSE_MS),
+)}
+
+
+def get_system(name):
+    try:
+        return SYSTEMS[name]
+    except KeyError:
+        raise ValueError(f"unknown system {name!r}; expected one of {', '.join(SYSTEMS)}") \
+            from None
+
+
+def system_spec(system, *, pipelined=True, pulse_ms=1, target_ms=None):
+    """The spec of a thesis system as a user names it: ``"ch9"`` (clocked or combinational
+    vFPGA) or ``"ch8"`` (with its pulse period), with an optional lower target (and cap)."""
+    if system == "ch9":
+        spec = SYSTEMS["ch9"].with_(pipelined=pipelined)
+    elif system == "ch8":
+        spec = ch8_system(pulse_ms)
+    else:
+        raise ValueError(f"unknown system {system!r}; expected ch9 or ch8")
+    if target_ms is not None:
+        if not 0 < target_ms <= spec.beam.max_fitness:
+            raise ValueError(f"target must be in 1..{spec.beam.max_fitness} ms for "
+                             f"{spec.name}, got {target_ms}")
+        spec = spec.with_(beam=spec.beam.with_(max_fitness=target_ms))
+    return spec
