@@ -15,14 +15,7 @@ from host.runs import CheckpointError, RunRecord
 from params.ga import ch9_rate
 from params.systems import get_system
 from sim.engine.evolution import CH9_THRESHOLDS, FastEngine
-from sim.engine.planes import (
-    ARCH_CODES,
-    LANES,
-    decoded_buffers,
-    input_planes,
-    motor_plane,
-    plane_bit,
-)
+from sim.engine import planes
 from sim.vfpga.fast import equivalent_table
 
 CH9 = get_system("ch9")
@@ -86,14 +79,14 @@ def test_the_engine_rate_schedule_is_the_control_programs():
 @pytest.mark.parametrize("arch", ["reducing", "fixed"])
 def test_bit_sliced_tables_equal_the_equivalent_table(arch):
     rng = np.random.default_rng(len(arch))
-    planes = input_planes()
-    sel, func, work = decoded_buffers()
-    out = np.zeros(LANES, np.uint64)
+    inputs = planes.input_planes()
+    sel, func, work = planes.decoded_buffers()
+    out = np.zeros(planes.LANES, np.uint64)
     length = 383 if arch == "reducing" else 704
     for _ in range(100):
         bits = rng.integers(0, 2, length).astype(np.uint8)
-        motor_plane(ARCH_CODES[arch], bits, planes, sel, func, work, out)
-        got = [plane_bit(out, c) for c in range(570)]
+        planes.motor_plane(planes.ARCH_CODES[arch], bits, inputs, sel, func, work, out)
+        got = [planes.plane_bit(out, c) for c in range(570)]
         assert got == equivalent_table(arch, bits).reshape(-1).tolist()
 
 

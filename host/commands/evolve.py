@@ -7,7 +7,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from host.commands.options import positive
+from host.commands.options import add_json, add_run_dir, positive
 from host.engines import ENGINES, make_engine
 from host.evolve import create_run, evolve, open_run
 from host.progress import EvolutionProgress
@@ -37,12 +37,10 @@ def add_arguments(parser):
                         help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms)")
     parser.add_argument("--simulator", choices=SIMULATORS, default="verilator",
                         help="simulator of --engine rtl")
-    parser.add_argument("--out", type=Path, metavar="DIR",
-                        help="run directory (default: runs/evolve-<time>-s<seed>)")
+    add_run_dir(parser, "runs/evolve-<time>-s<seed>")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the single-step replay of the final controller")
-    parser.add_argument("--json", action="store_true",
-                        help="print the summary as one JSON object on the last line")
+    add_json(parser, "the summary")
     parser.add_argument("--checkpoint-every", type=positive, metavar="N", default=100_000,
                         help="fast engine: write checkpoint.json every N generations (and on "
                              "Ctrl-C)")

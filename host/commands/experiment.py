@@ -1,10 +1,10 @@
 """`evohw experiment`: the thesis' evolution experiments, many seeded runs on the fast engine."""
 
 import json
-from pathlib import Path
 
 from rich.console import Console
 
+from host.commands.options import add_json, add_run_dir
 from host.experiment import EXPERIMENTS, run_experiment
 
 __all__ = ["add_arguments", "run"]
@@ -15,14 +15,13 @@ def add_arguments(parser):
                         help="; ".join(f"{k}: {v[0]}" for k, v in EXPERIMENTS.items()))
     parser.add_argument("--runs", type=int, default=10, help="seeded runs per variant")
     parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
-    parser.add_argument("--out", type=Path, metavar="DIR",
-                        help="experiment directory (default: runs/experiment-NAME-<time>)")
+    add_run_dir(parser, "runs/experiment-NAME-<time>", "experiment directory")
     parser.add_argument("--seed-base", type=int, default=1, help="first seed")
     parser.add_argument("--max-generations", type=int, default=5_000_000,
                         help="a run that has not reached the target by then counts as failed")
     parser.add_argument("--replay", action="store_true",
                         help="also write each run's replay (slow: 300,000 rows per run)")
-    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_json(parser, "the summary")
 
 
 def run(args):

@@ -7,11 +7,11 @@ invocation writes a run set directory (:mod:`host.lut.run`).
 """
 
 import json
-from pathlib import Path
 
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from host.commands.options import add_json, add_run_dir
 from host.lut.run import default_set_dir, make_task, run_set
 from sim.lut.beam import START_DEGREES
 from sim.lut.pendulum import ANGLE_CHOICES
@@ -50,15 +50,12 @@ def add_arguments(parser):
                         help="stop after G bred generations if not solved (default: 500)")
     parser.add_argument("--population", type=int, default=100, metavar="P",
                         help="population size, a multiple of 4 (default: 100)")
-    parser.add_argument("--out", type=Path, metavar="DIR",
-                        help="run set directory (default: runs/lut-<plant>-<time>-s<seed>)")
+    add_run_dir(parser, "runs/lut-<plant>-<time>-s<seed>", "run set directory")
     parser.add_argument("--no-plots", action="store_true",
                         help="write no PNG files (default: write them)")
-    parser.add_argument("--json", action="store_true",
-                        help="print the set summary as one JSON object: generations (median "
-                             "over runs), best_fitness_s (best run), success (every run "
-                             "solved), wall_s (total), runs (per run) (default: a text "
-                             "summary)")
+    add_json(parser, "the set summary (generations: median over runs, best_fitness_s: best "
+                     "run, success: every run solved, wall_s: total, runs: per run) instead of "
+                     "a text summary")
 
 
 def _options(args):

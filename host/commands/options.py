@@ -1,6 +1,8 @@
-"""Argument types and checks shared by the ``evohw`` commands."""
+"""Argument types and options shared by the ``evohw`` commands."""
 
-__all__ = ["positive"]
+from pathlib import Path
+
+__all__ = ["positive", "add_run_dir", "add_json"]
 
 
 def positive(text):
@@ -15,3 +17,14 @@ def positive(text):
 
 
 positive.__name__ = "positive integer"        # argparse names the type in its error
+
+
+def add_run_dir(parser, default, what="run directory"):
+    """``--out DIR``: where the command's records go (``default`` describes the default)."""
+    parser.add_argument("--out", type=Path, metavar="DIR", help=f"{what} (default: {default})")
+
+
+def add_json(parser, what):
+    """``--json``: print ``what`` as one JSON object on the last line."""
+    parser.add_argument("--json", action="store_true",
+                        help=f"print {what} as one JSON object on the last line")

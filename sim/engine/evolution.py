@@ -81,6 +81,20 @@ def _window(index, edges):
     return lo, hi
 
 
+@njit(cache=True, inline="always")
+def _cell(x, v, b, ball, speed, beam, ball_edges, speed_edges, beam_edges):
+    """The cell of state (x, v, b), its bins tracked from (ball, speed, beam), and the value
+    range [lo, hi) of each of its bins: while x, v and b stay inside, the cell cannot change."""
+    ball = track_bin(x, ball, ball_edges)
+    speed = track_bin(v, speed, speed_edges)
+    beam = track_bin(b, beam, beam_edges)
+    x_lo, x_hi = _window(ball, ball_edges)
+    v_lo, v_hi = _window(speed, speed_edges)
+    b_lo, b_hi = _window(beam, beam_edges)
+    return (ball, speed, beam, cell_index(ball, beam, speed), x_lo, x_hi, v_lo, v_hi, b_lo,
+            b_hi)
+
+
 @njit(cache=True)
 def _visit(cell, step, x, v, b, count, cells, steps, states, order):
     """Record the first visit of ``cell`` in one run record (1-d views; ``count`` a 1-element
@@ -115,13 +129,9 @@ def _simulate(r, x, v, b, fitness, beam_args, motor, count, cells, steps, states
     plane, n_r, cells_r, steps_r, states_r, order_r = (motor[r], count[r:r + 1], cells[r],
                                                        steps[r], states[r], order[r])
     start = fitness
-    ball = bin_index(x, ball_edges)
-    speed = bin_index(v, speed_edges)
-    beam = bin_index(b, beam_edges)
-    x_lo, x_hi = _window(ball, ball_edges)
-    v_lo, v_hi = _window(speed, speed_edges)
-    b_lo, b_hi = _window(beam, beam_edges)
-    cell = cell_index(ball, beam, speed)
+    ball, speed, beam, cell, x_lo, x_hi, v_lo, v_hi, b_lo, b_hi = _cell(
+        x, v, b, bin_index(x, ball_edges), bin_index(v, speed_edges), bin_index(b, beam_edges),
+        ball_edges, speed_edges, beam_edges)
     if order_r[cell] < 0:
         _visit(cell, fitness, x, v, b, n_r, cells_r, steps_r, states_r, order_r)
     m = plane_bit(plane, cell)
@@ -132,13 +142,8 @@ def _simulate(r, x, v, b, fitness, beam_args, motor, count, cells, steps, states
             break
         if x < x_lo or x >= x_hi or v < v_lo or v >= v_hi or b < b_lo or b >= b_hi:
             # A new cell: its motor bit, its visit, and its value range.
-            ball = track_bin(x, ball, ball_edges)
-            speed = track_bin(v, speed, speed_edges)
-            beam = track_bin(b, beam, beam_edges)
-            x_lo, x_hi = _window(ball, ball_edges)
-            v_lo, v_hi = _window(speed, speed_edges)
-            b_lo, b_hi = _window(beam, beam_edges)
-            cell = cell_index(ball, beam, speed)
+            ball, speed, beam, cell, x_lo, x_hi, v_lo, v_hi, b_lo, b_hi = _cell(
+                x, v, b, ball, speed, beam, ball_edges, speed_edges, beam_edges)
             if order_r[cell] < 0:
                 _visit(cell, fitness, x, v, b, n_r, cells_r, steps_r, states_r, order_r)
             m = plane_bit(plane, cell)
