@@ -24,6 +24,8 @@ import subprocess
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "tool_versions", "DEFAULT_RUNS_DIR",
            "write_checkpoint", "read_checkpoint"]
 
@@ -156,6 +158,24 @@ class RunRecord:
                 except json.JSONDecodeError as exc:
                     raise RunFileError(f"{path}: line {lineno} is corrupt: {exc.msg}") from None
         return entries
+
+    def read_log_columns(self):
+        """The log as columns: ``{field: numpy array}``, one element per entry (the plots, the
+        viewer and the tests read it this way). A missing value (generation 0's ``rate``)
+        is 0; a list value (ch.8's four rates) makes a 2-d column."""
+        entries = self.read_log()
+        if not entries:
+            return {}
+        columns = {}
+        for key in entries[0]:
+            values = [e.get(key) for e in entries]
+            width = max((len(v) for v in values if isinstance(v, list)), default=None)
+            if width is not None:
+                values = [v if isinstance(v, list) else [0] * width for v in values]
+            else:
+                values = [0 if v is None else v for v in values]
+            columns[key] = np.asarray(values)
+        return columns
 
     def truncate_log(self, n_entries):
         """Keep only the first ``n_entries`` log lines (used when resuming from a checkpoint)."""
