@@ -8,11 +8,14 @@ from dataclasses import dataclass
 from typing import Callable
 
 from hdl.beam.simulator import BeamSimulator
+from hdl.board.core import BoardCore
+from hdl.board.sim_top import SimulatedBoard
 from hdl.systems.ch8 import SoftwareSimulationSystem
 from hdl.systems.ch9 import HardwareSimulationSystem
 from hdl.vfpga.fixed import FixedLayerVFPGA
 from hdl.vfpga.reducing import ReducingLayerVFPGA
 from params.beam import BeamParams
+from params.board import BoardSpec
 from params.systems import SystemSpec, get_system
 
 __all__ = ["Design", "DESIGNS", "get_design", "system_design"]
@@ -68,6 +71,10 @@ DESIGNS = {d.name: d for d in (
            HardwareSimulationSystem, get_system("ch9").with_(pipelined=False)),
     Design("system_ch8", "ch.8 system: four GA units + fixed-layer vFPGA (state word from the "
                          "control program)", SoftwareSimulationSystem, get_system("ch8-1ms")),
+    Design("board_core", "the board without its pins: ch.9 system, control unit, UART, packets",
+           BoardCore, BoardSpec()),
+    Design("board_sim", "the board for a simulator: board_core with a power-on reset",
+           SimulatedBoard, BoardSpec()),
 )}
 
 

@@ -17,6 +17,9 @@ COMMANDS = {
     "freeroll": ("host.commands.freeroll",
                  "the discretised free roll from reset, like thesis Table 9-3"),
     "evolve": ("host.commands.evolve", "evolve a controller on one of the thesis' systems"),
+    "board": ("host.commands.board",
+              "evolve on a board (or the simulated one) that runs the control program in "
+              "gateware"),
     "experiment": ("host.commands.experiment",
                    "many seeded runs of a thesis experiment on the fast engine, with statistics "
                    "and plots"),
@@ -25,9 +28,13 @@ COMMANDS = {
     "vfpga": ("host.commands.vfpga",
               "virtual-FPGA chromosome files: LE table, equivalent lookup table"),
     "synth": ("host.commands.synth", "Yosys synth_ecp5 of the designs, cell counts"),
+    "bitstream": ("host.commands.bitstream",
+                  "the board's bitstream for a ULX3S, with utilisation and timing"),
     "bench": ("host.commands.bench", "measured speed figures of models, simulators and engines"),
     "lut": ("host.commands.lut",
             "evolve lookup-table controllers (pendulum, beam) with the software GA"),
+    "view": ("host.commands.view",
+             "a run directory as a local web page (live while it runs), HTML file or GIF"),
 }
 
 

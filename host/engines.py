@@ -6,9 +6,11 @@ same seed, writes the same per-generation log:
 * ``model`` — the control program on the bit-exact models (:class:`host.access.model.ModelAccess`);
 * ``rtl`` — the control program inside cocotb, on the generated Verilog (Verilator or Icarus);
 * ``verilator`` — the control program on the Verilated model, clocked from C++;
-* ``fast`` — the compiled engine (:mod:`sim.engine.evolution`), which can also resume a run.
+* ``fast`` — the compiled engine (:mod:`sim.engine.evolution`), which can also resume a run;
+* ``board`` — a board running the control unit in gateware, real (a serial port) or simulated
+  (Verilated, behind a TCP socket); the host only talks packets.
 
-A new engine (a board, say) is one more class in :data:`ENGINES`.
+A new engine is one more class in :data:`ENGINES`.
 """
 
 import abc
@@ -19,9 +21,13 @@ import threading
 from hdl.designs import system_design
 from host.access.model import ModelAccess
 from host.access.verilator import VerilatedAccess
+from host.board.link import BoardLink
+from host.board.program import run_on_board
 from host.evolution import run_evolution, run_fast
+from params.board import BAUD, CLOCK_HZ, BoardSpec
 from sim.toolchain.cocotb_runner import run_bench
 from sim.toolchain.simulators import SIMULATORS
+from sim.toolchain.uart_bridge import build_bridge, start_bridge
 
 __all__ = ["Engine", "ENGINES", "make_engine"]
 
@@ -164,8 +170,68 @@ class CompiledEngine(Engine):
         return summary, rows
 
 
+class BoardEngine(Engine):
+    """The evolution on a board: the host program (:mod:`host.board.program`) over a serial
+    link. With ``sim`` the board is the Verilated one (:mod:`sim.toolchain.uart_bridge`),
+    started here and reached through ``socket://127.0.0.1:PORT``.
+
+    The board's fitness cap is its hardware's (300 s); a lower target only stops the evolution
+    sooner, as the control program's ``target_ms`` does."""
+
+    name = "board"
+    description = "a board running the control unit in gateware (--port URL, or the simulated " \
+                  "one)"
+    options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
+               "live_beam")
+
+    def __init__(self, port=None, sim=False, baud=BAUD, report_every=1,
+                 report_improvements=True, graphics_period=1, live_beam=False):
+        if (port is None) == (not sim):
+            raise ValueError("give the board's serial port (--port) or use the simulated board "
+                             "(--sim), not both")
+        self.port, self.sim, self.baud = port, sim, baud
+        self.report_every, self.report_improvements = report_every, report_improvements
+        self.graphics_period = graphics_period
+        self.live_beam = live_beam           # the replay's states also to live_beam.jsonl
+        self.board = BoardSpec()
+        self.bridge_log = None
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        board_spec = self.board.system_spec()
+        if spec.with_(beam=spec.beam.with_(max_fitness=board_spec.beam.max_fitness)) \
+                != board_spec:
+            raise ValueError(f"the board evolves {board_spec.name} with the combinational vFPGA "
+                             f"(--vfpga combinational), not this {spec.name}")
+        on_beam = None
+        if self.live_beam:
+            def on_beam(row):
+                record.append_jsonl("live_beam.jsonl", [row])
+        process, url = None, self.port
+        if self.sim:
+            process, tcp_port = start_bridge(build_bridge(self.board), max_seconds=24 * 3600)
+            url = f"socket://127.0.0.1:{tcp_port}"
+        try:
+            with BoardLink(url, self.baud) as link:
+                summary, rows = run_on_board(
+                    link, board_spec, seed, record, target_ms=spec.target_ms,
+                    max_generations=max_generations, report_every=self.report_every,
+                    report_improvements=self.report_improvements, replay=replay,
+                    graphics_period=self.graphics_period, on_generation=on_generation,
+                    on_beam=on_beam, should_stop=should_stop, clock_hz=CLOCK_HZ)
+        finally:
+            if process is not None:
+                try:
+                    _, self.bridge_log = process.communicate(timeout=30)
+                except Exception:
+                    process.kill()
+                    raise
+        return summary, rows
+
+
 #: name -> engine class, in the order ``evohw evolve --help`` lists them.
-ENGINES = {cls.name: cls for cls in (ModelEngine, RtlEngine, VerilatorEngine, CompiledEngine)}
+ENGINES = {cls.name: cls for cls in (ModelEngine, RtlEngine, VerilatorEngine, CompiledEngine,
+                                     BoardEngine)}
 
 
 def make_engine(name, **options):

@@ -20,7 +20,7 @@ from sim.engine.evolution import FastEngine
 from sim.vfpga.codec import write_chromosome
 from sim.vfpga.fast import equivalent_table
 
-__all__ = ["run_evolution", "run_fast", "summarize", "replay_rows"]
+__all__ = ["run_evolution", "run_fast", "summarize", "replay_rows", "write_results"]
 
 
 def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, simulated_ms,
@@ -49,7 +49,7 @@ def replay_rows(spec, units):
         beam.step(motor)
 
 
-def _write_results(record, spec, seed, units, best, rows, summary):
+def write_results(record, spec, seed, units, best, rows, summary):
     comments = [f"system {spec.name}, seed {seed}, fitness {best} ms"]
     if spec.rate_from_chromosome:
         comments += [f"unit {k} rate bits {u[-2]}{u[-1]} (rate {rate_from_bits(u)})"
@@ -90,7 +90,7 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
                         simulated_ms=sum(e["fitness"] for e in log), cycles=access.cycles)
     summary["readback_ok"] = True
     if record is not None:
-        _write_results(record, spec, seed, units, program.best, rows, summary)
+        write_results(record, spec, seed, units, program.best, rows, summary)
     return program, summary, rows
 
 
@@ -169,5 +169,5 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
                         simulated_ms=engine.simulated_ms)
     summary["steps_simulated"] = engine.stats.steps_simulated
     if record is not None:
-        _write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)
+        write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)
     return engine, summary, rows

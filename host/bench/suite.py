@@ -20,6 +20,9 @@ BENCHMARKS = {
     "engine": ("host.bench.engine", "fast engine: inner loop, time to 300 s, its shortcuts"),
     "lut": ("host.bench.lut", "lookup tables: evaluation speed, GA time to solve"),
     "vfpga": ("host.bench.vfpga", "vFPGA models: equivalent tables, word throughput"),
+    "board": ("host.bench.board", "the simulated board's evolution to 300 s beside make sim's"),
+    "view": ("host.bench.view", "evohw view: a 5-million-generation log's page, ready in "
+                                "a browser"),
 }
 
 

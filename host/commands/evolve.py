@@ -47,6 +47,11 @@ def add_arguments(parser):
     parser.add_argument("--resume", type=Path, metavar="DIR",
                         help="fast engine: continue the interrupted run in DIR from its "
                              "checkpoint (its own options are used)")
+    parser.add_argument("--view", action="store_true",
+                        help="serve a live page of the run on 127.0.0.1 (its URL is printed; "
+                             "docs/viewer.md); it stays up after the run until Ctrl-C")
+    parser.add_argument("--view-port", type=int, default=0, metavar="PORT",
+                        help="port of --view (default: a free one)")
 
 
 def _spec(args):
@@ -85,7 +90,44 @@ def run(args):
     console = Console(stderr=args.json)
     console.print(f"run directory: {record.dir}")
     # Engines that checkpoint stop cleanly at Ctrl-C; the others stop as Python does.
-    should_stop = _interrupts().is_set if engine.resumable else None
+    interrupted = _interrupts() if engine.resumable else None
+    should_stop = interrupted.is_set if interrupted else None
+    stop_view = None
+    if args.view:
+        from host.view.live import start_live_server
+        url, stop_view = start_live_server(record.dir, port=args.view_port)
+        console.print(f"live view: {url}")
+    try:
+        code = _evolve(args, console, record, spec, seed, engine, generations, replay,
+                       should_stop)
+        if stop_view is not None and code == 0:
+            console.print(f"the page stays up at {url} - Ctrl-C to stop")
+            _wait_for_interrupt(interrupted)
+        return code
+    finally:
+        if stop_view is not None:
+            stop_view()
+
+
+def _wait_for_interrupt(flag):
+    """Until Ctrl-C (or SIGTERM). ``flag`` is the event the run's SIGINT handler sets, if any;
+    the handlers are (re)installed here so that a process started with SIGINT ignored (as a
+    shell's background job) still stops."""
+    flag = flag if flag is not None else threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        try:
+            signal.signal(signum, lambda signum, frame: flag.set())
+        except ValueError:                 # not the main thread (tests): no handler
+            pass
+    try:
+        while not flag.wait(0.5):
+            pass
+    except KeyboardInterrupt:
+        pass
+
+
+def _evolve(args, console, record, spec, seed, engine, generations, replay, should_stop):
+    """Run the evolution with a progress bar and report it; the command's exit code."""
     with EvolutionProgress(console, spec, engine, generations) as view:
         summary, rows = evolve(record, spec, seed, engine, generations=generations,
                                replay=replay, on_generation=view.update,

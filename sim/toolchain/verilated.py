@@ -28,7 +28,7 @@ from hdl.designs import get_design
 from hdl.export import BUILD_DIR, write_verilog
 from sim.toolchain.simulators import setup_verilator
 
-__all__ = ["VerilatedModel", "build_model"]
+__all__ = ["VerilatedModel", "build_model", "verilate"]
 
 _HARNESS = r"""
 #include <cstdint>
@@ -186,43 +186,52 @@ def _harness_source(ports):
     return _HARNESS % dict(setters="\n".join(setters), getters="\n".join(getters))
 
 
-def build_model(design, params=None):
-    """Verilate ``design`` (a :class:`hdl.designs.Design` or its name) built with ``params``
-    into a harness library and load it.
+def verilate(design, params, *, kind, source, shared):
+    """Verilate ``design`` (a :class:`hdl.designs.Design` or its name) built with ``params`` and
+    link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
+    C++ text, or a function of the component returning it.
 
-    One build directory per design and parameters under ``build/verilated/``; rebuilt only when
-    the Verilog or the harness changes.
+    One build directory per design, parameters and ``kind`` under ``build/verilated/``; rebuilt
+    only when the Verilog, the source or the commands change. Returns ``(output path,
+    component)``.
     """
     root = setup_verilator()
     design = get_design(design) if isinstance(design, str) else design
     name = design.name
-    build = BUILD_DIR / "verilated" / f"{name}-{design.digest(params)}"
+    build = BUILD_DIR / "verilated" / f"{name}-{kind}-{design.digest(params)}"
     component = design.build(params)
     verilog = write_verilog(component, name, build / f"{name}.v")
-    ports = _ports(component)
-    harness = build / "harness.cpp"
-    source = _harness_source(ports)
+    if callable(source):
+        source = source(component)
+    harness = build / f"{kind}.cpp"
     if not harness.exists() or harness.read_text() != source:
         harness.write_text(source)
-    library = build / "libharness.so"
+    output = build / (f"lib{kind}.so" if shared else kind)
     obj = build / "obj"
-    verilate = [str(root / "bin" / "verilator"), "--cc", "--build", "-j", "2", "-O3",
-                "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
-                "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
-                "-CFLAGS", "-fPIC -O3 --std=c++20", str(verilog)]
-    link = ["c++", "-shared", "-fPIC", "-O3", "--std=c++20", f"-I{obj}",
+    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", "--build", "-j", "2", "-O3",
+                    "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
+                    "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
+                    "-CFLAGS", "-fPIC -O3 --std=c++20", str(verilog)]
+    link = ["c++", *(["-shared"] if shared else []), "-fPIC", "-O3", "--std=c++20", f"-I{obj}",
             f"-I{root / 'include'}", f"-I{root / 'include' / 'vltstd'}", str(harness),
             "-Wl,--whole-archive", str(obj / "libVtop.a"), str(obj / "libverilated.a"),
-            "-Wl,--no-whole-archive", "-pthread", "-o", str(library)]
-    # Rebuild when the Verilog, the harness or the commands change.
+            "-Wl,--no-whole-archive", "-pthread", "-o", str(output)]
     stamp = build / "built-from.sha256"
     inputs = hashlib.sha256(verilog.read_bytes() + source.encode()
-                            + json.dumps([verilate, link]).encode()).hexdigest()
-    if not library.exists() or not stamp.exists() or stamp.read_text() != inputs:
-        _run(verilate, build / "build.log")
+                            + json.dumps([verilate_cmd, link]).encode()).hexdigest()
+    if not output.exists() or not stamp.exists() or stamp.read_text() != inputs:
+        _run(verilate_cmd, build / "build.log")
         _run(link, build / "build.log", append=True)
         stamp.write_text(inputs)
-    return VerilatedModel(library, ports, component.signature)
+    return output, component
+
+
+def build_model(design, params=None):
+    """Verilate ``design`` built with ``params`` into the ctypes harness library and load it
+    (see :func:`verilate`)."""
+    library, component = verilate(design, params, kind="harness", shared=True,
+                                  source=lambda c: _harness_source(_ports(c)))
+    return VerilatedModel(library, _ports(component), component.signature)
 
 
 def _run(cmd, log, append=False):

@@ -1,0 +1,137 @@
+"""Packet receiver: the host's commands out of a byte stream, malformed packets discarded."""
+
+from amaranth.hdl import Cat, Module, Signal
+from amaranth.lib import stream, wiring
+from amaranth.lib.wiring import In, Out
+
+from params.board import COMMANDS, END, HEADER
+
+__all__ = ["PacketReceiver", "COMMAND_DATA"]
+
+#: The longest data of a host -> board packet.
+COMMAND_DATA = max(max(c.lengths) for c in COMMANDS)
+
+
+class PacketReceiver(wiring.Component):
+    """Frames of :mod:`params.board` out of received bytes, with the rules of
+    :class:`sim.board.packets.PacketParser` (its bit-exact model).
+
+    Outside a packet every byte but a header is ignored. After a header come the data length
+    (more than :data:`COMMAND_DATA`: discarded), the instruction (unknown, or a length it does
+    not allow: discarded), the data and the end byte (another byte: discarded). A discarded
+    packet pulses ``bad``; when the byte that broke it is a header, it starts the next packet.
+    When ``timeout`` clocks pass without a byte in the middle of a packet, the packet is
+    abandoned (``bad`` too), so a half-sent packet cannot swallow the next one.
+
+    Parameters
+    ----------
+    timeout : int
+        Clocks of silence that abandon a packet begun (0: never).
+
+    Members
+    -------
+    bytes : In(stream.Signature(8, always_ready=True))
+        The received bytes, one per ``valid`` clock.
+    packet : Out(1)
+        One clock: a packet is complete; ``code``, ``length`` and ``data`` hold it on that
+        clock (the next packet's bytes overwrite them: latch what you need).
+    code : Out(4)
+    length : Out(range(COMMAND_DATA + 1))
+    data : Out(8 * COMMAND_DATA)
+        Data byte k in bits [8k, 8k + 8); bytes beyond ``length`` are those of earlier packets.
+    bad : Out(1)
+        One clock per discarded packet.
+    """
+
+    def __init__(self, timeout=0):
+        if not isinstance(timeout, int) or timeout < 0:
+            raise ValueError(f"timeout must be a non-negative integer (clocks), not {timeout!r}")
+        self._timeout = timeout
+        super().__init__({
+            "bytes":  In(stream.Signature(8, always_ready=True)),
+            "packet": Out(1),
+            "code":   Out(4),
+            "length": Out(range(COMMAND_DATA + 1)),
+            "data":   Out(8 * COMMAND_DATA),
+            "bad":    Out(1),
+        })
+
+    @property
+    def timeout(self):
+        return self._timeout
+
+    def elaborate(self, platform):
+        m = Module()
+        byte, valid = self.bytes.payload, self.bytes.valid
+        length = Signal.like(self.length, name="length_rx")
+        code = Signal(4, name="code_rx")
+        data = Signal.like(self.data, name="data_rx")
+        index = Signal(range(COMMAND_DATA + 1), name="index")   # data bytes received
+
+        # The byte is a known instruction that allows the length received.
+        allowed = Signal(name="allowed")
+        m.d.comb += allowed.eq(Cat((byte == c.code) & Cat(length == n for n in c.lengths).any()
+                                   for c in COMMANDS).any())
+
+        # Silence in the middle of a packet abandons it.
+        timed_out = Signal(name="timed_out")
+        if self._timeout:
+            idle = Signal(range(self._timeout + 1), name="idle")
+            m.d.comb += timed_out.eq(idle == self._timeout)
+            m.d.sync += idle.eq(0)
+            with m.If(~valid & ~timed_out):
+                m.d.sync += idle.eq(idle + 1)
+
+        def discard():
+            """Count the packet begun and drop it; a header byte starts the next packet."""
+            m.d.comb += self.bad.eq(1)
+            m.next = "HUNT"
+            with m.If(valid & (byte == HEADER)):
+                m.next = "LENGTH"
+
+        with m.FSM(name="rx"):
+            with m.State("HUNT"):
+                if self._timeout:
+                    m.d.sync += idle.eq(0)
+                with m.If(valid & (byte == HEADER)):
+                    m.next = "LENGTH"
+            with m.State("LENGTH"):
+                with m.If(timed_out):
+                    discard()
+                with m.Elif(valid):
+                    with m.If(byte > COMMAND_DATA):
+                        discard()
+                    with m.Else():
+                        m.d.sync += length.eq(byte)
+                        m.next = "CODE"
+            with m.State("CODE"):
+                with m.If(timed_out):
+                    discard()
+                with m.Elif(valid):
+                    with m.If(~allowed):
+                        discard()
+                    with m.Else():
+                        m.d.sync += [code.eq(byte), index.eq(0)]
+                        m.next = "END"
+                        with m.If(length != 0):
+                            m.next = "DATA"
+            with m.State("DATA"):
+                with m.If(timed_out):
+                    discard()
+                with m.Elif(valid):
+                    m.d.sync += [data.word_select(index, 8).eq(byte), index.eq(index + 1)]
+                    with m.If(index == length - 1):
+                        m.next = "END"
+            with m.State("END"):
+                with m.If(timed_out):
+                    discard()
+                with m.Elif(valid):
+                    with m.If(byte == END):
+                        m.d.comb += self.packet.eq(1)
+                        m.next = "HUNT"
+                    with m.Else():
+                        discard()
+        # The outputs follow the packet being received; they are meaningful when ``packet``
+        # pulses, and the control unit latches what it needs then.
+        m.d.comb += [self.code.eq(code), self.length.eq(length), self.data.eq(data)]
+        return m

@@ -1,0 +1,168 @@
+"""The host program of a board (the thesis' PC program): start an evolution on the board, follow
+its progress, fetch the chromosome, replay it, and record it all in a run directory.
+
+The board runs the control program itself (:class:`hdl.board.control_unit.ControlUnit`); the
+host only talks packets (:mod:`params.board`). It checks the board against the bit-exact
+models: the chromosome read back must be the parent the fast engine reaches from the same seed
+and generation, and every beam state of the replay must be the model's.
+"""
+
+import time
+
+import numpy as np
+
+from host.board.link import BoardTimeout
+from host.evolution import replay_rows, summarize, write_results
+from params.ga import state_from_seed
+from sim.beam.model import decode_sensor_word
+from sim.engine.evolution import FastEngine
+from sim.vfpga.codec import int_to_bits
+
+__all__ = ["run_on_board", "BoardError", "board_entry"]
+
+#: Seconds without any report before the host asks the board for its fitness, and then gives up.
+_QUIET_S, _DEAD_S = 5.0, 30.0
+
+
+class BoardError(RuntimeError):
+    """The board answered something that does not fit (or stopped answering)."""
+
+
+def board_entry(fields, t0):
+    """A log entry (as the control program writes it) from a fitness report."""
+    return dict(generation=fields["generation"], fitness=fields["fitness"],
+                accepted=bool(fields["accepted"]), best=fields["best"],
+                rate=fields["rate"] or None, wall_s=round(time.perf_counter() - t0, 6))
+
+
+def _check_comms(link):
+    probe = b"evohw"
+    link.send("test", echo=probe)
+    answer = link.wait_for("test", 5.0)
+    if answer.fields["echo"] != probe:
+        raise BoardError(f"{link.url}: the comms test echoed {answer.fields['echo']!r}, "
+                         f"not {probe!r}")
+    return answer.fields
+
+
+def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generations=None,
+                 report_every=1, report_improvements=True, replay=True, graphics_period=1,
+                 on_generation=None, on_beam=None, should_stop=None, clock_hz=None):
+    """Run one evolution on the board behind ``link`` (a :class:`host.board.link.BoardLink`).
+
+    Parameters
+    ----------
+    spec : params.systems.SystemSpec
+        The system the board evolves (the checks use its models).
+    seed : int
+        User seed (the board's LFSR starts at ``state_from_seed(seed)``, as everywhere).
+    target_ms, max_generations
+        Stop at this best fitness (default: the cap) or after this many generations after
+        generation 0.
+    report_every : int
+        A fitness report every N generations (1: every one, the whole log); 0: none.
+    report_improvements : bool
+        Also a report at every improvement of the best.
+    replay : bool
+        Replay the final controller on the board ("graphics on") and check every state.
+    graphics_period : int
+        During the replay, a beam-state report every N steps.
+    on_generation(entry), on_beam(row)
+        Called with each log entry and each beam state as they arrive.
+    should_stop : callable or None
+        Polled; when it turns true the host sends "stop" and the board finishes at the next
+        generation (the run is then recorded as not reaching the target).
+    clock_hz : float or None
+        The board's clock, for the time the run takes on the board itself.
+
+    Returns ``(summary, replay rows or None)``; with a record, the log, the chromosome, the
+    replay and the summary are written to it.
+    """
+    target = spec.target_ms if target_ms is None else target_ms
+    comms = _check_comms(link)
+    t0 = time.perf_counter()
+    link.send("start", seed=state_from_seed(seed), target_ms=target,
+              max_generations=max_generations or 0, report_every=report_every,
+              flags=int(bool(report_improvements)))
+    log, stop_sent, last_report = [], False, time.monotonic()
+
+    def take(packet):
+        nonlocal last_report
+        last_report = time.monotonic()
+        if packet.name != "fitness":
+            raise BoardError(f"{link.url}: unexpected {packet.name!r} report during the run")
+        entry = board_entry(packet.fields, t0)
+        if log and entry["generation"] <= log[-1]["generation"]:
+            return                           # an answer to "get fitness" already logged
+        log.append(entry)
+        if record is not None:
+            record.log(entry)
+        if on_generation is not None:
+            on_generation(entry)
+
+    while True:
+        try:
+            finished = link.wait_for("finished", 0.25, on_other=take)
+            break
+        except BoardTimeout:
+            pass
+        if should_stop is not None and should_stop() and not stop_sent:
+            link.send("stop")
+            stop_sent = True
+        quiet = time.monotonic() - last_report
+        if quiet > _DEAD_S:
+            raise BoardError(f"{link.url}: no report for {_DEAD_S:g} s; the board stopped "
+                             f"answering")
+        if quiet > _QUIET_S:
+            link.send("get_fitness")
+    wall = time.perf_counter() - t0
+    result = finished.fields
+    generations, best = result["generation"], result["best"]
+
+    # The chromosome, read back serially by the board, against the fast engine's parent.
+    link.send("get_chromosome")
+    raw = link.wait_for("chromosome", 10.0).fields["bits"]
+    bits = int_to_bits(raw, 8 * 48)[:spec.unit_length]
+    engine = FastEngine(spec, seed, target_ms=target)
+    engine.run(generations)
+    readback_ok = bool(engine.generation == generations and engine.best == best
+                       and np.array_equal(engine.parent[0], bits))
+
+    rows = None
+    if replay and result["flags"] & 2:
+        rows = _replay(link, spec, [bits], graphics_period, on_beam)
+    summary = summarize(spec, seed, generations=generations, evaluations=generations + 1,
+                        best=best, target_ms=target, wall_s=wall,
+                        simulated_ms=sum(e["fitness"] for e in log), cycles=result["cycles"])
+    summary.update(readback_ok=readback_ok, board_bad_packets=comms["bad_packets"],
+                   board_framing_errors=comms["framing_errors"], stopped=stop_sent,
+                   report_every=report_every)
+    summary["board"] = link.url
+    if clock_hz:
+        summary["board_seconds"] = round(result["cycles"] / clock_hz, 3)
+    if rows is not None:
+        summary["replay_ok"] = True          # every state received equals the model's
+    if record is not None:
+        write_results(record, spec, seed, [bits], best, rows, summary)
+    return summary, rows
+
+
+def _replay(link, spec, units, period, on_beam):
+    """The board's single-step replay, every received state checked against the model's
+    replay; returns the model's rows (all of them, whatever the period)."""
+    expected = replay_rows(spec, units)
+    link.send("graphics_on", period=period, max_ms=0)
+    while True:
+        packet = link.wait_for("beam", 30.0)
+        f = packet.fields
+        row = expected[f["ms"]] if f["ms"] < len(expected) else None
+        ball, speed, beam = decode_sensor_word(f["state"])
+        got = dict(ms=f["ms"], x=f["x"], v=f["v"], b=f["b"], ball=ball, speed=speed, beam=beam,
+                   motor=f["motor"], done=f["done"])
+        if row is None or any(row[k] != got[k] for k in got):
+            raise BoardError(f"{link.url}: the replay differs from the model at "
+                             f"{f['ms']} ms: board {got}, model {row}")
+        if on_beam is not None:
+            on_beam(row)
+        if f["done"]:
+            return expected

@@ -1,0 +1,35 @@
+"""`evohw bitstream` (`make bitstream`): the board's bitstream for a Radiona ULX3S, with its
+utilisation and timing; it fails when the clock misses 25 MHz."""
+
+import json
+
+from hdl.board.ulx3s import DEVICES
+from sim.toolchain.bitstream import build_bitstream
+
+__all__ = ["add_arguments", "run"]
+
+#: The cells of the utilisation table, with what they are.
+_SHOWN = (("TRELLIS_COMB", "logic cells (LUT4 + carry)"), ("TRELLIS_FF", "flip-flops"),
+          ("MULT18X18D", "18x18 multipliers"), ("DP16KD", "block RAMs"),
+          ("TRELLIS_IO", "I/O pins"))
+
+
+def add_arguments(parser):
+    parser.add_argument("--device", choices=tuple(DEVICES), default="85F",
+                        help="the ULX3S's ECP5 size")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def run(args):
+    result = build_bitstream(args.device)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(f"{result.path} (ULX3S-{result.device}, LFE5U-{result.device})")
+    for cell, what in _SHOWN:
+        used, total = result.utilisation.get(cell, (0, 0))
+        share = f"{100 * used / total:.1f} %" if total else "-"
+        print(f"  {what:<28}{used:>8,} of {total:>7,}  {share}")
+    print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required")
+    print(f"  logs: {result.build_dir}/ (evohw_ulx3s.tim: nextpnr's timing report)")
+    return 0

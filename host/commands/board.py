@@ -1,0 +1,84 @@
+"""`evohw board`: an evolution on a board (real or simulated) that runs the control program in
+gateware; the host talks the thesis' packet protocol and records the run like `evohw evolve`."""
+
+import json
+import signal
+import threading
+
+from rich.console import Console
+
+from host.commands.options import add_json, add_run_dir, positive
+from host.engines import make_engine
+from host.evolve import create_run, evolve
+from host.progress import EvolutionProgress
+from params.board import BAUD
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser):
+    where = parser.add_mutually_exclusive_group(required=True)
+    where.add_argument("--port", metavar="URL",
+                       help="the board's serial port (/dev/ttyUSB0) or a pyserial URL "
+                            "(socket://HOST:PORT)")
+    where.add_argument("--sim", action="store_true",
+                       help="the simulated board: the gateware Verilated behind a local TCP "
+                            "socket")
+    parser.add_argument("--seed", type=int, required=True, help="seed of the GA's LFSR")
+    parser.add_argument("--target-ms", type=positive, metavar="T",
+                        help="stop when the best fitness reaches T ms (default: the board's "
+                             "cap, 300,000)")
+    parser.add_argument("--generations", type=positive, metavar="G",
+                        help="stop after G generations after generation 0")
+    parser.add_argument("--report-every", type=int, default=1, metavar="N",
+                        help="a fitness report every N generations (1: the whole log; 0: only "
+                             "improvements)")
+    parser.add_argument("--no-report-improvements", action="store_true",
+                        help="no extra report at each improvement of the best")
+    parser.add_argument("--graphics-period", type=positive, default=1, metavar="N",
+                        help="replay: a beam-state report every N steps")
+    parser.add_argument("--baud", type=positive, default=BAUD, help="serial speed")
+    parser.add_argument("--no-replay", action="store_true",
+                        help="skip the replay of the final controller on the board")
+    add_run_dir(parser, "runs/evolve-<time>-s<seed>")
+    add_json(parser, "the summary")
+
+
+def run(args):
+    if args.report_every < 0:
+        raise ValueError(f"--report-every must be >= 0, got {args.report_every}")
+    engine = make_engine("board", port=args.port, sim=args.sim, baud=args.baud,
+                         report_every=args.report_every,
+                         report_improvements=not args.no_report_improvements,
+                         graphics_period=args.graphics_period)
+    spec = engine.board.system_spec()
+    if args.target_ms is not None:
+        if args.target_ms > spec.target_ms:
+            raise ValueError(f"--target-ms must be at most {spec.target_ms} (the board's cap), "
+                             f"got {args.target_ms}")
+        spec = spec.with_(beam=spec.beam.with_(max_fitness=args.target_ms))
+    replay = not args.no_replay
+    record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,
+                        out=args.out)
+    console = Console(stderr=args.json)
+    console.print(f"run directory: {record.dir}")
+    stop = threading.Event()
+    try:
+        signal.signal(signal.SIGINT, lambda signum, frame: stop.set())
+    except ValueError:                         # not the main thread (tests)
+        pass
+    with EvolutionProgress(console, spec, engine, args.generations) as view:
+        summary, _ = evolve(record, spec, args.seed, engine, generations=args.generations,
+                            replay=replay, on_generation=view.update, should_stop=stop.is_set)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    console.print(
+        f"{'reached' if summary['success'] else 'did not reach'} {summary['target_ms']:,} ms: "
+        f"best {summary['best_fitness_ms']:,} ms after {summary['generations']:,} generations, "
+        f"{summary['wall_s']:.1f} s ({summary['cycles']:,} board clocks, "
+        f"{summary.get('board_seconds', 0):.1f} s at 25 MHz); read-back "
+        f"{'matches' if summary['readback_ok'] else 'DIFFERS FROM'} the model"
+        + ("; the replay matches the model" if summary.get("replay_ok") else "")
+        + f"\nrecords: {record.dir}/")
+    return 0 if summary["readback_ok"] else 1

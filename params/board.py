@@ -1,0 +1,181 @@
+"""The board's serial protocol (thesis Tables 8-4 and 8-5) and its extensions, as data
+(docs/board.md).
+
+A packet is ``HEADER, n, instruction, n data bytes, END``: ``n`` counts the data bytes only.
+Multi-byte fields are little-endian. Every instruction has a fixed set of allowed data lengths;
+a packet with another length, an unknown instruction or a wrong end byte is discarded (and
+counted) by the receiver, which then looks for the next header.
+"""
+
+from dataclasses import dataclass
+
+from params.systems import get_system
+
+__all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS", "command",
+           "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS", "FINISHED_REPLAYABLE",
+           "CLOCK_HZ", "BAUD", "board_divisor", "SIM_DIVISOR", "BoardSpec", "real_board"]
+
+HEADER = 0xC4
+END = 0xA4
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a packet's data: ``name``, ``size`` in bytes, ``signed``."""
+    name: str
+    size: int
+    signed: bool = False
+
+
+@dataclass(frozen=True)
+class Command:
+    """One instruction of a direction of the protocol: its code, name, the data layouts it may
+    carry (each a tuple of fields; an empty tuple is no data) and how many free bytes may follow
+    the fields (``echo``: the echoed bytes of "test comms")."""
+    code: int
+    name: str
+    layouts: tuple = ((),)
+    echo: int = 0
+
+    def _sizes(self):
+        return [sum(f.size for f in layout) for layout in self.layouts]
+
+    @property
+    def lengths(self):
+        """The data lengths this instruction allows."""
+        return tuple(sorted({size + k for size in self._sizes() for k in range(self.echo + 1)}))
+
+    def layout(self, length):
+        """The fields of a packet of this instruction with ``length`` data bytes (any echoed
+        bytes follow them)."""
+        for layout, size in zip(self.layouts, self._sizes()):
+            if size <= length <= size + self.echo:
+                return layout
+        raise ValueError(f"instruction {self.name} ({self.code}) carries "
+                         f"{' or '.join(map(str, self.lengths))} data bytes, not {length}")
+
+
+_U32 = 4
+#: Longest data of a host -> board packet (the echo of "test comms").
+ECHO_MAX = 16
+
+#: Host -> board (thesis Table 8-4). "start GA" with data starts a new evolution (seed, target,
+#: generation limit (0: none), report period (0: none), flags); without data it resumes a
+#: paused one. "graphics on" with data gives the period (every n-th step) and the longest replay
+#: in ms (0: to the end).
+COMMANDS = (
+    Command(0, "start", ((), (Field("seed", _U32), Field("target_ms", _U32),
+                              Field("max_generations", _U32), Field("report_every", _U32),
+                              Field("flags", 1)))),
+    Command(1, "pause"),
+    Command(2, "stop"),
+    Command(3, "reset"),
+    Command(4, "get_fitness"),
+    Command(5, "get_chromosome"),
+    Command(6, "get_io"),
+    Command(7, "graphics_on", ((), (Field("period", 2), Field("max_ms", _U32)))),
+    Command(8, "graphics_off"),
+    Command(9, "test", echo=ECHO_MAX),
+)
+
+#: Board -> host (thesis Table 8-5). The fitness packet carries the generation (an extension);
+#: "comms test" answers with the receiver's error counters, then the echoed bytes.
+REPORTS = (
+    Command(0, "fitness", ((Field("generation", _U32), Field("fitness", _U32),
+                            Field("best", _U32), Field("accepted", 1), Field("rate", 1)),)),
+    Command(1, "io", ((Field("state", _U32), Field("motor", 1), Field("done", 1),
+                       Field("fitness", _U32)),)),
+    Command(2, "chromosome", ((Field("bits", 48),),)),
+    Command(3, "beam", ((Field("ms", _U32), Field("x", _U32, True), Field("v", _U32, True),
+                         Field("b", _U32, True), Field("state", _U32), Field("motor", 1),
+                         Field("done", 1)),)),
+    Command(4, "finished", ((Field("generation", _U32), Field("best", _U32),
+                             Field("cycles", 8), Field("flags", 1)),)),
+    Command(5, "test", ((Field("framing_errors", 2), Field("bad_packets", 2)),), echo=ECHO_MAX),
+)
+
+#: The longest data of any packet either way (the chromosome: 383 bits in 48 bytes).
+MAX_DATA = max(max(c.lengths) for c in (*COMMANDS, *REPORTS))
+assert MAX_DATA == 48
+#: "start" flags: also report every improvement of the best fitness.
+FLAG_REPORT_IMPROVEMENTS = 1
+#: "finished" flags: the target was reached; the vFPGA holds the best chromosome (a replay
+#: shows it).
+FINISHED_SUCCESS = 1
+FINISHED_REPLAYABLE = 2
+
+
+def _by_name(table, name):
+    for c in table:
+        if c.name == name:
+            return c
+    raise ValueError(f"no instruction {name!r}; expected one of "
+                     f"{', '.join(c.name for c in table)}")
+
+
+def command(name):
+    """A host -> board instruction by name."""
+    return _by_name(COMMANDS, name)
+
+
+def report(name):
+    """A board -> host instruction by name."""
+    return _by_name(REPORTS, name)
+
+
+#: The ULX3S's oscillator, the board clock.
+CLOCK_HZ = 25_000_000
+#: The default serial speed of a real board.
+BAUD = 115_200
+#: Clocks per bit of the simulated board's UART (small: simulation time is clocks).
+SIM_DIVISOR = 4
+
+
+def board_divisor(baud=BAUD, clock_hz=CLOCK_HZ):
+    """Clocks per bit for a serial speed; ValueError if the error would exceed 2 %."""
+    divisor = round(clock_hz / baud)
+    if divisor < 4 or abs(clock_hz / divisor - baud) / baud > 0.02:
+        raise ValueError(f"{baud} baud cannot be made from a {clock_hz} Hz clock within 2 %")
+    return divisor
+
+
+@dataclass(frozen=True)
+class BoardSpec:
+    """One build of the board's gateware.
+
+    Members
+    -------
+    divisor : int
+        UART clocks per bit (:func:`board_divisor` for a real board's baud rate).
+    timeout : int
+        Clocks of silence that abandon a packet begun (0: never).
+    system : str
+        The system it evolves: ``"ch9"`` (the combinational vFPGA, a step per clock).
+    """
+    divisor: int = SIM_DIVISOR
+    timeout: int = 64 * SIM_DIVISOR
+    system: str = "ch9"
+
+    def __post_init__(self):
+        if not isinstance(self.divisor, int) or self.divisor < 4:
+            raise ValueError(f"divisor must be an integer >= 4, not {self.divisor!r}")
+        if not isinstance(self.timeout, int) or self.timeout < 0:
+            raise ValueError(f"timeout must be a non-negative integer, not {self.timeout!r}")
+        if self.system != "ch9":
+            raise ValueError(f"the board evolves the ch9 system, not {self.system!r}")
+
+    def system_spec(self):
+        """The system's spec: ch.9 with the combinational vFPGA (a step per clock)."""
+        return get_system(self.system).with_(pipelined=False)
+
+    def to_dict(self):
+        return dict(divisor=self.divisor, timeout=self.timeout, system=self.system)
+
+    @classmethod
+    def from_dict(cls, d):
+        return cls(**d)
+
+
+def real_board(baud=BAUD, clock_hz=CLOCK_HZ):
+    """The spec of a real board: the divisor of the baud rate, a packet timeout of 10 ms."""
+    return BoardSpec(divisor=board_divisor(baud, clock_hz), timeout=clock_hz // 100)

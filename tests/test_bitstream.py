@@ -1,0 +1,21 @@
+"""The board's bitstream from the pip-installed toolchain (slow: several minutes; run with
+make test PYTEST_ARGS='-m slow')."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+@pytest.mark.slow
+def test_evohw_bitstream_builds_the_ulx3s_85f_with_timing_met():
+    proc = subprocess.run([sys.executable, "-m", "host.cli", "bitstream", "--device", "85F",
+                           "--json"], capture_output=True, text=True, timeout=3600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert result["fmax_mhz"] >= result["target_mhz"] == 25.0
+    used, total = result["utilisation"]["TRELLIS_COMB"]
+    assert 5_000 < used < total
+    with open(result["path"], "rb") as f:
+        assert len(f.read()) > 100_000

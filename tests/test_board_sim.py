@@ -1,0 +1,89 @@
+"""The simulated board (its logic Verilated behind a TCP socket) driven by the host program
+through socket://: the on-chip control unit runs in lockstep with the Python control program,
+the command line records a run like `evohw evolve`, and the simulator's loops are bounded."""
+
+import asyncio
+import json
+import subprocess
+import sys
+
+import pytest
+
+from host.access.model import ModelAccess
+from host.board.link import BoardLink
+from host.board.program import run_on_board
+from host.control.program import ControlProgram, comparable
+from host.evolution import replay_rows
+from host.runs import RunRecord
+from params.board import BoardSpec
+from sim.engine.evolution import FastEngine
+from sim.toolchain.uart_bridge import build_bridge, start_bridge
+
+pytestmark = pytest.mark.cocotb
+SPEC = BoardSpec().system_spec()
+
+
+@pytest.fixture(scope="module")
+def bridge():
+    return build_bridge(BoardSpec())
+
+
+def _on_board(bridge, seed, **options):
+    process, port = start_bridge(bridge, max_seconds=600)
+    try:
+        with BoardLink(f"socket://127.0.0.1:{port}") as link:
+            return run_on_board(link, SPEC, seed, **options)
+    finally:
+        _, log = process.communicate(timeout=60)
+        assert "the host disconnected" in log, log
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed):
+    entries = []
+    summary, _ = _on_board(bridge, seed, max_generations=2000, report_every=1, replay=False,
+                           on_generation=entries.append)
+    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=2000)
+    asyncio.run(program.evolve())
+    assert comparable(entries) == comparable(program.log), f"seed {seed}"
+    assert summary["generations"] == 2000 and summary["best_fitness_ms"] == program.best
+    assert summary["readback_ok"]                  # the chromosome sent = the model's parent
+
+
+def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "host.cli", "board", "--sim", "--seed", "1",
+                           "--target-ms", "5000", "--report-every", "10", "--json",
+                           "--out", str(out)], capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads(proc.stdout.strip().splitlines()[-1])
+    engine = FastEngine(SPEC, 1, target_ms=5000)
+    engine.run()
+    assert summary["generations"] == engine.generation
+    assert summary["best_fitness_ms"] == engine.best and summary["success"]
+    assert summary["readback_ok"] and summary["replay_ok"] and summary["engine"] == "board"
+    for key in ("generations", "evaluations", "best_fitness_ms", "success", "wall_s", "cycles",
+                "seed", "run_dir"):
+        assert key in summary
+    record = RunRecord.open(out)
+    log = record.read_log()
+    assert log[0]["generation"] == 0 and log[-1]["best"] <= summary["best_fitness_ms"]
+    assert all(e["generation"] % 10 == 0 or e["accepted"] for e in log)
+    rows = [json.loads(line) for line in record.path("replay.jsonl").read_text().splitlines()]
+    assert rows == replay_rows(SPEC, [engine.parent[0]])
+    for name in ("best.chrom", "evolution.png", "replay.png", "summary.json"):
+        assert record.path(name).exists()
+
+
+def test_a_stop_ends_the_run_at_the_next_generation(bridge):
+    entries = []
+    summary, rows = _on_board(bridge, 4, report_every=1, on_generation=entries.append,
+                              should_stop=lambda: len(entries) > 20)
+    assert summary["stopped"] and not summary["success"]
+    assert summary["generations"] >= 20 and summary["readback_ok"]
+
+
+def test_the_simulator_exits_when_nobody_connects(bridge):
+    process, _ = start_bridge(bridge, accept_seconds=0.5)
+    assert process.wait(timeout=30) == 3
+    assert "nobody connected" in process.stderr.read()
