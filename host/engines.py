@@ -15,7 +15,6 @@ A new engine is one more class in :data:`ENGINES`.
 
 import abc
 import asyncio
-import json
 import threading
 
 from hdl.designs import system_design
@@ -23,7 +22,9 @@ from host.access.model import ModelAccess
 from host.access.verilator import VerilatedAccess
 from host.board.link import BoardLink
 from host.board.program import run_on_board
+from host.columns import columns_to_entries, read_columns
 from host.evolution import run_evolution, run_fast
+from host.runs import LOG, read_replay
 from params.board import BAUD, CLOCK_HZ, BoardSpec
 from sim.toolchain.cocotb_runner import run_bench
 from sim.toolchain.simulators import SIMULATORS
@@ -116,7 +117,7 @@ class RtlEngine(Engine):
             should_stop=None, resume=False):
         stop = threading.Event()
         tail = threading.Thread(target=_tail_log, daemon=True,
-                                args=(record.path("log.jsonl"), on_generation, stop))
+                                args=(record.path(LOG), on_generation, stop))
         tail.start()
         try:
             run_bench(system_design(spec), spec, bench_module="host.access.cocotb_bench",
@@ -126,25 +127,19 @@ class RtlEngine(Engine):
         finally:
             stop.set()
             tail.join()
-        rows = None
-        if record.path("replay.jsonl").exists():
-            rows = [json.loads(line)
-                    for line in record.path("replay.jsonl").read_text().splitlines()]
-        return record.summary(), rows
+        return record.summary(), read_replay(record)
 
 
 def _tail_log(path, on_generation, stop):
-    """Follow a log.jsonl written by another process, handing its last entry to
-    ``on_generation`` about three times a second."""
-    position, last = 0, None
+    """Follow a log written by another process, handing its last entry to ``on_generation``
+    about three times a second."""
+    offset, last = 0, None
     while not stop.is_set():
         try:
-            with open(path) as f:
-                f.seek(position)
-                for line in f:
-                    if line.endswith("\n"):
-                        last = json.loads(line)
-                        position = f.tell()
+            chunks, offset, _ = read_columns(path, offset)     # complete chunks only
+            if chunks:
+                columns, none0 = chunks[-1]
+                last = columns_to_entries({k: v[-1:] for k, v in columns.items()}, none0)[0]
         except (OSError, ValueError):
             pass
         if last is not None and on_generation is not None:

@@ -1,19 +1,18 @@
 """One recorded evolution: on a control-program backend (model, RTL) or on the fast engine.
 
-Either way the run directory receives ``log.jsonl`` (one line per generation, as it goes),
+Either way the run directory receives the log (one entry per generation, as it goes),
 ``best.chrom`` (the best chromosome in the codec's file format, ch.8 rate bits as comments),
-``units.npy``, ``replay.jsonl`` (the final run state by state) and ``summary.json``; the fast
-engine also keeps ``checkpoint.json`` so a run can be resumed exactly.
+``units.npy``, the replay (the final run state by state) and ``summary.json``; the fast
+engine also keeps ``checkpoint.json`` so a run can be resumed exactly (:mod:`host.runs`).
 """
 
-import json
 import time
 
 import numpy as np
 
 from host.control.lines import Observation
 from host.control.program import ControlProgram
-from host.runs import CheckpointError, read_checkpoint, write_checkpoint
+from host.runs import LOG, CheckpointError, read_checkpoint, write_checkpoint
 from params.ga import rate_from_bits
 from sim.beam.model import BeamModel
 from sim.engine.evolution import FastEngine
@@ -58,9 +57,7 @@ def write_results(record, spec, seed, units, best, rows, summary):
                      comments=comments)
     np.save(record.path("units.npy"), np.array(units, np.uint8))
     if rows is not None:
-        with open(record.path("replay.jsonl"), "w") as f:
-            for row in rows:
-                f.write(json.dumps(row, separators=(",", ":")) + "\n")
+        record.write_replay(rows)
     summary["run_dir"] = str(record.dir)
     record.finish(summary)
 
@@ -94,6 +91,16 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
     return program, summary, rows
 
 
+def _chunk_columns(chunk):
+    """A compiled chunk of the fast engine (:class:`sim.engine.evolution.LogChunk`) as log
+    columns: ``(columns, none0)``."""
+    n = len(chunk)
+    rate = chunk.rate if chunk.rate_per_unit else chunk.rate[:, 0]
+    return dict(generation=chunk.first + np.arange(n), fitness=chunk.fitness,
+                accepted=chunk.accepted, best=chunk.best, rate=rate,
+                wall_s=np.full(n, float(chunk.wall_s))), ()
+
+
 # --- the fast engine, with checkpoints ------------------------------------------------------------
 
 def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_generation=None,
@@ -114,8 +121,7 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
         n = state.get("log_entries")
         if not isinstance(n, int) or n > len(log):
             raise CheckpointError(f"{record.checkpoint_path}: expects {n} log entries, "
-                                  f"{record.path('log.jsonl')} has {len(log)}; nothing was "
-                                  f"changed")
+                                  f"{record.path(LOG)} has {len(log)}; nothing was changed")
         try:
             engine = FastEngine.from_state_dict(state, log[:n])
         except (KeyError, TypeError, ValueError) as exc:
@@ -127,17 +133,15 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
 
     def on_chunk(chunk):
         if isinstance(chunk, list):                 # generation 0, a dict
-            entries, text = chunk, None
+            if record is not None:
+                record.log_many(chunk)
+            entry = chunk[-1]
         else:
-            entries, text = None, chunk.jsonl()
-        if record is not None:
-            if text is None:
-                record.log_many(entries)
-            else:
-                record.log_text(text)
+            if record is not None:
+                record.log_columns(*_chunk_columns(chunk))
+            entry = dict(generation=engine.generation, best=engine.best)
         if on_generation is not None:
-            on_generation(entries[-1] if entries else dict(
-                generation=engine.generation, best=engine.best))
+            on_generation(entry)
 
     def unfinished():
         return engine.generation is None or not engine.success and (

@@ -43,8 +43,8 @@ def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_gene
     if summary is None:
         return None, None
     summary["engine"] = engine.name
-    plot_evolution(record.path("evolution.png"), [(f"seed {seed}", record.read_log())],
-                   target_ms=spec.target_ms, title=f"{spec.name}: best fitness vs generation")
+    plot_evolution(record.path("evolution.png"),
+                   [(f"seed {seed}", record.read_log_columns())], target_ms=spec.target_ms, title=f"{spec.name}: best fitness vs generation")
     if rows:
         plot_replay(record.path("replay.png"), rows,
                     title=f"{spec.name}, seed {seed}: replay of the final controller "

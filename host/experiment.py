@@ -153,7 +153,7 @@ def _plots(out, name, results):
     logs = []
     for label, runs in results.items():
         for r in runs:
-            log = RunRecord.open(r["run_dir"]).read_log()
+            log = RunRecord.open(r["run_dir"]).read_log_columns()
             logs.append((f"{label} s{r['seed']}" if len(results) > 1 else f"seed {r['seed']}",
                          log))
     target = max(r["target_ms"] for runs in results.values() for r in runs)

@@ -14,7 +14,7 @@ from host.board.link import BoardLink
 from host.board.program import run_on_board
 from host.control.program import ControlProgram, comparable
 from host.evolution import replay_rows
-from host.runs import RunRecord
+from host.runs import RunRecord, read_replay
 from params.board import BoardSpec
 from sim.engine.evolution import FastEngine
 from sim.toolchain.uart_bridge import build_bridge, start_bridge
@@ -69,7 +69,7 @@ def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):
     log = record.read_log()
     assert log[0]["generation"] == 0 and log[-1]["best"] <= summary["best_fitness_ms"]
     assert all(e["generation"] % 10 == 0 or e["accepted"] for e in log)
-    rows = [json.loads(line) for line in record.path("replay.jsonl").read_text().splitlines()]
+    rows = read_replay(record)
     assert rows == replay_rows(SPEC, [engine.parent[0]])
     for name in ("best.chrom", "evolution.png", "replay.png", "summary.json"):
         assert record.path(name).exists()

@@ -11,11 +11,11 @@ import pytest
 from host.access.model import ModelAccess
 from host.control.program import comparable
 from host.evolution import replay_rows, run_evolution, run_fast
-from host.runs import CheckpointError, RunRecord
+from host.runs import LOG, CheckpointError, RunRecord
 from params.ga import ch9_rate
 from params.systems import get_system
-from sim.engine.evolution import CH9_THRESHOLDS, FastEngine
 from sim.engine import planes
+from sim.engine.evolution import CH9_THRESHOLDS, FastEngine
 from sim.vfpga.fast import equivalent_table
 
 CH9 = get_system("ch9")
@@ -113,9 +113,8 @@ def test_a_resumed_run_ends_exactly_like_an_uninterrupted_one(tmp_path):
     whole, _, _ = run_fast(CH9, 3, replay=False)
     record = _interrupted_run(tmp_path, CH9, 3, stop_after=5000, every=1000)
     # the log on disk may run past the checkpoint (written between checkpoints)
-    with open(record.path("log.jsonl"), "a") as f:
-        f.write(json.dumps(dict(generation=999_999, fitness=0, accepted=False, best=0,
-                                rate=1, wall_s=0)) + "\n")
+    record.log_columns(dict(generation=[999_999], fitness=[0], accepted=[False], best=[0],
+                            rate=[1], wall_s=[0.0]))
     engine, summary, _ = run_fast(CH9, 3, record=record, checkpoint_every=1000, resume=True,
                                   replay=False)
     assert summary["success"]
@@ -128,10 +127,10 @@ def test_a_truncated_checkpoint_is_refused_and_nothing_is_overwritten(tmp_path):
     record = _interrupted_run(tmp_path, CH9, 4, stop_after=300, every=100)
     path = record.path("checkpoint.json")
     path.write_text(path.read_text()[:-40])
-    before = record.path("log.jsonl").read_bytes()
+    before = record.path(LOG).read_bytes()
     with pytest.raises(CheckpointError, match="truncated or corrupt.*nothing was changed"):
         run_fast(CH9, 4, record=record, resume=True)
-    assert record.path("log.jsonl").read_bytes() == before
+    assert record.path(LOG).read_bytes() == before
 
 
 def test_a_tampered_checkpoint_is_refused(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 
 from host.cli import main
 from host.experiment import quartiles, run_experiment
-from host.runs import RunRecord
+from host.runs import LOG, REPLAY, RunRecord
 
 
 def test_quartiles_of_small_samples():
@@ -53,7 +53,7 @@ def test_evolve_fast_json_summary(tmp_path, capsys):
     assert {"generations", "best_fitness_ms", "success", "wall_s", "seed",
             "run_dir"} <= set(summary)
     assert summary["success"] and summary["best_fitness_ms"] == 20_000
-    for name in ("log.jsonl", "best.chrom", "replay.jsonl", "evolution.png", "replay.png",
+    for name in (LOG, "best.chrom", REPLAY, "evolution.png", "replay.png",
                  "checkpoint.json"):
         assert (tmp_path / "run" / name).exists()
 

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from host.runs import RunFileError, RunRecord
+from host.runs import LOG, REPLAY, RunFileError, RunRecord, read_replay
 
 
 def test_a_run_records_config_seed_versions_and_log(tmp_path):
@@ -27,14 +27,55 @@ def test_an_existing_run_is_not_overwritten(tmp_path):
 
 def test_truncated_and_corrupt_logs_are_named(tmp_path):
     run = RunRecord.create("demo", {}, seed=1, out=tmp_path / "r")
-    run.log({"generation": 0})
-    with open(run.path("log.jsonl"), "a") as f:
-        f.write('{"generation": 1')
-    with pytest.raises(RunFileError, match="line 2 is truncated"):
+    run.log({"generation": 0, "fitness": 5})
+    run.flush_log()
+    whole = run.path(LOG).read_bytes()
+    run.log({"generation": 1, "fitness": 7})
+    run.flush_log()
+    data = run.path(LOG).read_bytes()
+    run.path(LOG).write_bytes(data[:-3])                   # the second chunk cut short
+    with pytest.raises(RunFileError, match=f"cut short at byte {len(whole)}.*half-written"):
         run.read_log()
-    run.path("log.jsonl").write_text('{"generation": 0}\n{oops}\n')
+    assert run.read_log(strict=False) == [{"generation": 0, "fitness": 5}]
+    damaged = bytearray(data)
+    damaged[-2] ^= 0x40                                    # a bit flipped in the second chunk
+    run.path(LOG).write_bytes(bytes(damaged))
+    with pytest.raises(RunFileError, match=f"chunk at byte {len(whole)} fails its checksum"):
+        run.read_log()
+    run.path(LOG).write_bytes(b"{}\n")
+    with pytest.raises(RunFileError, match="not an evohw column file"):
+        run.read_log()
+
+
+def test_the_log_keeps_types_and_the_old_json_lines_are_read(tmp_path):
+    run = RunRecord.create("demo", {}, seed=1, out=tmp_path / "r")
+    entries = [dict(generation=0, fitness=3, accepted=True, best=3, rate=None, wall_s=0.5),
+               dict(generation=1, fitness=2, accepted=False, best=3, rate=4, wall_s=0.75)]
+    run.log_many(entries)
+    assert run.read_log() == entries
+    columns = run.read_log_columns()
+    assert columns["rate"].tolist() == [0, 4] and columns["accepted"].dtype == bool
+    four = [dict(generation=0, rate=None), dict(generation=1, rate=[1, 2, 3, 4])]
+    other = RunRecord.create("demo", {}, seed=1, out=tmp_path / "ch8")
+    other.log_many(four)
+    assert other.read_log() == four and other.read_log_columns()["rate"].shape == (2, 4)
+    old = RunRecord.create("demo", {}, seed=1, out=tmp_path / "old")
+    old.path("log.jsonl").write_text('{"generation": 0}\n{"generation": 1}\n')
+    assert old.read_log() == [{"generation": 0}, {"generation": 1}]
+    old.path("log.jsonl").write_text('{"generation": 0}\n{oops}\n')
     with pytest.raises(RunFileError, match="line 2 is corrupt"):
-        run.read_log()
+        old.read_log()
+
+
+def test_a_replay_is_compact_and_read_back_exactly(tmp_path):
+    run = RunRecord.create("demo", {}, seed=1, out=tmp_path / "r")
+    rows = [dict(ms=t, x=-191_520 + 7 * t * t, v=14 * t, b=900_000 - 1250 * (t % 50),
+                 ball=t // 30_000, speed=1, beam=9, motor=t % 2, done=int(t == 299_999))
+            for t in range(300_000)]
+    run.write_replay(rows)
+    assert read_replay(run) == rows
+    assert run.path(REPLAY).stat().st_size < 2_000_000
+    assert read_replay(RunRecord.create("demo", {}, seed=1, out=tmp_path / "none")) is None
 
 
 def test_corrupt_config_is_refused(tmp_path):

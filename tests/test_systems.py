@@ -17,7 +17,7 @@ from host.access.verilator import VerilatedAccess
 from host.control.program import ControlProgram, ReadbackMismatch, comparable
 from host.engines import RtlEngine
 from host.evolution import run_evolution
-from host.runs import RunRecord
+from host.runs import RunRecord, read_replay
 from params.ga import ch9_rate
 from params.systems import get_system
 from tests.support import simulator_params
@@ -65,7 +65,7 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
     _, bits = read_chromosome(record.path("best.chrom"))
     assert np.array_equal(bits, spec.vfpga_config([u.parent for u in program.shadow]))
     if rows is not None:                        # the last offspring was accepted: replayed
-        replay = [json.loads(line) for line in record.path("replay.jsonl").read_text().splitlines()]
+        replay = read_replay(record)
         assert replay == rows
         assert replay[-1]["ms"] == program.best
 

@@ -29,7 +29,7 @@ from host.cli import main
 from host.engines import make_engine
 from host.evolve import create_run, evolve
 from host.experiment import run_experiment
-from host.runs import RunRecord, read_replay
+from host.runs import LOG, REPLAY, RunRecord, read_replay
 from host.view.browser import find_chromium
 from host.view.curve import bucket_starts, fitness_curve, step_indices
 from host.view.encode import decode_array, encode_array
@@ -216,31 +216,33 @@ def test_missing_and_foreign_directories_are_refused(tmp_path, capsys):
     _refused(tmp_path / "bad", capsys, "config.json: corrupt JSON")
 
 
-def test_a_half_written_log_is_named_with_its_line(runs, tmp_path, capsys):
+def test_a_half_written_log_is_named_with_its_place(runs, tmp_path, capsys):
     run = _copy(runs, "ch9", tmp_path)
-    with open(run / "log.jsonl", "a") as f:
-        f.write('{"generation": 99, "fitn')
-    lines = len((run / "log.jsonl").read_text().splitlines())
-    _refused(run, capsys, f"log.jsonl: line {lines} is truncated")
+    size = (run / LOG).stat().st_size
+    with open(run / LOG, "ab") as f:                  # a chunk begun, not finished
+        f.write((run / LOG).read_bytes()[:40])
+    _refused(run, capsys, f"{LOG}: the last chunk is cut short at byte {size}")
 
 
 def test_a_replay_of_another_run_is_refused(runs, tmp_path, capsys):
     run = _copy(runs, "ch9", tmp_path)
-    shutil.copy(runs / "ch8" / "replay.jsonl", run / "replay.jsonl")
+    shutil.copy(runs / "ch8" / REPLAY, run / REPLAY)
     _refused(run, capsys, "the replay is not this run's")
-    shutil.copy(runs / "pend" / "s1" / "log.jsonl", run / "replay.jsonl")
+    shutil.copy(runs / "pend" / "s1" / LOG, run / REPLAY)
     _refused(run, capsys, "not a beam replay")
 
 
 def test_a_cut_short_or_corrupt_replay_is_refused(runs, tmp_path, capsys):
     run = _copy(runs, "ch9", tmp_path)
-    lines = (run / "replay.jsonl").read_text().splitlines(keepends=True)
-    (run / "replay.jsonl").write_text("".join(lines[:1000]))
-    _refused(run, capsys, "cut short")
-    (run / "replay.jsonl").write_text("".join(lines[:1000]) + lines[1000][:10])
-    _refused(run, capsys, "replay.jsonl: line 1001 is truncated")
-    (run / "replay.jsonl").write_text("".join(lines[:5]) + "[1, 2]\n" + "".join(lines[6:]))
-    _refused(run, capsys, "replay.jsonl: line 6 is not a JSON object")
+    whole = (run / REPLAY).read_bytes()
+    (run / REPLAY).write_bytes(whole[:len(whole) // 2])
+    _refused(run, capsys, f"{REPLAY}: the last chunk is cut short at byte 0")
+    damaged = bytearray(whole)
+    damaged[len(whole) // 2] ^= 0xFF
+    (run / REPLAY).write_bytes(bytes(damaged))
+    _refused(run, capsys, f"{REPLAY}: the chunk at byte 0 fails its checksum")
+    (run / REPLAY).write_bytes(b"not a column file")
+    _refused(run, capsys, f"{REPLAY}: not an evohw column file")
 
 
 def test_damaged_artefacts_are_refused(runs, tmp_path, capsys):
@@ -258,7 +260,7 @@ def test_damaged_artefacts_are_refused(runs, tmp_path, capsys):
 
 def test_a_run_without_a_replay_says_so(runs, tmp_path):
     run = _copy(runs, "ch9", tmp_path)
-    (run / "replay.jsonl").unlink()
+    (run / REPLAY).unlink()
     (run / "summary.json").unlink()
     data = page_data(run)
     assert data["motions"] == [] and data["summary"] is None
@@ -612,7 +614,7 @@ def test_the_html_file_works_offline(runs, tmp_path, page):
 @needs_chromium
 def test_a_damaged_run_shows_its_error_and_nothing_else(runs, tmp_path, page):
     run = _copy(runs, "ch9", tmp_path)
-    shutil.copy(runs / "ch8" / "replay.jsonl", run / "replay.jsonl")
+    shutil.copy(runs / "ch8" / REPLAY, run / REPLAY)
     url, stop = start_live_server(run)
     try:
         page.goto(url)

@@ -3,7 +3,7 @@ ready, and where the time goes (reading the log, the rest of the page data, the 
 
 The run directory is made here: a real fast-engine run of ch9 seed 3 (its config, best.chrom,
 300 s replay and summary), whose log is then replaced through the record's own writing method
-(:meth:`host.runs.RunRecord.log_text`) by a synthetic one of N generations in the log's format:
+(:meth:`host.runs.RunRecord.log_columns`) by a synthetic one of N generations in the log's format:
 a best fitness that climbs in 2,000 steps from 273 ms to 300,000 ms, offspring that are neutral
 half of the time, the ch.9 rate schedule. The log is only ever read back through
 :meth:`host.runs.RunRecord.read_log_columns`, so the figures follow its format; to measure the
@@ -62,12 +62,10 @@ def make_long_run(directory, n, seed=0):
     fitness, best, accepted, rate, wall = _synthetic_log(n, np.random.default_rng(seed))
     for lo in range(0, n, _CHUNK):
         hi = min(n, lo + _CHUNK)
-        record.log_text("".join(
-            f'{{"generation":{g},"fitness":{f},"accepted":{"true" if a else "false"},'
-            f'"best":{b},"rate":{"null" if g == 0 else r},"wall_s":{w:.6f}}}\n'
-            for g, f, a, b, r, w in zip(range(lo, hi), fitness[lo:hi].tolist(),
-                                        accepted[lo:hi].tolist(), best[lo:hi].tolist(),
-                                        rate[lo:hi].tolist(), wall[lo:hi].tolist())))
+        record.log_columns(dict(generation=np.arange(lo, hi), fitness=fitness[lo:hi],
+                                accepted=accepted[lo:hi], best=best[lo:hi],
+                                rate=np.where(np.arange(lo, hi) == 0, 0, rate[lo:hi]),
+                                wall_s=wall[lo:hi]), none0=["rate"])
     record.finish(dict(summary, generations=n - 1, evaluations=n, synthetic_log=True))
     return record
 
@@ -126,7 +124,7 @@ def run(quick):
                "load_run: downsampling, the 300 s replay read and checked, the circuit"),
         Figure(f"{label}: page data size", size / 1e6, "MB",
                "JSON: page + the replay's columns (base64)"),
-        Figure(f"{label}: writing the run", made, "s", "fast run + log_text (not the viewer)")]
+        Figure(f"{label}: writing the run", made, "s", "fast run + log_columns (not the viewer)")]
     if rest is None:
         figures.append(Figure(f"{label}: page ready in Chromium", float("nan"), "s",
                               "skipped: no system Chromium"))

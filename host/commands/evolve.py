@@ -137,7 +137,7 @@ def _evolve(args, console, record, spec, seed, engine, generations, replay, shou
             console.print(f"interrupted: checkpoint written; continue with\n"
                           f"  evohw evolve --resume {record.dir}")
             return 130
-        view.update(record.read_log()[-1], force=True)
+        view.update(record.last_log_entry(), force=True)
     if args.json:
         print(json.dumps(summary))
         return 0

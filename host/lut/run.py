@@ -3,9 +3,9 @@
 A run set directory (default ``runs/lut-<plant>-<UTC time>-s<seed>``) is itself a
 :class:`host.runs.RunRecord`:
 
-* ``config.json``, ``log.jsonl`` (one line per finished run), ``summary.json`` (the set's
+* ``config.json``, ``runs.jsonl`` (one line per finished run), ``summary.json`` (the set's
   summary), ``fitness.png`` (best and mean fitness vs generation, every run);
-* ``s<seed>/`` per run, also a run record: ``config.json``, ``log.jsonl`` (one line per
+* ``s<seed>/`` per run, also a run record: ``config.json``, the log (one entry per
   generation), ``summary.json`` (with the best table), ``best_table.npy`` (uint8 levels),
   ``table.png`` (the table as a heat map with the robot's path) and ``motion.png``.
 """
@@ -109,7 +109,8 @@ def run_set(plant, options, task, ga, seeds, out, *, plots=True, on_run=None,
         summary = run_one(task, ga, seed, out / f"s{seed}", plots=plots,
                           on_generation=on_generation)
         summaries.append(summary)
-        record.log({key: v for key, v in summary.items() if key != "history"})
+        record.append_jsonl("runs.jsonl", [{key: v for key, v in summary.items()
+                                            if key != "history"}])
     if plots:
         what = (f"beam, {options['speeds']} speeds, {options['pulse_ms']} ms, "
                 f"{options['start']} start" if plant == "beam"

@@ -16,14 +16,12 @@
 A motion is a :class:`Motion`: named numpy columns, one element per state.
 """
 
-import itertools
 import math
 from dataclasses import dataclass
-from operator import itemgetter
 
 import numpy as np
 
-from host.runs import RunFileError, read_replay
+from host.runs import REPLAY, RunFileError, read_replay
 from params.beam import BeamParams
 from params.sensors import TABLE_SHAPE
 from sim.lut.beam import BeamTask
@@ -65,24 +63,17 @@ def bins(values, edges):
     return np.searchsorted(np.asarray(edges), values, side="right").astype(np.uint8)
 
 
-def _columns(rows, where):
-    """int64 array (n, 9) of the replay fields; RunFileError naming the first bad row."""
-    get = itemgetter(*REPLAY_FIELDS)
-    try:
-        values = list(itertools.chain.from_iterable(map(get, rows)))
-    except KeyError:
-        values = None
-    if values is None or set(map(type, values)) != {int}:
-        for k, row in enumerate(rows):
-            missing = [f for f in REPLAY_FIELDS if f not in row]
-            if missing:
-                raise RunFileError(f"{where}: row {k + 1} has no {', '.join(missing)}: not a "
-                                   f"beam replay (fields {', '.join(REPLAY_FIELDS)})")
-            bad = [f for f in REPLAY_FIELDS if type(row[f]) is not int]
-            if bad:
-                raise RunFileError(f"{where}: row {k + 1}: {bad[0]} = {row[bad[0]]!r} is not "
-                                   f"an integer")
-    return np.array(values, np.int64).reshape(len(rows), len(REPLAY_FIELDS))
+def _columns(data, where):
+    """int64 array (n, 9) of the replay fields (from the replay's columns); RunFileError when a
+    field is missing."""
+    missing = [f for f in REPLAY_FIELDS if f not in data]
+    if missing:
+        raise RunFileError(f"{where}: no {', '.join(missing)}: not a beam replay (fields "
+                           f"{', '.join(REPLAY_FIELDS)})")
+    for f in REPLAY_FIELDS:
+        if np.asarray(data[f]).dtype.kind not in "iu" or np.asarray(data[f]).ndim != 1:
+            raise RunFileError(f"{where}: {f} is not a column of integers")
+    return np.stack([np.asarray(data[f], np.int64) for f in REPLAY_FIELDS], axis=1)
 
 
 def _first_bad(mask):
@@ -93,15 +84,15 @@ def replay_motion(record, spec, *, summary=None, table=None):
     """The run's replay as a beam :class:`Motion` checked against ``spec`` (a
     :class:`params.systems.SystemSpec`), ``summary`` (when the run has finished) and ``table``
     (the circuit's equivalent table, when known); None when the run has no replay."""
-    rows = read_replay(record)
-    if rows is None:
+    replay = read_replay(record, columns=True)
+    if replay is None:
         return None
-    where = record.path("replay.jsonl")
-    if not rows:
+    where = record.path(REPLAY)
+    if not replay:
         raise RunFileError(f"{where}: empty")
-    data = _columns(rows, where)
+    data = _columns(replay, where)
     col = {f: data[:, k] for k, f in enumerate(REPLAY_FIELDS)}
-    n, p = len(rows), spec.beam
+    n, p = len(data), spec.beam
     if (col["ms"] != np.arange(n)).any():
         k = _first_bad(col["ms"] != np.arange(n))
         raise RunFileError(f"{where}: row {k + 1} has ms {col['ms'][k]}, expected {k} (a replay "
@@ -142,7 +133,7 @@ def replay_motion(record, spec, *, summary=None, table=None):
                    b=col["b"].astype(np.int32), ball=col["ball"].astype(np.uint8),
                    speed=col["speed"].astype(np.uint8), beam=col["beam"].astype(np.uint8),
                    motor=col["motor"].astype(np.int32), done=done.astype(np.uint8))
-    return Motion("replay of the best controller", "beam", "replay.jsonl", columns)
+    return Motion("replay of the best controller", "beam", REPLAY, columns)
 
 
 def _check_task(task, recorded, where):
