@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[synth]'
+	$(PY) -m sim.warm
 	touch $(STAMP)
 
 # Test files run in parallel on all cores; one file's tests stay in one worker (they share

@@ -16,6 +16,7 @@ A new engine is one more class in :data:`ENGINES`.
 import abc
 import asyncio
 import threading
+import time
 
 from hdl.designs import system_design
 from host.access.model import ModelAccess
@@ -24,8 +25,9 @@ from host.board.link import BoardLink
 from host.board.program import run_on_board
 from host.columns import columns_to_entries, read_columns
 from host.evolution import run_evolution, run_fast
-from host.runs import LOG, read_replay
+from host.runs import LOG, STOP_FILE, read_replay
 from params.board import BAUD, CLOCK_HZ, BoardSpec
+from sim.engine.evolution import FastEngine
 from sim.toolchain.cocotb_runner import run_bench
 from sim.toolchain.simulators import SIMULATORS
 from sim.toolchain.uart_bridge import build_bridge, start_bridge
@@ -51,6 +53,15 @@ class Engine(abc.ABC):
     name = description = None
     options = ()
     resumable = False
+    #: Seconds spent compiling before the run (Verilator, numba), kept out of its wall time.
+    compile_s = 0.0
+    #: Called with a line of text worth showing the user (a first-use compile starting or
+    #: done); set by the command.
+    on_note = None
+
+    def note(self, text):
+        if self.on_note is not None:
+            self.on_note(text)
 
     @property
     def cycles(self):
@@ -78,12 +89,22 @@ class _ControlProgramEngine(Engine):
     def cycles(self):
         return None if self._access is None else self._access.cycles
 
+    #: generations between the model's checkpoints (a killed run loses at most these)
+    checkpoint_every = 1000
+
+    def make_access(self, spec):
+        return self.access_class(spec)
+
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
-        self._access = self.access_class(spec)
+        t0 = time.perf_counter()
+        self._access = self.make_access(spec)
+        self.compile_s = time.perf_counter() - t0
         _, summary, rows = asyncio.run(run_evolution(
             self._access, spec, seed=seed, record=record, max_generations=max_generations,
-            replay=replay, on_generation=on_generation))
+            replay=replay, on_generation=on_generation, should_stop=should_stop,
+            resume=resume, checkpoint_every=self.checkpoint_every if self.resumable else None))
+        summary["compile_s"] = round(self.compile_s, 3)
         return summary, rows
 
 
@@ -91,12 +112,22 @@ class ModelEngine(_ControlProgramEngine):
     name = "model"
     description = "bit-exact Python/numba models of every block"
     access_class = ModelAccess
+    resumable = True
 
 
 class VerilatorEngine(_ControlProgramEngine):
     name = "verilator"
     description = "the generated Verilog, Verilated and clocked from C++ (fastest cycle-accurate)"
     access_class = VerilatedAccess
+
+    def make_access(self, spec):
+        def on_build(seconds):
+            if seconds is None:
+                self.note(f"building the Verilated model of {spec.name} (first use; it is "
+                          f"cached under build/verilated/)...")
+            else:
+                self.note(f"Verilator built the model in {seconds:.1f} s")
+        return VerilatedAccess(spec, on_build=on_build)
 
 
 class RtlEngine(Engine):
@@ -116,8 +147,11 @@ class RtlEngine(Engine):
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
         stop = threading.Event()
+        stop_file = record.path(STOP_FILE)
+        stop_file.unlink(missing_ok=True)
         tail = threading.Thread(target=_tail_log, daemon=True,
-                                args=(record.path(LOG), on_generation, stop))
+                                args=(record.path(LOG), on_generation, stop, should_stop,
+                                      stop_file))
         tail.start()
         try:
             run_bench(system_design(spec), spec, bench_module="host.access.cocotb_bench",
@@ -130,11 +164,14 @@ class RtlEngine(Engine):
         return record.summary(), read_replay(record)
 
 
-def _tail_log(path, on_generation, stop):
+def _tail_log(path, on_generation, stop, should_stop, stop_file):
     """Follow a log written by another process, handing its last entry to ``on_generation``
-    about three times a second."""
+    about three times a second; when ``should_stop()`` turns true, create ``stop_file`` (the
+    simulator process, which ignores Ctrl-C, looks for it after every generation)."""
     offset, last = 0, None
     while not stop.is_set():
+        if should_stop is not None and should_stop() and not stop_file.exists():
+            stop_file.touch()
         try:
             chunks, offset, _ = read_columns(path, offset)     # complete chunks only
             if chunks:
@@ -158,11 +195,25 @@ class CompiledEngine(Engine):
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
+        self.compile_s = _warm_fast_engine(spec, self.note)
         _, summary, rows = run_fast(spec, seed, record=record, max_generations=max_generations,
                                     replay=replay, on_generation=on_generation,
                                     checkpoint_every=self.checkpoint_every,
                                     should_stop=should_stop, resume=resume)
+        summary["compile_s"] = round(self.compile_s, 3)
         return summary, rows
+
+
+def _warm_fast_engine(spec, note):
+    """Load (or, on first use, compile) the fast engine's kernels for ``spec`` before the run
+    starts, so that its wall time is the evolution's; the seconds it took."""
+    t0 = time.perf_counter()
+    FastEngine(spec, 0).run(2)
+    seconds = time.perf_counter() - t0
+    if seconds > 1.0:
+        note(f"numba compiled the fast engine's kernels in {seconds:.1f} s (first use; cached "
+             f"for next time; make setup does this ahead)")
+    return seconds
 
 
 class BoardEngine(Engine):

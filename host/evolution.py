@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from host.access.base import Access
 from host.control.lines import Observation
 from host.control.program import ControlProgram
 from host.runs import LOG, CheckpointError, read_checkpoint, write_checkpoint
@@ -31,13 +32,16 @@ def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, 
                 wall_s=round(wall_s, 3), cycles=cycles, simulated_ms=simulated_ms)
 
 
-def replay_rows(spec, units):
+def replay_rows(spec, units, should_stop=None):
     """The run of the best controller from reset, state by state, computed by the clear model:
-    the rows the control program's replay reads from the hardware."""
+    the rows the control program's replay reads from the hardware; None if ``should_stop()``
+    turned true first (it is asked every 10,000 states)."""
     table = equivalent_table(spec.arch, spec.vfpga_config(units))
     beam = BeamModel(spec.beam)
     rows = []
     while True:
+        if should_stop is not None and len(rows) % 10_000 == 0 and should_stop():
+            return None
         ball, speed, beam_bin = beam.fields
         motor = int(table[ball, beam_bin, speed])
         s = beam.state
@@ -63,32 +67,67 @@ def write_results(record, spec, seed, units, best, rows, summary):
 
 
 async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
-                        max_generations=None, replay=True, on_generation=None):
+                        max_generations=None, replay=True, on_generation=None, should_stop=None,
+                        resume=False, checkpoint_every=None):
     """Evolve with the control program on a backend (:mod:`host.access`), read the chromosome
     back (checked against the model's parent), replay, and with a :class:`host.runs.RunRecord`
-    record it all. Returns ``(program, summary, replay rows or None)``."""
+    record it all. Returns ``(program, summary, replay rows or None)``.
+
+    When ``should_stop()`` turns true the evolution ends after the generation under way: the
+    best chromosome so far is read back and written, the summary is marked ``interrupted`` and
+    (on a backend that can load a GA state, the model) a checkpoint is written; ``resume=True``
+    goes on from it. ``checkpoint_every`` generations a checkpoint is also written (the model),
+    so that a killed run loses little."""
     t0 = time.perf_counter()
+    can_checkpoint = record is not None and _can_load_state(access)
 
     def on_entry(entry):
         if record is not None:
             record.log(entry)
+            if can_checkpoint and checkpoint_every and entry["generation"] % checkpoint_every == 0 \
+                    and entry["generation"]:
+                write_checkpoint(record, program.state_dict())
         if on_generation is not None:
             on_generation(entry)
 
     program = ControlProgram(access, spec, seed=seed, target_ms=target_ms,
-                             max_generations=max_generations, on_generation=on_entry)
-    await program.evolve()
+                             max_generations=max_generations, on_generation=on_entry,
+                             should_stop=should_stop)
+    resume_from = None
+    if resume:
+        state = read_checkpoint(record)
+        n = state.get("log_entries")
+        log = record.read_log()
+        if not isinstance(n, int) or n > len(log):
+            raise CheckpointError(f"{record.checkpoint_path}: expects {n} log entries, "
+                                  f"{record.path(LOG)} has {len(log)}; nothing was changed")
+        resume_from = (state, log[:n])
+        record.truncate_log(n)
+    await program.evolve(resume_from)
     units = await program.read_back()           # raises if the hardware disagrees with the model
-    rows = await program.replay() if replay and program.log[-1]["accepted"] else None
+    interrupted = program.interrupted
+    rows = (await program.replay() if replay and not interrupted and program.log[-1]["accepted"]
+            else None)
     log = program.log
     summary = summarize(spec, seed, generations=log[-1]["generation"], evaluations=len(log),
                         best=program.best, target_ms=program.target_ms,
-                        wall_s=time.perf_counter() - t0,
+                        wall_s=log[-1]["wall_s"] if interrupted else
+                        program._wall_before + time.perf_counter() - t0,
                         simulated_ms=sum(e["fitness"] for e in log), cycles=access.cycles)
     summary["readback_ok"] = True
+    if interrupted:
+        summary["interrupted"] = True
+        summary["resumable"] = can_checkpoint
     if record is not None:
+        if can_checkpoint and (interrupted or checkpoint_every):
+            write_checkpoint(record, program.state_dict())
         write_results(record, spec, seed, units, program.best, rows, summary)
     return program, summary, rows
+
+
+def _can_load_state(access):
+    """Whether the backend takes a GA state (and so a run on it can be resumed)."""
+    return type(access).load_ga_state is not Access.load_ga_state
 
 
 def _chunk_columns(chunk):
@@ -112,8 +151,9 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
     back to the checkpoint's generation and the run goes on exactly as if never stopped.
 
     ``max_generations`` counts mutate-and-evaluate generations after generation 0, as in the
-    control program. Returns ``(engine, summary or None, replay rows or None)``; the summary is
-    None when the run was stopped by ``should_stop`` before finishing.
+    control program. Returns ``(engine, summary, replay rows or None)``; the summary is marked
+    ``interrupted`` when the run was stopped by ``should_stop`` before finishing (its evolution
+    or its replay): the best chromosome so far is written and ``resume=True`` goes on.
     """
     if resume:
         state = read_checkpoint(record)
@@ -162,16 +202,17 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
             break
     if record is not None and (checkpoint_every or stopped):
         write_checkpoint(record, engine.state_dict())
-    if stopped:
-        return engine, None, None
     units = [u.copy() for u in engine.parent]
-    rows = replay_rows(spec, units) if replay else None
+    rows = replay_rows(spec, units, should_stop) if replay and not stopped else None
+    stopped = stopped or replay and rows is None
     # wall time of the whole run, earlier sessions of a resumed run included
     summary = summarize(engine.spec, engine.seed, generations=engine.generation,
                         evaluations=engine.n_entries, best=engine.best,
                         target_ms=engine.target_ms, wall_s=engine.wall_s,
                         simulated_ms=engine.simulated_ms)
     summary["steps_simulated"] = engine.stats.steps_simulated
+    if stopped:
+        summary.update(interrupted=True, resumable=record is not None)
     if record is not None:
         write_results(record, engine.spec, engine.seed, units, engine.best, rows, summary)
     return engine, summary, rows

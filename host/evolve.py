@@ -6,7 +6,7 @@ from host.plots.evolution import plot_evolution, plot_replay
 from host.runs import RunRecord
 from params.systems import SystemSpec
 
-__all__ = ["create_run", "open_run", "evolve"]
+__all__ = ["create_run", "open_run", "finished_summary", "evolve"]
 
 
 def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
@@ -18,6 +18,14 @@ def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
     return RunRecord.create("evolve", config, seed=seed, out=out)
 
 
+def finished_summary(run_dir):
+    """The summary of a run that finished (None for one that was interrupted or never got
+    to write a summary)."""
+    record = RunRecord.open(run_dir)
+    summary = record.summary() if record.path("summary.json").exists() else None
+    return summary if isinstance(summary, dict) and not summary.get("interrupted") else None
+
+
 def open_run(run_dir):
     """``(record, spec, seed, engine, generations, replay)`` of an interrupted run, to resume
     it with the options it was started with; ValueError if its engine cannot resume."""
@@ -26,8 +34,12 @@ def open_run(run_dir):
     engine = make_engine(config.get("engine"),
                          **{k: v for k, v in config.items() if v is not None})
     if not engine.resumable:
-        raise ValueError(f"{run_dir}: only fast-engine runs can be resumed (this one ran on "
-                         f"{config.get('engine')!r})")
+        raise ValueError(f"{run_dir}: ran on --engine {config.get('engine')}, which cannot load "
+                         f"a GA state into the hardware, so it cannot be resumed (runs on the "
+                         f"model and fast engines can; the same seed repeats the run)")
+    if not record.checkpoint_path.exists():
+        raise ValueError(f"{run_dir}: no checkpoint to resume from ({record.checkpoint_path.name} "
+                         f"is written at the first checkpoint or at Ctrl-C)")
     return (record, SystemSpec.from_dict(config["spec"]), record.config["seed"], engine,
             config.get("generations"), config.get("replay", True))
 
@@ -35,16 +47,17 @@ def open_run(run_dir):
 def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,
            should_stop=None, resume=False):
     """Run the evolution into ``record`` and draw its plots (``evolution.png`` and, when the
-    final controller was replayed, ``replay.png``). Returns ``(summary, replay rows)``, or
-    ``(None, None)`` when the run was stopped by ``should_stop`` before it finished."""
+    final controller was replayed, ``replay.png``). Returns ``(summary, replay rows)``; a run
+    stopped by ``should_stop`` has its summary marked ``interrupted`` (and ``resumable`` when
+    ``resume=True`` can go on from it), with the best chromosome so far written."""
     summary, rows = engine.run(spec, seed, record, max_generations=generations, replay=replay,
                                on_generation=on_generation, should_stop=should_stop,
                                resume=resume)
-    if summary is None:
-        return None, None
     summary["engine"] = engine.name
+    interrupted = " (interrupted)" if summary.get("interrupted") else ""
     plot_evolution(record.path("evolution.png"),
-                   [(f"seed {seed}", record.read_log_columns())], target_ms=spec.target_ms, title=f"{spec.name}: best fitness vs generation")
+                   [(f"seed {seed}", record.read_log_columns())], target_ms=spec.target_ms,
+                   title=f"{spec.name}: best fitness vs generation{interrupted}")
     if rows:
         plot_replay(record.path("replay.png"), rows,
                     title=f"{spec.name}, seed {seed}: replay of the final controller "

@@ -4,26 +4,31 @@ Every run is a full run record (``DIR/<variant>/seed-<n>/``); the experiment dir
 ``summary.json``, ``summary.md`` (success rate, median and quartiles of generations and wall time
 to success) and thesis-style plots: best fitness vs generation for all runs, and best fitness vs
 wall time. Runs are independent, so ``--jobs`` spreads them over the cores; each run keeps its
-(1+1) semantics and its log is the one a serial run gives.
+(1+1) semantics and its log is the one a serial run gives. Ctrl-C stops every run at its next
+compiled chunk (checkpointed); the same command with the same ``--out`` keeps the finished runs,
+resumes the stopped ones and runs the rest.
 """
 
 import json
+import signal
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from host.evolution import run_fast
+from host.interrupts import stop_requests
 from host.plots.evolution import plot_evolution, plot_fitness_vs_time
-from host.runs import RunRecord
+from host.runs import STOP_FILE, RunRecord
 from params.systems import get_system
 from sim.lut.beam import evaluate_bit_tables
 from sim.vfpga.fast import equivalent_table
 
-__all__ = ["EXPERIMENTS", "run_experiment", "quartiles", "control_quality"]
+__all__ = ["EXPERIMENTS", "ExperimentInterrupted", "run_experiment", "quartiles",
+           "control_quality"]
 
 #: experiment -> (description, [(variant label, system name)])
 EXPERIMENTS = {
@@ -49,17 +54,40 @@ def quartiles(values):
     return q[0], statistics.median(values), q[2]
 
 
-def _one_run(system, seed, out, max_generations, replay):
+def _ignore_sigint():
+    """Worker initialiser: Ctrl-C reaches the whole process group; the parent alone takes it
+    and asks the workers to stop through the stop file."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _one_run(system, seed, out, max_generations, replay, stop_file):
     """One recorded fast-engine run (in a worker process); returns its summary, with the
-    control quality of its best controller."""
+    control quality of its best controller. A run already finished in ``out`` is kept as it
+    is; one interrupted there goes on from its checkpoint; ``stop_file`` appearing stops it
+    (its summary then says ``interrupted``)."""
     spec = get_system(system)
-    record = RunRecord.create("experiment", dict(system=system, engine="fast",
-                                                 generations=max_generations,
-                                                 spec=spec.to_dict()),
-                              seed=seed, out=out)
+    out = Path(out)
+    resume = False
+    if (out / "config.json").exists():
+        record = RunRecord.open(out)
+        done = record.summary() if record.path("summary.json").exists() else None
+        if isinstance(done, dict) and not done.get("interrupted") and "lut_7_starts_s" in done:
+            return done
+        resume = record.checkpoint_path.exists()
+        if not resume:
+            record.truncate_log(0)             # killed before its first checkpoint: start over
+    else:
+        record = RunRecord.create("experiment", dict(system=system, engine="fast",
+                                                     generations=max_generations,
+                                                     spec=spec.to_dict()),
+                                  seed=seed, out=out)
+    stop_file = Path(stop_file)
     engine, summary, _ = run_fast(spec, seed, record=record, max_generations=max_generations,
-                                  replay=replay)
-    summary["lut_7_starts_s"] = control_quality(spec, engine.parent)
+                                  replay=replay, checkpoint_every=100_000, resume=resume,
+                                  should_stop=stop_file.exists)
+    if not summary.get("interrupted"):
+        summary["lut_7_starts_s"] = control_quality(spec, engine.parent)
+        record.finish(summary)
     return summary
 
 
@@ -111,30 +139,50 @@ def run_experiment(name, *, runs, jobs=1, out=None, seed_base=1, max_generations
                          f"{', '.join(EXPERIMENTS)}")
     description, variants = EXPERIMENTS[name]
     out = Path(out) if out else Path("runs") / f"experiment-{name}-{time.strftime('%Y%m%dT%H%M%S')}"
-    if (out / "summary.json").exists():
-        raise FileExistsError(f"{out} already holds an experiment; choose another --out")
+    settings = dict(experiment=name, seed_base=seed_base, max_generations=max_generations,
+                    replay=replay)
+    _check_settings(out, settings)
     console = console or Console()
     seeds = list(range(seed_base, seed_base + runs))
     jobs_list = [(label, system, seed) for label, system in variants for seed in seeds]
     results = {label: [] for label, _ in variants}
+    stop_file = out / STOP_FILE
+    stop_file.unlink(missing_ok=True)
     t0 = time.perf_counter()
     progress = Progress(TextColumn(f"[bold]{name}"), BarColumn(), MofNCompleteColumn(),
                         TimeElapsedColumn(), TextColumn("{task.fields[last]}"),
                         console=console)
-    with progress, ProcessPoolExecutor(max_workers=jobs) as pool:
+    with progress, stop_requests() as stop, \
+            ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint) as pool:
         task = progress.add_task(name, total=len(jobs_list), last="")
         futures = {pool.submit(_one_run, system, seed, out / label / f"seed-{seed}",
-                               max_generations, replay): label
+                               max_generations, replay, stop_file): label
                    for label, system, seed in jobs_list}
-        for future in as_completed(futures):
-            label = futures[future]
-            summary = future.result()
-            results[label].append(summary)
-            progress.update(task, advance=1, last=(
-                f"{label} seed {summary['seed']}: "
-                + (f"{summary['generations']:,} generations, {summary['wall_s']:.2f} s"
-                   if summary["success"] else
-                   f"not reached ({summary['best_fitness_ms']:,} ms)")))
+        pending = set(futures)
+        while pending:
+            finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            if stop.is_set() and not stop_file.exists():
+                stop_file.touch()                # running workers stop at their next chunk
+                for future in pending:           # and the runs not started yet never start
+                    future.cancel()
+            for future in finished:
+                if future.cancelled():
+                    continue
+                label = futures[future]
+                summary = future.result()
+                results[label].append(summary)
+                progress.update(task, advance=1, last=(
+                    f"{label} seed {summary['seed']}: "
+                    + ("interrupted" if summary.get("interrupted") else
+                       f"{summary['generations']:,} generations, {summary['wall_s']:.2f} s"
+                       if summary["success"] else
+                       f"not reached ({summary['best_fitness_ms']:,} ms)")))
+    stop_file.unlink(missing_ok=True)
+    finished = sum(not r.get("interrupted") for rs in results.values() for r in rs)
+    if finished < len(jobs_list):
+        raise ExperimentInterrupted(
+            f"interrupted: {finished} of {len(jobs_list)} runs finished and kept, the stopped "
+            f"ones checkpointed; continue with the same command and --out {out}")
     for label in results:
         results[label].sort(key=lambda r: r["seed"])
     variants_summary = {label: _variant_summary(r) for label, r in results.items()}
@@ -147,6 +195,26 @@ def run_experiment(name, *, runs, jobs=1, out=None, seed_base=1, max_generations
     (out / "summary.md").write_text(_markdown(name, description, variants_summary))
     _plots(out, name, results)
     return out, summary
+
+
+class ExperimentInterrupted(Exception):
+    """The experiment was stopped by a signal; its message says how to go on."""
+
+
+def _check_settings(out, settings):
+    """Record the experiment's settings in ``out``; a directory holding another experiment's
+    runs is refused (naming what differs), one holding this one's is continued."""
+    path = out / "experiment.json"
+    if path.exists():
+        before = json.loads(path.read_text())
+        differ = [k for k in settings if before.get(k) != settings[k]]
+        if differ:
+            raise ValueError(f"{out} holds an experiment with other settings ("
+                             + ", ".join(f"{k} {before.get(k)!r}, not {settings[k]!r}"
+                                         for k in differ)
+                             + "); choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(settings, indent=2) + "\n")
 
 
 def _plots(out, name, results):

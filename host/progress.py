@@ -1,7 +1,6 @@
 """Progress of a long evolution on the terminal (rich): generation, best fitness, clocks per
 second of a clocked engine, and an estimate of the time left."""
 
-import math
 import time
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -10,7 +9,8 @@ __all__ = ["EvolutionProgress"]
 
 
 class EvolutionProgress:
-    """A progress bar of the best fitness towards the target.
+    """A progress bar of the best fitness towards the target; when the output is not a
+    terminal (a log file, CI), a plain line every ``plain_every`` seconds instead.
 
     Parameters
     ----------
@@ -19,23 +19,29 @@ class EvolutionProgress:
     engine : host.engines.Engine
         Its ``cycles`` (when not None) give the clocks-per-second figure.
     total_generations : int or None
-        The generation limit, if any (the ETA then follows the generations).
+        The generation limit, if any: the ETA then follows the generations. Without one the
+        time to the target cannot be foreseen (fitness jumps), and the ETA says so.
     """
 
+    plain_every = 10.0
+
     def __init__(self, console, spec, engine, total_generations):
+        self.console = console
         self.spec = spec
         self.engine = engine
         self.total = total_generations
+        self.plain = not console.is_terminal
         self.progress = Progress(
             TextColumn("[bold]{task.description}"), BarColumn(),
             TextColumn("gen {task.fields[gen]:>7}  best {task.fields[best]:>9} ms  "
                        "{task.fields[rate]}"),
             TimeElapsedColumn(), TextColumn("ETA {task.fields[eta]}"),
-            console=console, transient=False)
+            console=console, transient=False, disable=self.plain)
         self.task = self.progress.add_task(f"{spec.name} on {engine.name}", total=spec.target_ms,
-                                           gen=0, best=0, rate="", eta="?")
+                                           gen=0, best=0, rate="", eta="unknown")
         self.t0 = time.perf_counter()
         self.last = 0.0
+        self.last_plain = None
 
     def __enter__(self):
         self.progress.__enter__()
@@ -47,6 +53,14 @@ class EvolutionProgress:
     def stop(self):
         self.progress.stop()
 
+    def eta(self, generation, best, elapsed):
+        """The time left as text: from the generation limit when there is one."""
+        if best >= self.spec.target_ms:
+            return "0s"
+        if self.total and generation > 0:
+            return f"{elapsed * (self.total - generation) / generation:.0f}s (generation limit)"
+        return "unknown"
+
     def update(self, entry, force=False):
         """Show a log entry (at most five times a second unless ``force``)."""
         now = time.perf_counter()
@@ -56,17 +70,14 @@ class EvolutionProgress:
         elapsed = now - self.t0
         cycles = self.engine.cycles
         rate = f"{cycles / elapsed / 1e6:.2f} M cycles/s" if cycles else ""
-        if self.total:
-            eta = elapsed * (self.total - entry["generation"]) / max(entry["generation"], 1)
-            eta_text = f"{eta:.0f}s (generation limit)"
-        else:
-            # Fitness grows roughly exponentially in wall time; a linear guess on its log is
-            # the honest best we can do.
-            eta_text = "?"
-            if 0 < entry["best"] < self.spec.target_ms and elapsed > 2:
-                frac = math.log(entry["best"]) / math.log(self.spec.target_ms)
-                eta_text = f"~{elapsed * (1 - frac) / max(frac, 1e-3):.0f}s"
-            elif entry["best"] >= self.spec.target_ms:
-                eta_text = "0s"
+        eta = self.eta(entry["generation"], entry["best"], elapsed)
+        if self.plain:
+            if force or self.last_plain is None or now - self.last_plain >= self.plain_every:
+                self.last_plain = now
+                self.console.print(
+                    f"{self.spec.name} on {self.engine.name}: gen {entry['generation']:,}, best "
+                    f"{entry['best']:,} ms, {elapsed:.0f} s" + (f", {rate}" if rate else "")
+                    + f", ETA {eta}", soft_wrap=True)
+            return
         self.progress.update(self.task, completed=entry["best"], gen=entry["generation"],
-                             best=f"{entry['best']:,}", rate=rate, eta=eta_text)
+                             best=f"{entry['best']:,}", rate=rate, eta=eta)

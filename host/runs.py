@@ -23,21 +23,27 @@ import json
 import os
 import platform
 import subprocess
+import time
 from importlib import metadata
 from pathlib import Path
 
-import time
-
-
-from host.columns import (ColumnFileError, append_chunk, columns_to_entries, concat_columns,
-                          entries_to_columns, read_columns)
+from host.columns import (
+    ColumnFileError,
+    append_chunk,
+    columns_to_entries,
+    concat_columns,
+    entries_to_columns,
+    read_columns,
+)
 
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "tool_versions", "DEFAULT_RUNS_DIR",
-           "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY"]
+           "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE"]
 
 #: The log and the replay of a run directory (column files); older runs wrote JSON lines
 #: (``log.jsonl``, ``replay.jsonl``), which are still read.
 LOG, REPLAY = "log.bin", "replay.bin"
+#: A file the parent creates to ask a run in a simulator process to stop after its generation.
+STOP_FILE = "stop.request"
 #: Entries are buffered and written as one chunk at most this often (seconds), or when this
 #: many are waiting.
 _FLUSH_S, _FLUSH_ENTRIES = 0.5, 4096

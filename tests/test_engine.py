@@ -105,7 +105,8 @@ def _interrupted_run(tmp_path, spec, seed, stop_after, every):
     engine, summary, _ = run_fast(spec, seed, record=record, checkpoint_every=every,
                                   on_generation=seen.append,
                                   should_stop=lambda: seen[-1]["generation"] >= stop_after)
-    assert summary is None                   # stopped, not finished
+    assert summary["interrupted"] and summary["resumable"]      # stopped, not finished
+    assert record.path("best.chrom").exists() and record.summary()["interrupted"]
     return record
 
 

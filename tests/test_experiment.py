@@ -75,13 +75,6 @@ def test_generations_mean_mutate_and_evaluate_generations_after_generation_0(
     assert summaries["fast"]["best_fitness_ms"] == summaries["model"]["best_fitness_ms"]
 
 
-def test_only_fast_runs_resume(tmp_path, capsys):
-    assert main(["evolve", "--engine", "model", "--seed", "1", "--generations", "3",
-                 "--out", str(tmp_path / "m"), "--no-replay"]) == 0
-    assert main(["evolve", "--resume", str(tmp_path / "m")]) == 1
-    assert "only fast-engine runs can be resumed" in capsys.readouterr().err
-
-
 @pytest.mark.parametrize("argv,needle", [
     (["evolve", "--engine", "fast"], "--seed is required"),
     (["evolve", "--seed", "1", "--generations", "0"], "invalid positive integer value: '0'"),

@@ -45,6 +45,12 @@ class Access(abc.ABC):
     async def wait_until(self, port, value):
         """Return once output ``port`` shows ``value``."""
 
+    def load_ga_state(self, lfsr, parents, offspring):
+        """Put a GA state (LFSR state, each unit's parent and offspring) into the system, to
+        resume an evolution. Hardware has no way in for it: only the model can."""
+        raise NotImplementedError(f"{type(self).__name__}: the hardware cannot load a GA "
+                                  f"state, so a run on it cannot be resumed")
+
     async def settle(self):
         """Let combinational outputs follow the inputs just set (nothing to do where ``set``
         evaluates the design at once)."""

@@ -7,11 +7,14 @@ control program inside the simulator. Configuration: ``spec`` (SystemSpec dict),
 directory), ``max_generations``, ``target_ms``, ``replay``.
 """
 
+import os
+import signal
+
 import cocotb
 
 from host.access.cocotb import CocotbAccess
 from host.evolution import run_evolution
-from host.runs import RunRecord
+from host.runs import STOP_FILE, RunRecord
 from params.systems import SystemSpec
 from sim.benches.config import bench_config
 
@@ -23,8 +26,18 @@ async def evolve(dut):
     access = CocotbAccess(dut, spec)
     await access.start()
     record = RunRecord.open(cfg["run_dir"])
+    # Ctrl-C at the terminal reaches this process too: the parent asks for the stop instead
+    # (a stop file), so that the run ends at a generation boundary with its records written.
+    # If the parent goes away altogether, the run stops as well.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
+    stop_file = record.path(STOP_FILE)
+
+    def should_stop():
+        return stop_file.exists() or os.getppid() != parent
+
     _, summary, _ = await run_evolution(access, spec, seed=cfg["seed"], record=record,
                                         target_ms=cfg.get("target_ms"),
                                         max_generations=cfg.get("max_generations"),
-                                        replay=cfg.get("replay", True))
+                                        replay=cfg.get("replay", True), should_stop=should_stop)
     dut._log.info("%s", summary)

@@ -108,6 +108,13 @@ class ModelAccess(Access):
     def _ser_clk(self):
         self.ser_index = min(self.ser_index + 1, self.spec.unit_length)
 
+    def load_ga_state(self, lfsr, parents, offspring):
+        self.lfsr.load(lfsr)
+        for unit, parent, child in zip(self.units, parents, offspring, strict=True):
+            unit.parent[:] = parent
+            unit.offspring[:] = child
+        self._table = None
+
     # -- the ports ------------------------------------------------------------------------------
 
     def set(self, port, value):

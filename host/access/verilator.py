@@ -16,11 +16,12 @@ _WAIT_LIMIT = 2**40
 
 
 class VerilatedAccess(Access):
-    """A system's Verilated model (built on first use, cached under ``build/verilated/``)."""
+    """A system's Verilated model (built on first use, cached under ``build/verilated/``;
+    ``on_build(None)`` is called when a build starts, ``on_build(seconds)`` when it is done)."""
 
-    def __init__(self, spec):
+    def __init__(self, spec, on_build=None):
         self.spec = spec
-        self.model = build_model(system_design(spec), spec)
+        self.model = build_model(system_design(spec), spec, on_build=on_build)
         self.signature = self.model.signature
 
     @property

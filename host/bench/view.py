@@ -20,7 +20,7 @@ import numpy as np
 
 from host.bench.figure import Figure
 from host.evolution import run_fast
-from host.runs import RunRecord
+from host.runs import LOG, REPLAY, RunRecord, read_replay
 from host.view.browser import chromium_page, find_chromium, wait_ready
 from host.view.curve import fitness_curve
 from host.view.live import open_view
@@ -106,9 +106,17 @@ def run(quick):
         record, made = _timed(make_long_run, Path(tmp) / "run", n)
         columns, read = _timed(record.read_log_columns)
         curve, downsample = _timed(fitness_curve, columns)
+        replay, replay_read = _timed(read_replay, record, True)
+        log_bytes = record.path(LOG).stat().st_size
+        replay_bytes = record.path(REPLAY).stat().st_size
         figures += [
+            Figure(f"{label}: {LOG} size", log_bytes / 1e6, "MB",
+                   f"{log_bytes / n:.2f} bytes a generation (target: 20 MB)"),
             Figure(f"{label}: read_log_columns", read, "s",
-                   "JSON lines, read in full (the format being replaced)"),
+                   "the whole log from its file, as columns (target: 2 s)"),
+            Figure(f"300 s replay: {REPLAY} size", replay_bytes / 1e6, "MB",
+                   f"{len(next(iter(replay.values()))):,} states (target: 2 MB)"),
+            Figure("300 s replay: read_replay", replay_read, "s", "as columns"),
             Figure(f"{label}: downsample", downsample * 1000, "ms",
                    f"numpy: {len(curve['steps']['best']):,} steps kept, "
                    f"{len(curve['buckets']['first']):,} buckets")]
@@ -117,7 +125,7 @@ def run(quick):
             loaded, page = _timed(load_run, record.dir)
             size = len(json.dumps(loaded.page())) + len(json.dumps(loaded.motion(0)))
             rest = _browser_ready(record.dir)
-        del columns, loaded
+        del loaded
         total = _browser_ready(record.dir)
     figures += [
         Figure(f"{label}: page data, log read excluded", page, "s",

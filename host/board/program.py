@@ -136,6 +136,7 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
                         simulated_ms=sum(e["fitness"] for e in log), cycles=result["cycles"])
     summary.update(readback_ok=readback_ok, board_bad_packets=comms["bad_packets"],
                    board_framing_errors=comms["framing_errors"], stopped=stop_sent,
+                   interrupted=stop_sent, resumable=False,
                    report_every=report_every)
     summary["board"] = link.url
     if clock_hz:

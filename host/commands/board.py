@@ -60,7 +60,7 @@ def run(args):
     replay = not args.no_replay
     record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,
                         out=args.out)
-    console = Console(stderr=args.json)
+    console = Console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {record.dir}")
     stop = threading.Event()
     try:

@@ -1,49 +1,52 @@
 """`evohw evolve`: one evolution of a thesis system on a chosen engine, recorded in a run dir."""
 
 import json
-import signal
-import threading
 from pathlib import Path
 
 from rich.console import Console
 
-from host.commands.options import add_json, add_run_dir, positive
+from host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
 from host.engines import ENGINES, make_engine
-from host.evolve import create_run, evolve, open_run
+from host.evolve import create_run, evolve, finished_summary, open_run
+from host.interrupts import INTERRUPTED_EXIT, stop_requests
 from host.progress import EvolutionProgress
+from host.runs import LOG, REPLAY
 from params.systems import CH8_PULSE_MS, system_spec
-from sim.toolchain.simulators import SIMULATORS
+from sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser):
-    parser.add_argument("--system", choices=("ch9", "ch8"), default="ch9",
+    parser.add_argument("--system", choices=("ch9", "ch8"),
                         help="ch9: hardware simulation, reducing layer; ch8: software "
-                             "simulation, fixed layer, four GA units")
-    parser.add_argument("--engine", choices=tuple(ENGINES), default="model",
-                        help="; ".join(f"{k}: {v.description}" for k, v in ENGINES.items()))
-    parser.add_argument("--seed", type=int, help="seed of the GA's LFSR (required)")
+                             "simulation, fixed layer, four GA units (default: ch9)")
+    parser.add_argument("--engine", choices=tuple(ENGINES),
+                        help="; ".join(f"{k}: {v.description}" for k, v in ENGINES.items())
+                             + " (default: model)")
+    parser.add_argument("--seed", type=seed,
+                        help=f"seed of the GA's LFSR, 0..{MAX_SEED} (required)")
     parser.add_argument("--generations", type=positive, metavar="G",
                         help="stop after G mutate-and-evaluate generations after generation 0 "
                              "(G + 1 evaluations) even if the target is not reached")
     parser.add_argument("--target-ms", type=positive, metavar="T",
                         help="fitness cap and target in ms (default: the system's, 300,000 "
                              "for ch9, 500,000 for ch8)")
-    parser.add_argument("--vfpga", choices=("pipelined", "combinational"), default="pipelined",
+    parser.add_argument("--vfpga", choices=("pipelined", "combinational"),
                         help="ch9: the clocked vFPGA (a step every 10 clocks) or the "
-                             "combinational one (a step every clock); same trajectories")
-    parser.add_argument("--pulse-ms", type=int, choices=CH8_PULSE_MS, default=1,
-                        help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms)")
-    parser.add_argument("--simulator", choices=SIMULATORS, default="verilator",
-                        help="simulator of --engine rtl")
+                             "combinational one (a step every clock); same trajectories "
+                             "(default: pipelined)")
+    parser.add_argument("--pulse-ms", type=int, choices=CH8_PULSE_MS,
+                        help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms; default 1)")
+    parser.add_argument("--simulator", choices=SIMULATORS,
+                        help="simulator of --engine rtl (default: verilator)")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the single-step replay of the final controller")
     add_json(parser, "the summary")
-    parser.add_argument("--checkpoint-every", type=positive, metavar="N", default=100_000,
+    parser.add_argument("--checkpoint-every", type=positive, metavar="N",
                         help="fast engine: write checkpoint.json every N generations (and on "
-                             "Ctrl-C)")
+                             "Ctrl-C; default 100,000)")
     parser.add_argument("--resume", type=Path, metavar="DIR",
                         help="fast engine: continue the interrupted run in DIR from its "
                              "checkpoint (its own options are used)")
@@ -52,6 +55,48 @@ def add_arguments(parser):
                              "docs/viewer.md); it stays up after the run until Ctrl-C")
     parser.add_argument("--view-port", type=int, default=0, metavar="PORT",
                         help="port of --view (default: a free one)")
+
+
+#: Options that describe a new run: with --resume the run's own are used, so none may be given.
+_NEW_RUN_OPTIONS = ("system", "engine", "seed", "generations", "target_ms", "vfpga", "pulse_ms",
+                    "simulator", "out", "no_replay", "checkpoint_every")
+
+
+def _flag(name):
+    return "--" + name.replace("_", "-")
+
+
+def check_options(args):
+    """Refuse options that do not apply to the chosen system, engine or mode (naming them), and
+    fill in the defaults of those that do."""
+    given = [k for k in _NEW_RUN_OPTIONS if getattr(args, k) not in (None, False)]
+    if args.resume is not None:
+        if given:
+            raise ValueError(f"{', '.join(map(_flag, given))}: not with --resume (a resumed run "
+                             f"keeps the options it was started with)")
+        return
+    args.system = args.system or "ch9"
+    args.engine = args.engine or "model"
+    wrong = {"ch9": ["pulse_ms"], "ch8": ["vfpga"]}[args.system]
+    for name in wrong:
+        if getattr(args, name) is not None:
+            raise ValueError(f"{_flag(name)} does not apply to --system {args.system}")
+    if args.simulator is not None and args.engine != "rtl":
+        raise ValueError(f"--simulator chooses the simulator of --engine rtl, not of "
+                         f"--engine {args.engine}")
+    if args.checkpoint_every is not None and args.engine != "fast":
+        raise ValueError(f"--checkpoint-every applies to --engine fast, not to --engine "
+                         f"{args.engine}")
+    if args.seed is None:
+        raise ValueError("--seed is required (the seed of the GA's LFSR)")
+    args.vfpga = args.vfpga or "pipelined"
+    args.pulse_ms = args.pulse_ms or 1
+    args.simulator = args.simulator or "verilator"
+    args.checkpoint_every = args.checkpoint_every or 100_000
+    if args.engine == "rtl" and not have_simulator(args.simulator):
+        raise ValueError(f"--simulator {args.simulator}: not installed here"
+                         + (" (apt-get install iverilog)" if args.simulator == "icarus" else
+                            " (make setup installs Verilator)"))
 
 
 def _spec(args):
@@ -65,60 +110,45 @@ def _spec(args):
     return spec
 
 
-def _interrupts():
-    """A flag set by Ctrl-C (SIGINT), so an engine that can stop early stops cleanly."""
-    flag = threading.Event()
-    try:
-        signal.signal(signal.SIGINT, lambda signum, frame: flag.set())
-    except ValueError:                     # not the main thread (tests): no handler
-        pass
-    return flag
-
-
 def run(args):
+    check_options(args)
     if args.resume is not None:
+        finished = finished_summary(args.resume)
+        if finished is not None:
+            print(f"{args.resume}: this run is finished (best {finished['best_fitness_ms']:,} ms "
+                  f"after {finished['generations']:,} generations); nothing to resume")
+            return 0
         record, spec, seed, engine, generations, replay = open_run(args.resume)
     else:
-        if args.seed is None:
-            raise ValueError("--seed is required (the seed of the GA's LFSR)")
         spec, seed = _spec(args), args.seed
         engine = make_engine(args.engine, simulator=args.simulator,
                              checkpoint_every=args.checkpoint_every)
         generations, replay = args.generations, not args.no_replay
         record = create_run(spec, seed, engine, generations=generations, replay=replay,
                             out=args.out)
-    console = Console(stderr=args.json)
+    console = Console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {record.dir}")
-    # Engines that checkpoint stop cleanly at Ctrl-C; the others stop as Python does.
-    interrupted = _interrupts() if engine.resumable else None
-    should_stop = interrupted.is_set if interrupted else None
+    engine.on_note = console.print
     stop_view = None
-    if args.view:
-        from host.view.live import start_live_server
-        url, stop_view = start_live_server(record.dir, port=args.view_port)
-        console.print(f"live view: {url}")
-    try:
-        code = _evolve(args, console, record, spec, seed, engine, generations, replay,
-                       should_stop)
-        if stop_view is not None and code == 0:
-            console.print(f"the page stays up at {url} - Ctrl-C to stop")
-            _wait_for_interrupt(interrupted)
-        return code
-    finally:
-        if stop_view is not None:
-            stop_view()
+    with stop_requests() as stop:
+        if args.view:
+            from host.view.live import start_live_server
+            url, stop_view = start_live_server(record.dir, port=args.view_port)
+            console.print(f"live view: {url}")
+        try:
+            code = _evolve(args, console, record, spec, seed, engine, generations, replay,
+                           stop.is_set)
+            if stop_view is not None and code == 0:
+                console.print(f"the page stays up at {url} - Ctrl-C to stop")
+                _wait_for_interrupt(stop)
+            return code
+        finally:
+            if stop_view is not None:
+                stop_view()
 
 
 def _wait_for_interrupt(flag):
-    """Until Ctrl-C (or SIGTERM). ``flag`` is the event the run's SIGINT handler sets, if any;
-    the handlers are (re)installed here so that a process started with SIGINT ignored (as a
-    shell's background job) still stops."""
-    flag = flag if flag is not None else threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        try:
-            signal.signal(signum, lambda signum, frame: flag.set())
-        except ValueError:                 # not the main thread (tests): no handler
-            pass
+    """Until Ctrl-C (or SIGTERM) sets ``flag``."""
     try:
         while not flag.wait(0.5):
             pass
@@ -132,12 +162,18 @@ def _evolve(args, console, record, spec, seed, engine, generations, replay, shou
         summary, rows = evolve(record, spec, seed, engine, generations=generations,
                                replay=replay, on_generation=view.update,
                                should_stop=should_stop, resume=args.resume is not None)
-        if summary is None:
-            view.stop()
-            console.print(f"interrupted: checkpoint written; continue with\n"
-                          f"  evohw evolve --resume {record.dir}")
-            return 130
         view.update(record.last_log_entry(), force=True)
+    if summary.get("interrupted"):
+        console.print(
+            f"interrupted at generation {summary['generations']:,} (best "
+            f"{summary['best_fitness_ms']:,} ms): best.chrom, summary.json and evolution.png "
+            f"written to {record.dir}/\n"
+            + (f"continue with\n  evohw evolve --resume {record.dir}" if summary.get("resumable")
+               else f"the {engine.name} engine cannot load a GA state into the hardware, so "
+                    f"this run cannot be resumed; the same --seed repeats it"))
+        if args.json:
+            print(json.dumps(summary))
+        return INTERRUPTED_EXIT
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -147,10 +183,12 @@ def _evolve(args, console, record, spec, seed, engine, generations, replay, shou
         f"{'reached' if summary['success'] else 'did not reach'} {spec.target_ms:,} ms: "
         f"best {summary['best_fitness_ms']:,} ms after {summary['generations']:,} "
         f"generations, {summary['wall_s']:.1f} s"
+        + (f" (+ {summary['compile_s']:.1f} s compiling)" if summary.get("compile_s", 0) >= 1
+           else "")
         + (f", {cycles:,} clocks ({cycles / max(summary['wall_s'], 1e-9) / 1e6:.2f} M/s)"
            if cycles else "")
         + ("" if readback is None else
            f"; read-back {'matches' if readback else 'FAILED'} the model")
-        + f"\nrecords: {record.dir}/ (log.jsonl, best.chrom, summary.json, evolution.png"
-        + (", replay.jsonl, replay.png)" if rows else ")"))
+        + f"\nrecords: {record.dir}/ ({LOG}, best.chrom, summary.json, evolution.png"
+        + (f", {REPLAY}, replay.png)" if rows else ")"))
     return 0

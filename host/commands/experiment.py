@@ -4,8 +4,9 @@ import json
 
 from rich.console import Console
 
-from host.commands.options import add_json, add_run_dir
-from host.experiment import EXPERIMENTS, run_experiment
+from host.commands.options import add_json, add_run_dir, check_seeds, seed
+from host.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
+from host.interrupts import INTERRUPTED_EXIT
 
 __all__ = ["add_arguments", "run"]
 
@@ -15,8 +16,9 @@ def add_arguments(parser):
                         help="; ".join(f"{k}: {v[0]}" for k, v in EXPERIMENTS.items()))
     parser.add_argument("--runs", type=int, default=10, help="seeded runs per variant")
     parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
-    add_run_dir(parser, "runs/experiment-NAME-<time>", "experiment directory")
-    parser.add_argument("--seed-base", type=int, default=1, help="first seed")
+    add_run_dir(parser, "runs/experiment-NAME-<time>", "experiment directory; one that holds "
+                "this experiment already keeps its finished runs and resumes the others")
+    parser.add_argument("--seed-base", type=seed, default=1, help="first seed")
     parser.add_argument("--max-generations", type=int, default=5_000_000,
                         help="a run that has not reached the target by then counts as failed")
     parser.add_argument("--replay", action="store_true",
@@ -28,11 +30,16 @@ def run(args):
     for flag in ("runs", "jobs", "max_generations"):
         if getattr(args, flag) < 1:
             raise ValueError(f"--{flag.replace('_', '-')} must be at least 1")
-    console = Console(stderr=args.json)
-    out, summary = run_experiment(args.name, runs=args.runs, jobs=args.jobs, out=args.out,
-                                  seed_base=args.seed_base,
-                                  max_generations=args.max_generations, replay=args.replay,
-                                  console=console)
+    check_seeds("--seed-base", args.seed_base, args.runs)
+    console = Console(stderr=args.json, soft_wrap=True)
+    try:
+        out, summary = run_experiment(args.name, runs=args.runs, jobs=args.jobs, out=args.out,
+                                      seed_base=args.seed_base,
+                                      max_generations=args.max_generations, replay=args.replay,
+                                      console=console)
+    except ExperimentInterrupted as exc:
+        console.print(str(exc))
+        return INTERRUPTED_EXIT
     if args.json:
         print(json.dumps({k: v for k, v in summary.items() if k != "runs"}))
     else:

@@ -11,7 +11,8 @@ import json
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from host.commands.options import add_json, add_run_dir
+from host.commands.options import add_json, add_run_dir, check_seeds, seed
+from host.interrupts import INTERRUPTED_EXIT, stop_requests
 from host.lut.run import default_set_dir, make_task, run_set
 from sim.lut.beam import START_DEGREES
 from sim.lut.pendulum import ANGLE_CHOICES
@@ -42,7 +43,7 @@ def add_arguments(parser):
     parser.add_argument("--angles", type=int, choices=ANGLE_CHOICES,
                         help=f"pendulum: start angles +-3 ... +-ANGLES degrees "
                              f"(12 or 8 starts) (default: {_DEFAULTS['angles']})")
-    parser.add_argument("--seed", type=int, required=True,
+    parser.add_argument("--seed", type=seed, required=True,
                         help="seed of the first run; run k uses seed + k (required)")
     parser.add_argument("--runs", type=int, default=1, metavar="R",
                         help="independent runs (default: 1)")
@@ -50,7 +51,8 @@ def add_arguments(parser):
                         help="stop after G bred generations if not solved (default: 500)")
     parser.add_argument("--population", type=int, default=100, metavar="P",
                         help="population size, a multiple of 4 (default: 100)")
-    add_run_dir(parser, "runs/lut-<plant>-<time>-s<seed>", "run set directory")
+    add_run_dir(parser, "runs/lut-<plant>-<time>-s<seed>", "run set directory; an interrupted "
+                "set's directory continues it")
     parser.add_argument("--no-plots", action="store_true",
                         help="write no PNG files (default: write them)")
     add_json(parser, "the set summary (generations: median over runs, best_fitness_s: best "
@@ -71,7 +73,9 @@ def _options(args):
     if args.runs < 1:
         raise ValueError(f"--runs must be >= 1, got {args.runs}")
     if args.spread is not None and not 0 < args.spread < 90:
-        raise ValueError(f"--spread must be between 0 and 90 degrees, got {args.spread:g}")
+        raise ValueError(f"--spread must be more than 0 and less than 90 degrees, got "
+                         f"{args.spread:g}")
+    check_seeds("--seed", args.seed, args.runs)
     keys = ("speeds", "pulse_ms", "start", "spread") if args.plant == "beam" else ("angles",)
     options = {k: given.get(k, _DEFAULTS[k]) for k in keys}
     if options.get("start") == "hardware":
@@ -85,7 +89,7 @@ def run(args):
     ga = ga.with_(generations=args.generations, population=args.population)
     seeds = [args.seed + k for k in range(args.runs)]
     out = args.out or default_set_dir(args.plant, args.seed)
-    console = Console(stderr=True)
+    console = Console(stderr=True, soft_wrap=True)
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
                   TimeElapsedColumn(), console=console, transient=args.json) as progress:
         bars = []
@@ -101,9 +105,14 @@ def run(args):
                             info=f"gen {entry['generation']}: best {entry['best_s']:.2f} s, "
                                  f"mean {entry['mean_s']:.2f} s")
 
-        final = run_set(args.plant, options, task, ga, seeds, out, plots=not args.no_plots,
-                        on_run=start, on_generation=show)
+        with stop_requests() as stop:
+            final = run_set(args.plant, options, task, ga, seeds, out, plots=not args.no_plots,
+                            on_run=start, on_generation=show, should_stop=stop.is_set)
         progress.update(bars[-1], completed=ga.generations)
+    if final.get("interrupted"):
+        console.print(f"interrupted: the finished runs, the stopped run's best table, plots and "
+                      f"checkpoint are in {out}/; continue with the same command and --out {out}")
+        return INTERRUPTED_EXIT
     if args.json:
         print(json.dumps(final))
     else:

@@ -1,8 +1,15 @@
 """Argument types and options shared by the ``evohw`` commands."""
 
+import argparse
 from pathlib import Path
 
-__all__ = ["positive", "add_run_dir", "add_json"]
+from params.ga import PERIOD
+
+__all__ = ["positive", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json"]
+
+#: Seeds are 0..MAX_SEED: the LFSR has PERIOD non-zero states, one per seed, so no two seeds
+#: in the range start the same run (and every command takes the same range).
+MAX_SEED = PERIOD - 1
 
 
 def positive(text):
@@ -17,6 +24,24 @@ def positive(text):
 
 
 positive.__name__ = "positive integer"        # argparse names the type in its error
+
+
+def seed(text):
+    """argparse type: a seed, an integer in 0..MAX_SEED."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer seed, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"seeds are integers 0..{MAX_SEED}, got {value}")
+    return value
+
+
+def check_seeds(option, first, count):
+    """Refuse a run of ``count`` consecutive seeds from ``first`` that leaves the range."""
+    if first + count - 1 > MAX_SEED:
+        raise ValueError(f"{option} {first} with {count} runs reaches seed {first + count - 1}; "
+                         f"seeds are integers 0..{MAX_SEED}")
 
 
 def add_run_dir(parser, default, what="run directory"):

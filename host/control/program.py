@@ -60,10 +60,13 @@ class ControlProgram:
         target is not met.
     on_generation : callable(dict) or None
         Called with each log entry as it is made.
+    should_stop : callable() -> bool, or None
+        Asked after every generation; when it says yes the evolution ends there (a safe point:
+        the GA holds a whole generation's state) and :attr:`interrupted` is set.
     """
 
     def __init__(self, access, spec, *, seed, target_ms=None, max_generations=None,
-                 on_generation=None):
+                 on_generation=None, should_stop=None):
         self.lines = SystemLines(access, spec)
         self.spec = spec
         self.seed = seed
@@ -73,6 +76,9 @@ class ControlProgram:
                              f"not {self.target_ms}")
         self.max_generations = max_generations
         self.on_generation = on_generation
+        self.should_stop = should_stop
+        self.interrupted = False
+        self._wall_before = 0.0                # wall time of earlier sessions of a resumed run
         # The shadow GA: what the hardware's GA must hold, given the commands we sent.
         self.shadow_lfsr = LFSRModel()
         self.shadow = [GAUnitModel(spec.unit_length, spec.pos_width, self.shadow_lfsr,
@@ -137,7 +143,8 @@ class ControlProgram:
 
     def _record(self, generation, fitness, accepted, rate, t0):
         entry = dict(generation=generation, fitness=int(fitness), accepted=bool(accepted),
-                     best=int(self.best), rate=rate, wall_s=round(time.perf_counter() - t0, 6))
+                     best=int(self.best), rate=rate,
+                     wall_s=round(self._wall_before + time.perf_counter() - t0, 6))
         self.log.append(entry)
         if self.on_generation is not None:
             self.on_generation(entry)
@@ -148,17 +155,26 @@ class ControlProgram:
         return (self.best >= self.target_ms
                 or (self.max_generations is not None and generation >= self.max_generations))
 
-    async def evolve(self):
-        """Run generations until the target (or ``max_generations``); returns the log."""
+    async def evolve(self, resume_from=None):
+        """Run generations until the target (or ``max_generations``, or ``should_stop``);
+        returns the log. ``resume_from`` is ``(state, log)`` of an interrupted run
+        (:meth:`state_dict` and its log entries): the GA state is loaded into the backend,
+        which must be able to take it (the model), and the run goes on from there."""
         t0 = time.perf_counter()
-        state = state_from_seed(self.seed)
-        await self.lines.load_seed(state)
-        self.shadow_lfsr.load(state)
-        await self._ga_reset()
-        self.best = await self.evaluate()                    # generation 0: the random parent
-        self._record(0, self.best, True, None, t0)
-        generation = 0
+        if resume_from is not None:
+            self._load_state(*resume_from)
+        else:
+            state = state_from_seed(self.seed)
+            await self.lines.load_seed(state)
+            self.shadow_lfsr.load(state)
+            await self._ga_reset()
+            self.best = await self.evaluate()                # generation 0: the random parent
+            self._record(0, self.best, True, None, t0)
+        generation = self.log[-1]["generation"]
         while not self._finished():
+            if self.should_stop is not None and self.should_stop():
+                self.interrupted = True
+                break
             generation += 1
             rate = self._rate()
             await self._mutate(rate)
@@ -169,6 +185,36 @@ class ControlProgram:
                 self.best = fitness
             self._record(generation, fitness, accepted, rate, t0)
         return self.log
+
+    # -- checkpoints ------------------------------------------------------------------------------
+
+    def state_dict(self):
+        """The GA state after the last generation, JSON-ready: with the log it is all a backend
+        that can load a GA state (the model) needs to go on exactly."""
+        return dict(seed=self.seed, generation=self.log[-1]["generation"], best=int(self.best),
+                    log_entries=len(self.log), lfsr=int(self.shadow_lfsr.state),
+                    parents=["".join(map(str, u.parent)) for u in self.shadow],
+                    offspring=["".join(map(str, u.offspring)) for u in self.shadow],
+                    wall_s=self.log[-1]["wall_s"])
+
+    def _load_state(self, state, log):
+        if state["seed"] != self.seed or len(state["parents"]) != len(self.shadow):
+            raise ValueError("the checkpoint is of another run")
+        if len(log) != state["log_entries"] or log[-1]["generation"] != state["generation"]:
+            raise ValueError(f"the checkpoint expects {state['log_entries']} log entries up to "
+                             f"generation {state['generation']}")
+        self.shadow_lfsr.load(state["lfsr"])
+        for unit, parent, offspring in zip(self.shadow, state["parents"], state["offspring"]):
+            if len(parent) != unit.length or len(offspring) != unit.length:
+                raise ValueError(f"a unit of {len(parent)} bits, expected {unit.length}")
+            unit.parent[:] = [int(c) for c in parent]
+            unit.offspring[:] = [int(c) for c in offspring]
+        self.lines.access.load_ga_state(self.shadow_lfsr.state,
+                                        [u.parent for u in self.shadow],
+                                        [u.offspring for u in self.shadow])
+        self.best = int(state["best"])
+        self.log = list(log)
+        self._wall_before = float(state["wall_s"])
 
     @property
     def success(self):

@@ -167,7 +167,7 @@ def next_generation(population, per_start, rng, config, cut_axes):
     return new[order], known[order]
 
 
-def evolve(task, config, seed, *, on_generation=None):
+def evolve(task, config, seed, *, on_generation=None, should_stop=None, resume_from=None):
     """Run the GA on ``task`` until a table solves it or ``config.generations`` generations
     have bred.
 
@@ -181,13 +181,26 @@ def evolve(task, config, seed, *, on_generation=None):
     evaluated, wall_s}``. Returns a dict: ``history`` (the entries), ``best`` (table: the
     fittest solver if any, else the fittest), ``best_per_start``, ``best_s``, ``generations``
     (bred generations done), ``success`` (solved), ``wall_s``, ``evaluations`` (tables scored).
+
+    ``should_stop()`` is asked after every generation; when it says yes the run ends there
+    with ``interrupted`` true and ``state`` (JSON-ready: population, scores, generation and the
+    random generator's state), from which ``resume_from=state`` goes on exactly.
     """
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
-    population = random_population(rng, config.population, task.shape)
-    per_start = np.asarray(task.evaluate(population), np.int64)
-    evaluations = len(population)
-    history = []
+    if resume_from is None:
+        population = random_population(rng, config.population, task.shape)
+        per_start = np.asarray(task.evaluate(population), np.int64)
+        evaluations = len(population)
+        history, wall_before = [], 0.0
+    else:
+        population = np.array(resume_from["population"], np.uint8).reshape(
+            config.population, *task.shape)
+        per_start = np.array(resume_from["per_start"], np.int64)
+        rng.bit_generator.state = resume_from["rng"]
+        evaluations = resume_from["evaluations"]
+        history, wall_before = list(resume_from["history"]), resume_from["wall_s"]
+        t0 -= wall_before
 
     def solved():
         return (per_start >= task.goal).all(axis=1)
@@ -201,9 +214,14 @@ def evolve(task, config, seed, *, on_generation=None):
         if on_generation is not None:
             on_generation(entry)
 
-    record(0, evaluations)
-    generation = 0
+    if resume_from is None:
+        record(0, evaluations)
+    generation = history[-1]["generation"]
+    interrupted = False
     while not solved().any() and generation < config.generations:
+        if should_stop is not None and should_stop():
+            interrupted = True
+            break
         generation += 1
         population, per_start = next_generation(population, per_start, rng, config,
                                                 task.cut_axes)
@@ -216,4 +234,9 @@ def evolve(task, config, seed, *, on_generation=None):
     return dict(history=history, best=population[best].copy(),
                 best_per_start=per_start[best].copy(), best_s=float(task.seconds(total[best])),
                 generations=generation, success=bool(solved()[best]),
-                wall_s=time.perf_counter() - t0, evaluations=evaluations)
+                wall_s=time.perf_counter() - t0, evaluations=evaluations,
+                interrupted=interrupted,
+                state=dict(population=population.reshape(-1).tolist(),
+                           per_start=per_start.tolist(), rng=rng.bit_generator.state,
+                           evaluations=evaluations, history=history,
+                           wall_s=time.perf_counter() - t0))

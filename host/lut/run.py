@@ -11,13 +11,15 @@ A run set directory (default ``runs/lut-<plant>-<UTC time>-s<seed>``) is itself 
 """
 
 import datetime as _dt
+import json
 import statistics
+from pathlib import Path
 
 import numpy as np
 
 from host.lut.ga import BEAM_GA, PENDULUM_GA, evolve
 from host.plots import lut as lut_plots
-from host.runs import DEFAULT_RUNS_DIR, RunRecord
+from host.runs import DEFAULT_RUNS_DIR, RunRecord, read_checkpoint, write_checkpoint
 from sim.lut.beam import BeamTask
 from sim.lut.pendulum import PendulumTask
 
@@ -57,14 +59,30 @@ def _plots(task, result, run_dir):
         lut_plots.plot_pendulum_motion(run_dir / "motion.png", list(zip(labels, traces)))
 
 
-def run_one(task, ga, seed, run_dir=None, *, plots=True, on_generation=None):
+def run_one(task, ga, seed, run_dir=None, *, plots=True, on_generation=None, should_stop=None):
     """One GA run, recorded in ``run_dir`` (a :class:`RunRecord`) when given. Returns the
-    run's summary dict (``seed, generations, best_fitness_s, success, wall_s, ...``)."""
-    record = None
+    run's summary dict (``seed, generations, best_fitness_s, success, wall_s, ...``).
+
+    When ``should_stop()`` turns true the run ends after its generation: the best table so
+    far, the plots and a summary marked ``interrupted`` are written with a checksummed
+    checkpoint (population, scores, generation, random state). Called again with the same
+    ``run_dir``, a finished run is returned as it is and an interrupted one goes on exactly."""
+    record, resume_from = None, None
     if run_dir is not None:
-        record = RunRecord.create(f"lut-{task.describe()['plant']}",
-                                  dict(task=task.describe(), ga=ga.to_dict()), seed=seed,
-                                  out=run_dir)
+        if (Path(run_dir) / "config.json").exists():
+            record = RunRecord.open(run_dir)
+            done = record.summary() if record.path("summary.json").exists() else None
+            if isinstance(done, dict) and not done.get("interrupted"):
+                return dict(done, dir=str(record.dir), history=record.read_log())
+            if record.checkpoint_path.exists():
+                resume_from = read_checkpoint(record)
+                record.truncate_log(len(resume_from["history"]))
+            else:
+                record.truncate_log(0)
+        else:
+            record = RunRecord.create(f"lut-{task.describe()['plant']}",
+                                      dict(task=task.describe(), ga=ga.to_dict()), seed=seed,
+                                      out=run_dir)
 
     def logged(entry):
         if record is not None:
@@ -72,12 +90,17 @@ def run_one(task, ga, seed, run_dir=None, *, plots=True, on_generation=None):
         if on_generation is not None:
             on_generation(entry)
 
-    result = evolve(task, ga, seed, on_generation=logged)
+    result = evolve(task, ga, seed, on_generation=logged, should_stop=should_stop,
+                    resume_from=resume_from)
     summary = dict(seed=seed, generations=result["generations"],
                    best_fitness_s=result["best_s"], success=result["success"],
                    wall_s=round(result["wall_s"], 3), evaluations=result["evaluations"],
                    best_per_start_s=task.start_seconds(result["best_per_start"]).tolist())
+    if result["interrupted"]:
+        summary["interrupted"] = True
     if record is not None:
+        if result["interrupted"]:
+            write_checkpoint(record, result["state"])
         np.save(record.path("best_table.npy"), result["best"])
         if plots:
             _plots(task, result, record.dir)
@@ -94,23 +117,40 @@ def default_set_dir(plant, seed):
 
 
 def run_set(plant, options, task, ga, seeds, out, *, plots=True, on_run=None,
-            on_generation=None):
+            on_generation=None, should_stop=None):
     """Independent runs, one per seed, recorded in the run set directory ``out``; returns the
     set's summary: ``generations`` (median over runs), ``best_fitness_s`` (best run),
     ``success`` (every run solved), ``wall_s`` (total) and ``runs`` (per run).
     ``on_run(k, seed)`` is called before run k starts, ``on_generation(entry)`` with each
-    generation's entry."""
+    generation's entry. When ``should_stop()`` turns true the run under way stops (see
+    :func:`run_one`) and the set's summary says ``interrupted``; the same call with the same
+    ``out`` keeps the finished runs and goes on."""
     config = dict(plant=plant, **options, seeds=seeds, task=task.describe(), ga=ga.to_dict())
-    record = RunRecord.create(f"lut-{plant}-set", config, seed=seeds[0], out=out)
+    out = Path(out)
+    if (out / "config.json").exists():          # an interrupted set: the same one, continued
+        record = RunRecord.open(out)
+        if record.config["config"] != json.loads(json.dumps(config)):
+            raise ValueError(f"{out} holds a run set with other options; choose another --out")
+        if isinstance(record.summary() if record.path("summary.json").exists() else None,
+                      dict) and not record.summary().get("interrupted"):
+            raise FileExistsError(f"{out} holds a finished run set; choose another --out")
+    else:
+        record = RunRecord.create(f"lut-{plant}-set", config, seed=seeds[0], out=out)
     summaries = []
     for k, seed in enumerate(seeds):
         if on_run is not None:
             on_run(k, seed)
         summary = run_one(task, ga, seed, out / f"s{seed}", plots=plots,
-                          on_generation=on_generation)
+                          on_generation=on_generation, should_stop=should_stop)
         summaries.append(summary)
-        record.append_jsonl("runs.jsonl", [{key: v for key, v in summary.items()
-                                            if key != "history"}])
+        if summary.get("interrupted"):
+            record.finish(dict(plant=plant, interrupted=True, dir=str(record.dir),
+                               runs=[{key: v for key, v in s.items() if key != "history"}
+                                     for s in summaries]))
+            return record.summary()
+    record.path("runs.jsonl").write_text("".join(
+        json.dumps({key: v for key, v in s.items() if key != "history"}) + "\n"
+        for s in summaries))
     if plots:
         what = (f"beam, {options['speeds']} speeds, {options['pulse_ms']} ms, "
                 f"{options['start']} start" if plant == "beam"

@@ -161,7 +161,10 @@ def start_bridge(program, *, port=0, max_cycles=None, max_seconds=None, accept_s
         args += ["--max-cycles", str(max_cycles)]
     if max_seconds is not None:
         args += ["--max-seconds", str(max_seconds)]
-    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # In a session of its own, so that Ctrl-C at the terminal reaches only the host program,
+    # which then stops the evolution over the link and ends the bridge itself.
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
     line = process.stdout.readline()
     if not line.startswith("listening "):
         process.kill()

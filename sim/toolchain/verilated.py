@@ -20,6 +20,7 @@ import ctypes
 import hashlib
 import json
 import subprocess
+import time
 
 from amaranth.hdl import Value
 from amaranth.lib import wiring
@@ -186,7 +187,7 @@ def _harness_source(ports):
     return _HARNESS % dict(setters="\n".join(setters), getters="\n".join(getters))
 
 
-def verilate(design, params, *, kind, source, shared):
+def verilate(design, params, *, kind, source, shared, on_build=None):
     """Verilate ``design`` (a :class:`hdl.designs.Design` or its name) built with ``params`` and
     link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
     C++ text, or a function of the component returning it.
@@ -220,17 +221,22 @@ def verilate(design, params, *, kind, source, shared):
     inputs = hashlib.sha256(verilog.read_bytes() + source.encode()
                             + json.dumps([verilate_cmd, link]).encode()).hexdigest()
     if not output.exists() or not stamp.exists() or stamp.read_text() != inputs:
+        t0 = time.perf_counter()
+        if on_build is not None:
+            on_build(None)
         _run(verilate_cmd, build / "build.log")
         _run(link, build / "build.log", append=True)
         stamp.write_text(inputs)
+        if on_build is not None:
+            on_build(time.perf_counter() - t0)
     return output, component
 
 
-def build_model(design, params=None):
+def build_model(design, params=None, on_build=None):
     """Verilate ``design`` built with ``params`` into the ctypes harness library and load it
-    (see :func:`verilate`)."""
+    (see :func:`verilate`; ``on_build`` hears of a build starting and its seconds)."""
     library, component = verilate(design, params, kind="harness", shared=True,
-                                  source=lambda c: _harness_source(_ports(c)))
+                                  source=lambda c: _harness_source(_ports(c)), on_build=on_build)
     return VerilatedModel(library, _ports(component), component.signature)
 
 

@@ -1,0 +1,244 @@
+"""Every long run stops when asked (SIGINT), writes what it has, and resumes where it can; the
+options of ``evohw evolve`` are checked together; seeds have one range everywhere.
+
+The SIGINT tests run the real command line in a child process and signal it mid-run."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from host.cli import main
+from host.control.program import comparable
+from host.engines import make_engine
+from host.evolution import run_fast
+from host.evolve import create_run, open_run
+from host.runs import RunFileError, RunRecord, read_replay
+from params.systems import system_spec
+
+CH9 = system_spec("ch9")
+
+
+def _start(*argv):
+    return subprocess.Popen([sys.executable, "-m", "host.cli", "evolve", *argv],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _wait_for(process, directory, ready, timeout=120):
+    """Poll the run's log until ``ready(last entry)``; fail if the process ends first."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        assert process.poll() is None, process.communicate()[0]
+        try:
+            entry = RunRecord.open(directory).last_log_entry()
+        except (OSError, RunFileError, ValueError):
+            entry = None
+        if entry is not None and ready(entry):
+            return entry
+        time.sleep(0.05)
+    process.kill()
+    raise AssertionError(f"the run did not get there in {timeout} s")
+
+
+def _interrupt(process, timeout=15):
+    """SIGINT, then the exit code and output; the run must end within ``timeout`` s."""
+    t0 = time.monotonic()
+    process.send_signal(signal.SIGINT)
+    out, _ = process.communicate(timeout=timeout)
+    return process.returncode, out, time.monotonic() - t0
+
+
+def _interrupted_files(directory):
+    record = RunRecord.open(directory)
+    summary = record.summary()
+    assert summary["interrupted"]
+    for name in ("best.chrom", "units.npy", "evolution.png", "summary.json"):
+        assert record.path(name).exists(), name
+    return record, summary
+
+
+def test_sigint_stops_the_model_engine_and_the_run_resumes_to_the_same_end(tmp_path):
+    out = tmp_path / "run"
+    process = _start("--engine", "model", "--seed", "3", "--generations", "12000",
+                     "--no-replay", "--out", str(out))
+    _wait_for(process, out, lambda e: e["generation"] >= 1500)
+    code, text, seconds = _interrupt(process)
+    assert code == 130 and seconds < 5, text
+    assert f"evohw evolve --resume {out}" in text
+    record, summary = _interrupted_files(out)
+    assert summary["resumable"] and 1500 <= summary["generations"] < 12000
+    assert main(["evolve", "--resume", str(out)]) == 0
+    whole, _, _ = run_fast(CH9, 3, max_generations=12000, replay=False)
+    assert comparable(record.read_log()) == comparable(whole.log)
+    assert "interrupted" not in record.summary()
+    # and now it is finished: a second --resume says so and succeeds
+    assert main(["evolve", "--resume", str(out)]) == 0
+
+
+def test_sigint_during_the_fast_engines_replay_stops_it_and_resume_finishes_it(tmp_path):
+    out = tmp_path / "run"
+    process = _start("--engine", "fast", "--seed", "3", "--out", str(out))
+    _wait_for(process, out, lambda e: e["best"] >= CH9.target_ms)       # now replaying
+    code, text, seconds = _interrupt(process)
+    assert code == 130 and seconds < 5, text
+    record, summary = _interrupted_files(out)
+    assert summary["success"] and read_replay(record) is None
+    assert main(["evolve", "--resume", str(out)]) == 0
+    _, whole, rows = run_fast(CH9, 3)
+    assert read_replay(record) == rows
+    assert record.summary()["generations"] == whole["generations"]
+
+
+def test_sigint_stops_the_verilator_engine_cleanly_and_says_it_cannot_resume(tmp_path, capsys):
+    out = tmp_path / "run"
+    process = _start("--engine", "verilator", "--vfpga", "combinational", "--seed", "3",
+                     "--out", str(out))
+    _wait_for(process, out, lambda e: e["generation"] >= 200, timeout=300)
+    code, text, seconds = _interrupt(process)
+    assert code == 130 and seconds < 5, text
+    assert "cannot be resumed" in text
+    _, summary = _interrupted_files(out)
+    assert not summary["resumable"] and summary["readback_ok"]
+    assert main(["evolve", "--resume", str(out)]) == 1
+    assert "cannot load a GA state into the hardware" in capsys.readouterr().err
+
+
+def test_resuming_a_finished_run_says_so_and_succeeds(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["evolve", "--engine", "fast", "--seed", "2", "--generations", "50",
+                 "--no-replay", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["evolve", "--resume", str(out)]) == 0
+    assert "this run is finished" in capsys.readouterr().out
+
+
+def test_a_fast_run_resumes_from_its_last_checkpoint_after_a_crash(tmp_path):
+    """As after a full disk or SIGKILL: a checkpoint and no summary. (This crashed with a
+    TypeError when the checkpoint was at the run's end.)"""
+    spec = CH9
+    engine = make_engine("fast", checkpoint_every=1000)
+    record = create_run(spec, 3, engine, replay=False, out=tmp_path / "run")
+    run_fast(spec, 3, record=record, checkpoint_every=1000, replay=False)
+    record.path("summary.json").unlink()
+    record, *rest = open_run(record.dir)
+    assert main(["evolve", "--resume", str(record.dir)]) == 0
+    assert record.summary()["success"]
+
+
+def test_runs_on_engines_that_cannot_load_a_ga_state_are_refused_at_resume(tmp_path):
+    engine = make_engine("verilator")
+    record = create_run(CH9, 1, engine, out=tmp_path / "run")
+    with pytest.raises(ValueError, match="cannot load a GA state into the hardware"):
+        open_run(record.dir)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--system", "ch9", "--pulse-ms", "2", "--seed", "1"], "--pulse-ms does not apply to "
+                                                            "--system ch9"),
+    (["--system", "ch8", "--vfpga", "combinational", "--seed", "1"], "--vfpga does not apply"),
+    (["--engine", "fast", "--simulator", "icarus", "--seed", "1"], "--simulator chooses"),
+    (["--engine", "model", "--checkpoint-every", "5", "--seed", "1"], "--checkpoint-every"),
+    (["--resume", "x", "--seed", "1", "--engine", "fast"], "--engine, --seed: not with --resume"),
+    (["--seed", "-1"], "seeds are integers 0..4294967294, got -1"),
+    (["--seed", "4294967295"], "seeds are integers 0..4294967294"),
+])
+def test_options_that_do_not_apply_are_named(argv, needle):
+    proc = subprocess.run([sys.executable, "-m", "host.cli", "evolve", *argv],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0
+    assert needle in proc.stderr
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["lut", "--plant", "beam", "--seed", "-1"],
+     "argument --seed: seeds are integers 0..4294967294"),
+    (["lut", "--plant", "beam", "--seed", "4294967294", "--runs", "2"],
+     "reaches seed 4294967295"),
+    (["lut", "--plant", "beam", "--seed", "1", "--spread", "0"],
+     "--spread must be more than 0 and less than 90 degrees"),
+    (["experiment", "ch9", "--seed-base", "-3"], "argument --seed-base: seeds are integers"),
+])
+def test_seeds_have_one_range_in_every_command(argv, needle):
+    proc = subprocess.run([sys.executable, "-m", "host.cli", *argv], capture_output=True,
+                          text=True)
+    assert proc.returncode != 0
+    assert needle in proc.stderr
+
+
+def test_a_missing_simulator_is_named_before_any_run_directory_is_made(tmp_path, monkeypatch,
+                                                                      capsys):
+    import host.commands.evolve as command
+    monkeypatch.setattr(command, "have_simulator", lambda name: False)
+    out = tmp_path / "run"
+    assert main(["evolve", "--engine", "rtl", "--simulator", "icarus", "--seed", "1",
+                 "--out", str(out)]) == 1
+    assert "--simulator icarus: not installed here" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_the_progress_is_plain_lines_without_a_terminal(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "host.cli", "evolve", "--engine", "model",
+                           "--seed", "2", "--generations", "30", "--no-replay",
+                           "--out", str(tmp_path / "run")],
+                          capture_output=True, text=True, env={**os.environ, "COLUMNS": "60"})
+    assert proc.returncode == 0, proc.stderr
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("ch9 on model: gen ")]
+    assert lines and lines[-1].startswith("ch9 on model: gen 30, best ")
+    assert "…" not in proc.stdout and "ETA ?" not in proc.stdout
+
+
+def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp_path):
+    out = tmp_path / "exp"
+    argv = [sys.executable, "-m", "host.cli", "experiment", "ch9", "--runs", "10",
+            "--out", str(out)]
+    process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True)
+    t0 = time.monotonic()
+    while not list(out.glob("reducing/seed-*/summary.json")):
+        assert process.poll() is None and time.monotonic() - t0 < 120, process.communicate()[0]
+        time.sleep(0.02)
+    code, text, seconds = _interrupt(process)
+    assert code == 130 and seconds < 10, text
+    assert f"--out {out}" in text
+    before = {p.parent.name: (p.read_bytes(), p.stat().st_mtime_ns)
+              for p in out.glob("reducing/seed-*/summary.json")}
+    kept = {name for name, (data, _) in before.items() if b'"interrupted"' not in data}
+    stopped = set(before) - kept
+    assert kept and len(before) < 10 and not (out / "summary.json").exists()
+    assert subprocess.run(argv, capture_output=True).returncode == 0
+    for name in kept:                                  # finished runs are not run again
+        path = out / "reducing" / name / "summary.json"
+        assert (path.read_bytes(), path.stat().st_mtime_ns) == before[name]
+    for name in stopped:                               # stopped runs end as if never stopped
+        seed = int(name.split("-")[1])
+        _, whole, _ = run_fast(CH9, seed, replay=False)
+        resumed = RunRecord.open(out / "reducing" / name).summary()
+        assert resumed["generations"] == whole["generations"] and "interrupted" not in resumed
+    assert len(list(out.glob("reducing/seed-*/summary.json"))) == 10
+
+
+def test_sigint_stops_lut_with_its_best_table_and_the_same_command_resumes_exactly(tmp_path):
+    from host.lut.run import make_task, run_one
+    out = tmp_path / "set"
+    argv = [sys.executable, "-m", "host.cli", "lut", "--plant", "beam", "--seed", "1",
+            "--speeds", "5", "--pulse-ms", "8", "--generations", "120", "--no-plots",
+            "--out", str(out)]
+    process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True)
+    _wait_for(process, out / "s1", lambda e: e["generation"] >= 20)
+    code, text, seconds = _interrupt(process)
+    assert code == 130 and seconds < 5, text
+    assert f"--out {out}" in text
+    run = RunRecord.open(out / "s1")
+    assert run.summary()["interrupted"] and run.path("best_table.npy").exists()
+    assert run.checkpoint_path.exists()
+    proc = subprocess.run(argv, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    task, ga = make_task("beam", speeds=5, pulse_ms=8)
+    whole = run_one(task, ga.with_(generations=120), 1)
+    strip = [{k: v for k, v in e.items() if k != "wall_s"} for e in whole["history"]]
+    assert [{k: v for k, v in e.items() if k != "wall_s"} for e in run.read_log()] == strip
+    assert run.summary()["best_fitness_s"] == whole["best_fitness_s"]
