@@ -33,6 +33,7 @@ COMMANDS = {
     "bench": ("host.commands.bench", "measured speed figures of models, simulators and engines"),
     "lut": ("host.commands.lut",
             "evolve lookup-table controllers (pendulum, beam) with the software GA"),
+    "plot": ("host.commands.plot", "redraw a run directory's plots; --csv exports its log"),
     "view": ("host.commands.view",
              "a run directory as a local web page (live while it runs), HTML file or GIF"),
 }

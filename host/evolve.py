@@ -3,10 +3,10 @@ and the summary. ``evohw evolve`` is this module behind a command line."""
 
 from host.engines import make_engine
 from host.plots.evolution import plot_evolution, plot_replay
-from host.runs import RunRecord
+from host.runs import RunRecord, read_replay
 from params.systems import SystemSpec
 
-__all__ = ["create_run", "open_run", "finished_summary", "evolve"]
+__all__ = ["create_run", "open_run", "finished_summary", "evolve", "plot_run"]
 
 
 def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
@@ -54,14 +54,27 @@ def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_gene
                                on_generation=on_generation, should_stop=should_stop,
                                resume=resume)
     summary["engine"] = engine.name
-    interrupted = " (interrupted)" if summary.get("interrupted") else ""
-    plot_evolution(record.path("evolution.png"),
-                   [(f"seed {seed}", record.read_log_columns())], target_ms=spec.target_ms,
-                   title=f"{spec.name}: best fitness vs generation{interrupted}")
-    if rows:
-        plot_replay(record.path("replay.png"), rows,
-                    title=f"{spec.name}, seed {seed}: replay of the final controller "
-                          f"({summary['best_fitness_ms']:,} ms)",
-                    stops=(spec.beam.stop_left, spec.beam.stop_right))
+    plot_run(record, summary, rows)
     record.finish(summary)
     return summary, rows
+
+
+def plot_run(record, summary=None, rows=None):
+    """Draw a run's plots from its records (``evolve`` calls it at the end; ``evohw plot``
+    redraws them later): ``evolution.png`` and, with a replay, ``replay.png``. Returns the
+    paths written."""
+    spec = SystemSpec.from_dict(record.config["config"]["spec"])
+    seed = record.config["seed"]
+    summary = summary if summary is not None else record.summary()
+    rows = rows if rows is not None else read_replay(record)
+    interrupted = " (interrupted)" if summary.get("interrupted") else ""
+    written = [plot_evolution(record.path("evolution.png"),
+                              [(f"seed {seed}", record.read_log_columns())],
+                              target_ms=spec.target_ms,
+                              title=f"{spec.name}: best fitness vs generation{interrupted}")]
+    if rows:
+        written.append(plot_replay(record.path("replay.png"), rows,
+                                   title=f"{spec.name}, seed {seed}: replay of the final "
+                                         f"controller ({summary['best_fitness_ms']:,} ms)",
+                                   stops=(spec.beam.stop_left, spec.beam.stop_right)))
+    return written

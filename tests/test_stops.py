@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from host.cli import main
@@ -242,3 +243,29 @@ def test_sigint_stops_lut_with_its_best_table_and_the_same_command_resumes_exact
     strip = [{k: v for k, v in e.items() if k != "wall_s"} for e in whole["history"]]
     assert [{k: v for k, v in e.items() if k != "wall_s"} for e in run.read_log()] == strip
     assert run.summary()["best_fitness_s"] == whole["best_fitness_s"]
+
+
+def test_evohw_plot_redraws_a_runs_plots_and_exports_its_log(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["evolve", "--engine", "fast", "--seed", "2", "--generations", "50",
+                 "--out", str(out)]) == 0
+    for name in ("evolution.png", "replay.png"):
+        (out / name).unlink()
+    assert main(["plot", str(out), "--csv", str(tmp_path / "log.csv")]) == 0
+    assert (out / "evolution.png").exists() and (out / "replay.png").exists()
+    lines = (tmp_path / "log.csv").read_text().splitlines()
+    assert lines[0] == "generation,fitness,accepted,best,rate,wall_s"
+    log = RunRecord.open(out).read_log()
+    assert len(lines) == len(log) + 1
+    assert [int(v) for v in lines[-1].split(",")[:4]] == [
+        log[-1]["generation"], log[-1]["fitness"], int(log[-1]["accepted"]), log[-1]["best"]]
+    capsys.readouterr()
+    assert main(["plot", str(tmp_path / "nothing")]) == 1
+    assert "nothing" in capsys.readouterr().err
+
+
+def test_a_two_valued_table_gets_a_two_colour_bar():
+    from host.plots.lut import _discrete
+    cmap, norm, levels = _discrete(np.array([-1.0, 1.0]))
+    assert cmap.N == 2 and list(levels) == [-1.0, 1.0]
+    assert norm(-1.0) != norm(1.0)

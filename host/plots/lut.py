@@ -1,5 +1,6 @@
 """Plots of the lookup-table experiments: fitness curves, tables as heat maps, motions."""
 
+import matplotlib.colors as mcolors
 import numpy as np
 
 from host.plots.figures import plt, save
@@ -41,9 +42,28 @@ def plot_fitness(path, runs, *, max_s, goal_s=None, title="Fitness vs generation
     return save(fig, path)
 
 
-def _heat(ax, values, extent, vmin=-1, vmax=1):
-    return ax.imshow(values, origin="lower", cmap=_CMAP, vmin=vmin, vmax=vmax, aspect="auto",
-                     extent=extent, interpolation="nearest")
+def _heat(ax, values, extent, vmin=-1, vmax=1, norm=None, cmap=_CMAP):
+    if norm is not None:
+        vmin = vmax = None
+    return ax.imshow(values, origin="lower", cmap=cmap, vmin=vmin, vmax=vmax, norm=norm,
+                     aspect="auto", extent=extent, interpolation="nearest")
+
+
+def _discrete(levels):
+    """A colour map and norm with one colour per value in ``levels`` (sorted), spread over
+    the map's range by value, for a table that takes only these values."""
+    levels = np.asarray(levels, float)
+    if levels.size == 1:
+        levels = np.array([levels[0] - 1, levels[0]]) if levels[0] > 0 else \
+            np.array([levels[0], levels[0] + 1])
+    mids = (levels[1:] + levels[:-1]) / 2
+    bounds = np.concatenate([[levels[0] - (mids[0] - levels[0])], mids,
+                             [levels[-1] + (levels[-1] - mids[-1])]])
+    base = plt.get_cmap(_CMAP)
+    colours = base((levels - min(levels.min(), -1)) / (max(levels.max(), 1) - min(levels.min(),
+                                                                                -1)))
+    cmap = mcolors.ListedColormap(colours)
+    return cmap, mcolors.BoundaryNorm(bounds, cmap.N), levels
 
 
 def plot_pendulum_table(path, table, traces, *, seconds=3.0, title="Evolved pendulum table"):
@@ -120,8 +140,11 @@ def plot_beam_table(path, moves, step, trace, params, *, title="Evolved beam tab
     beam = _bin_coordinate(trace["b"][:-1], params.beam_edges, -params.limit, params.limit)
     speed_bin = np.asarray(trace["cell"]) % 3
     t = trace["t_ms"][:-1] / 1000.0
+    fractions = moves / step
+    cmap, norm, levels = _discrete(np.unique(fractions))
     for s, ax in enumerate(axes):
-        im = _heat(ax, moves[:, :, s].T / step, (-0.5, nb - 0.5, -0.5, nm - 0.5))
+        im = _heat(ax, fractions[:, :, s].T, (-0.5, nb - 0.5, -0.5, nm - 0.5), norm=norm,
+                   cmap=cmap)
         here = speed_bin == s
         if here.any():
             pts = ax.scatter(ball[here], beam[here], c=t[here], s=2, cmap="viridis",
@@ -129,7 +152,9 @@ def plot_beam_table(path, moves, step, trace, params, *, title="Evolved beam tab
         ax.set_title(speed_names[s])
         ax.set_xlabel("ball bin (0 = far left)")
     axes[0].set_ylabel("beam bin (0 = right side up ... 9 = left side up)")
-    fig.colorbar(im, ax=axes, label="beam move / full speed (+ = left side up)", shrink=0.9)
+    bar = fig.colorbar(im, ax=axes, label="beam move / full speed (+ = left side up)",
+                       shrink=0.9, ticks=levels)
+    bar.ax.set_yticklabels([f"{v:+g}" for v in levels])
     if trace["cell"].size:
         fig.colorbar(pts, ax=axes, label="time (s) along the path", shrink=0.9)
     fig.suptitle(title)
