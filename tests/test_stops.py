@@ -269,3 +269,18 @@ def test_a_two_valued_table_gets_a_two_colour_bar():
     cmap, norm, levels = _discrete(np.array([-1.0, 1.0]))
     assert cmap.N == 2 and list(levels) == [-1.0, 1.0]
     assert norm(-1.0) != norm(1.0)
+
+
+def test_the_python_api_runs_records_and_resumes_like_the_command_line(tmp_path):
+    import evohw
+    seen = []
+    summary, run_dir = evohw.evolve(seed=3, engine="model", generations=400, replay=False,
+                                    out=tmp_path / "run", on_generation=seen.append,
+                                    should_stop=lambda: len(seen) > 100)
+    assert summary["interrupted"] and run_dir == (tmp_path / "run").resolve()
+    summary, _ = evohw.resume(run_dir)
+    assert summary["generations"] == 400 and "interrupted" not in summary
+    whole, _, _ = run_fast(CH9, 3, max_generations=400, replay=False)
+    assert comparable(evohw.load_run(run_dir).read_log()) == comparable(whole.log)
+    with pytest.raises(ValueError, match="unknown engine"):
+        evohw.evolve(seed=1, engine="gpu", out=tmp_path / "x")

@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PACKAGES = ("params", "hdl", "sim", "host")
+PACKAGES = ("params", "hdl", "sim", "host", "evohw")
 #: A package may import only packages of a lower or equal rank.
-RANK = {"params": 0, "hdl": 1, "sim": 2, "host": 3}
+RANK = {"params": 0, "hdl": 1, "sim": 2, "host": 3, "evohw": 4}
 #: The models: sim subpackages that must not import the gateware (or Amaranth).
 MODELS = ("sim.beam", "sim.vfpga", "sim.ga", "sim.lut", "sim.engine", "sim.pendulum")
 
