@@ -12,13 +12,17 @@ from hdl.board.core import BoardCore
 from hdl.board.sim_top import SimulatedBoard
 from hdl.systems.ch8 import SoftwareSimulationSystem
 from hdl.systems.ch9 import HardwareSimulationSystem
+from hdl.vfpga.external import ExternalController
 from hdl.vfpga.fixed import FixedLayerVFPGA
+from hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
 from hdl.vfpga.reducing import ReducingLayerVFPGA
+from hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
 from params.beam import BeamParams
 from params.board import BoardSpec
 from params.systems import SystemSpec, get_system
 
-__all__ = ["Design", "DESIGNS", "get_design", "system_design"]
+__all__ = ["Design", "DESIGNS", "get_design", "system_design", "ExternalModule",
+           "EXTERNAL_CONTROLLER"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,11 @@ DESIGNS = {d.name: d for d in (
            lambda _: ReducingLayerVFPGA(pipelined=False)),
     Design("vfpga_reducing_pipelined", "reducing-layer vFPGA, every layer registered",
            lambda _: ReducingLayerVFPGA(pipelined=True)),
+    Design("vfpga_fixed_faults", "fixed-layer vFPGA with stuck-at fault masks on its 64 LE "
+                                 "outputs", lambda _: FaultyFixedLayerVFPGA()),
+    Design("vfpga_reducing_faults", "reducing-layer vFPGA (combinational) with stuck-at fault "
+                                    "masks on its 93 LE output bits",
+           lambda _: FaultyReducingLayerVFPGA()),
     Design("beam_simulator", "hardware simulation unit: maths, sensors, fitness, completion, "
                              "clock speed", BeamSimulator, BeamParams()),
     Design("system_ch9", "ch.9 system: GA unit + clocked reducing-layer vFPGA + beam simulator "
@@ -76,6 +85,26 @@ DESIGNS = {d.name: d for d in (
     Design("board_sim", "the board for a simulator: board_core with a power-on reset",
            SimulatedBoard, BoardSpec()),
 )}
+
+
+@dataclass(frozen=True)
+class ExternalModule:
+    """The parameters of :data:`EXTERNAL_CONTROLLER`: the Verilog module it instantiates and a
+    digest of the file that defines it (one build directory per file content)."""
+
+    module: str
+    digest: str
+
+    def to_dict(self):
+        return dict(module=self.module, digest=self.digest)
+
+
+#: The harness that lets a cocotb bench drive an exported controller (a Verilog file written by
+#: Yosys, not by Amaranth; ``evohw vfpga export``). It is not in :data:`DESIGNS`: it cannot be
+#: synthesised or written on its own, since the module it instantiates lives in that file.
+EXTERNAL_CONTROLLER = Design(
+    "vfpga_export_harness", "an exported controller module (state in, motor out), instantiated",
+    lambda params: ExternalController(params.module))
 
 
 def get_design(name):

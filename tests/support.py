@@ -1,12 +1,16 @@
-"""Helpers shared by the test modules: the simulator parametrisation of the cocotb tier and the
-hand-built virtual-FPGA circuits of known function (test modules import these, never each
-other)."""
+"""Helpers shared by the test modules: the simulator parametrisation of the cocotb tier, the
+hand-built virtual-FPGA circuits of known function and evolved controllers (test modules import
+these, never each other)."""
+
+import functools
 
 import numpy as np
 import pytest
 
 from params.sensors import TABLE_SHAPE
+from params.systems import get_system
 from params.vfpga import FIXED, REDUCING
+from sim.engine.evolution import FastEngine
 from sim.toolchain.simulators import have_simulator
 from sim.vfpga.codec import LogicElement, encode
 
@@ -116,3 +120,19 @@ def function_code_chromosome(arch, layer, code):
         les = {(1, 0): ((0, 1, 2), None), (1, 1): ((3, 4, 5), None)}
     les |= _route(2, layer - 1) | {(layer, 0): ((0, 1), code)}
     return build(arch, les)
+
+
+#: Evolved controllers the artefact tests export and fault: (system, seed) per architecture,
+#: each reaching 300 s on the fast engine in about a second.
+EVOLVED = {"reducing": ("ch9", 1), "fixed": ("fixed-ch9", 2)}
+
+
+@functools.cache
+def evolved_chromosome(arch):
+    """``(spec, bits)`` of the evolved controller of :data:`EVOLVED` for ``arch`` (cached)."""
+    system, seed = EVOLVED[arch]
+    spec = get_system(system)
+    engine = FastEngine(spec, seed)
+    engine.run()
+    assert engine.success, f"{system} seed {seed} no longer reaches the target"
+    return spec, spec.vfpga_config(engine.parent)

@@ -12,6 +12,7 @@ import time
 import numpy as np
 import pytest
 
+from hdl.export import BUILD_DIR
 from host.cli import main
 from host.control.program import comparable
 from host.engines import make_engine
@@ -105,6 +106,10 @@ def test_sigint_stops_the_verilator_engine_cleanly_and_says_it_cannot_resume(tmp
     assert not summary["resumable"] and summary["readback_ok"]
     assert main(["evolve", "--resume", str(out)]) == 1
     assert "cannot load a GA state into the hardware" in capsys.readouterr().err
+    # the Verilated build keeps its library, not the ~180 MB of objects it was linked from
+    builds = list((BUILD_DIR / "verilated").glob("system_ch9_comb-harness-*"))
+    assert builds and all((b / "libharness.so").exists() and not (b / "obj").exists()
+                          for b in builds)
 
 
 def test_resuming_a_finished_run_says_so_and_succeeds(tmp_path, capsys):

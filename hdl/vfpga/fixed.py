@@ -7,7 +7,58 @@ from amaranth.lib.wiring import In, Out
 from hdl.layouts import SensorWord
 from params.vfpga import FIXED
 
-__all__ = ["FixedLayerVFPGA"]
+__all__ = ["FixedLayerVFPGA", "fixed_network"]
+
+
+def fixed_network(m, state, config, *, stuck0=None, stuck1=None):
+    """Add the fixed-layer LE network to module ``m``; returns the motor bit (a Value).
+
+    Shared by :class:`FixedLayerVFPGA`, its fault-injection variant and the specialised
+    controller, so that the three cannot drift apart.
+
+    Parameters
+    ----------
+    state : Value, 32 bits
+        The sensor word (input ``i`` is bit ``i``).
+    config : Value, 704 bits
+        The chromosome: a port, or a ``Const`` for a specialised circuit.
+    stuck0, stuck1 : Value, 64 bits, optional
+        Fault masks, bit ``16 (layer - 1) + j`` for LE ``j`` of a layer: that LE's output is
+        ``(f & ~stuck0) | stuck1`` where ``f`` is its function's value (stuck-at-1 wins when
+        both are set). Both or neither.
+    """
+    faulty = stuck0 is not None
+    if faulty != (stuck1 is not None):
+        raise ValueError("stuck0 and stuck1 must be given together")
+    prev = state
+    site = 0                                    # LE output index: the fault-mask bit
+    for n, layer in enumerate(FIXED.layers, start=1):
+        outs = []
+        for j in range(layer.les):
+            o = layer.le_offset(j)
+            w = layer.sel_bits
+            a = Signal(name=f"l{n}_le{j}_a")
+            b = Signal(name=f"l{n}_le{j}_b")
+            y = Signal(name=f"l{n}_le{j}_raw" if faulty else f"l{n}_le{j}")
+            func = config[o + 2 * w:o + layer.le_bits]
+            m.d.comb += [
+                a.eq(prev.bit_select(config[o:o + w], 1)),
+                b.eq(prev.bit_select(config[o + w:o + 2 * w], 1)),
+            ]
+            if n == 1:
+                m.d.comb += y.eq(Mux(func, ~b, a))              # 0: A, 1: NOT B
+            else:
+                m.d.comb += y.eq(Array([a, ~a, b, ~b, a & b, a | b,
+                                        ~(a & b), ~(a | b)])[func])
+            if faulty:
+                # The LE's output after its fault: forced to 0 by stuck0, to 1 by stuck1.
+                f = Signal(name=f"l{n}_le{j}")
+                m.d.comb += f.eq((y & ~stuck0[site]) | stuck1[site])
+                y = f
+            site += 1
+            outs.append(y)
+        prev = Cat(outs)
+    return prev.xor()
 
 
 class FixedLayerVFPGA(wiring.Component):
@@ -50,26 +101,5 @@ class FixedLayerVFPGA(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
-        prev = self.state.as_value()
-        for n, layer in enumerate(FIXED.layers, start=1):
-            outs = []
-            for j in range(layer.les):
-                o = layer.le_offset(j)
-                w = layer.sel_bits
-                a = Signal(name=f"l{n}_le{j}_a")
-                b = Signal(name=f"l{n}_le{j}_b")
-                y = Signal(name=f"l{n}_le{j}")
-                func = self.config[o + 2 * w:o + layer.le_bits]
-                m.d.comb += [
-                    a.eq(prev.bit_select(self.config[o:o + w], 1)),
-                    b.eq(prev.bit_select(self.config[o + w:o + 2 * w], 1)),
-                ]
-                if n == 1:
-                    m.d.comb += y.eq(Mux(func, ~b, a))              # 0: A, 1: NOT B
-                else:
-                    m.d.comb += y.eq(Array([a, ~a, b, ~b, a & b, a | b,
-                                            ~(a & b), ~(a | b)])[func])
-                outs.append(y)
-            prev = Cat(outs)
-        m.d.comb += self.motor.eq(prev.xor())
+        m.d.comb += self.motor.eq(fixed_network(m, self.state.as_value(), self.config))
         return m

@@ -7,7 +7,70 @@ from amaranth.lib.wiring import In, Out
 from hdl.layouts import SensorWord
 from params.vfpga import MOTOR_BIT, REDUCING
 
-__all__ = ["ReducingLayerVFPGA"]
+__all__ = ["ReducingLayerVFPGA", "reducing_network"]
+
+
+def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=None):
+    """Add the reducing-layer LE network to module ``m``; returns the 3-bit output group (layer
+    5's LE; the motor direction is its bit :data:`params.vfpga.MOTOR_BIT`).
+
+    Shared by :class:`ReducingLayerVFPGA`, its fault-injection variant and the specialised
+    controller, so that they cannot drift apart.
+
+    Parameters
+    ----------
+    state : Value, 32 bits
+        The sensor word.
+    config : Value, 383 bits
+        The chromosome: a port, or a ``Const`` for a specialised circuit.
+    pipelined : bool
+        Register every layer's groups in the ``sync`` domain (see :class:`ReducingLayerVFPGA`).
+    stuck0, stuck1 : Value, 93 bits, optional
+        Fault masks (combinational network only): bit ``3 r + k`` for group bit ``k`` of LE
+        ``r``, the LEs counted layer by layer from layer 1's LE 0 (``r`` = 0 ... 30). That
+        group bit is ``(f & ~stuck0) | stuck1`` where ``f`` is the LE's own value
+        (stuck-at-1 wins when both are set). Both or neither.
+    """
+    faulty = stuck0 is not None
+    if faulty != (stuck1 is not None):
+        raise ValueError("stuck0 and stuck1 must be given together")
+    if faulty and pipelined:
+        raise ValueError("fault masks are supported on the combinational network only")
+    # A registered layer's output is a flip-flop group; an unregistered one a wire.
+    domain = m.d.sync if pipelined else m.d.comb
+    g = REDUCING.group_bits
+    inputs = state
+    cfg = config
+    prev = []
+    site = 0                                    # LE index; its fault-mask bits are 3 site + k
+    for n, layer in enumerate(REDUCING.layers, start=1):
+        w = layer.sel_bits
+        groups = []
+        for j in range(layer.les):
+            o = layer.le_offset(j)
+            y = Signal(g, name=f"l{n}_le{j}_raw" if faulty else f"l{n}_le{j}")
+            if n == 1:
+                # Group bit k = input chosen by multiplexer k.
+                domain += y.eq(Cat(inputs.bit_select(cfg[o + k * w:o + (k + 1) * w], 1)
+                                   for k in range(layer.muxes)))
+            else:
+                a = Signal(g, name=f"l{n}_le{j}_a")
+                b = Signal(g, name=f"l{n}_le{j}_b")
+                func = cfg[o + 2 * w:o + layer.le_bits]
+                m.d.comb += [a.eq(Cat(prev).word_select(cfg[o:o + w], 3)),
+                             b.eq(Cat(prev).word_select(cfg[o + w:o + 2 * w], 3))]
+                domain += y.eq(Array([a, ~a, (a + b)[:3], a & b, a | b, ~(a & b),
+                                      ~(a | b), a ^ b])[func])
+            if faulty:
+                # The group after its faults: bits forced to 0 by stuck0, to 1 by stuck1.
+                f = Signal(g, name=f"l{n}_le{j}")
+                bits = slice(g * site, g * (site + 1))
+                m.d.comb += f.eq((y & ~stuck0[bits]) | stuck1[bits])
+                y = f
+            site += 1
+            groups.append(y)
+        prev = groups
+    return prev[0]
 
 
 class ReducingLayerVFPGA(wiring.Component):
@@ -74,30 +137,7 @@ class ReducingLayerVFPGA(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
-        # A registered layer's output is a flip-flop group; an unregistered one a wire.
-        domain = m.d.sync if self._pipelined else m.d.comb
-        inputs = self.state.as_value()
-        cfg = self.config
-        prev = []
-        for n, layer in enumerate(REDUCING.layers, start=1):
-            w = layer.sel_bits
-            groups = []
-            for j in range(layer.les):
-                o = layer.le_offset(j)
-                y = Signal(REDUCING.group_bits, name=f"l{n}_le{j}")
-                if n == 1:
-                    # Group bit k = input chosen by multiplexer k.
-                    domain += y.eq(Cat(inputs.bit_select(cfg[o + k * w:o + (k + 1) * w], 1)
-                                       for k in range(layer.muxes)))
-                else:
-                    a = Signal(REDUCING.group_bits, name=f"l{n}_le{j}_a")
-                    b = Signal(REDUCING.group_bits, name=f"l{n}_le{j}_b")
-                    func = cfg[o + 2 * w:o + layer.le_bits]
-                    m.d.comb += [a.eq(Cat(prev).word_select(cfg[o:o + w], 3)),
-                                 b.eq(Cat(prev).word_select(cfg[o + w:o + 2 * w], 3))]
-                    domain += y.eq(Array([a, ~a, (a + b)[:3], a & b, a | b, ~(a & b),
-                                          ~(a | b), a ^ b])[func])
-                groups.append(y)
-            prev = groups
-        m.d.comb += [self.out.eq(prev[0]), self.motor.eq(prev[0][MOTOR_BIT])]
+        out = reducing_network(m, self.state.as_value(), self.config,
+                               pipelined=self._pipelined)
+        m.d.comb += [self.out.eq(out), self.motor.eq(out[MOTOR_BIT])]
         return m

@@ -21,6 +21,8 @@ BENCHMARKS = {
     "lut": ("host.bench.lut", "lookup tables: evaluation speed, GA time to solve"),
     "vfpga": ("host.bench.vfpga", "vFPGA models: equivalent tables, word throughput"),
     "board": ("host.bench.board", "the simulated board's evolution to 300 s beside make sim's"),
+    "faults": ("host.bench.faults", "fault analysis: every single fault of an evolved "
+                                    "controller (evohw vfpga faults)"),
     "view": ("host.bench.view", "evohw view: a 5-million-generation log's page, ready in "
                                 "a browser"),
 }

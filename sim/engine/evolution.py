@@ -18,9 +18,18 @@ produces the same per-generation log as the clear model and the RTL for the same
 
 The engine's state between calls (LFSR, parents, best fitness, generation) is small and
 explicit, so it can be checkpointed and resumed exactly (:meth:`FastEngine.state_dict`).
+
+**Evolving under faults** (``FastEngine(..., faults=FaultInjection())``, docs/artefacts.md):
+every evaluation also runs the chromosome with one single fault (or ``per_evaluation`` of them,
+one per run) drawn at random (a stuck-at LE output bit or a flipped configuration bit,
+:mod:`sim.vfpga.faults`) from the engine's own seeded generator, and scores the smallest of the
+fault-free and the faulty fitnesses. The shortcuts stay exact: a run depends only on the motor
+plane it uses, so a faulty run is compared with the same chromosome's fault-free run like an
+offspring with its parent. Without faults nothing changes.
 """
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -34,12 +43,15 @@ from sim.engine.planes import (
     ARCH_CODES,
     LANES,
     decoded_buffers,
+    fault_masks,
     input_planes,
     motor_plane,
+    motor_plane_faulty,
     plane_bit,
 )
+from sim.vfpga.faults import FAULT_CLASSES, fault_codes, parse_classes
 
-__all__ = ["FastEngine", "EngineStats", "LogChunk", "CH9_THRESHOLDS"]
+__all__ = ["FastEngine", "EngineStats", "LogChunk", "CH9_THRESHOLDS", "FaultInjection"]
 
 _MASK = np.int64(MASK)
 _NEG, _POS = np.int64(-(2**62)), np.int64(2**62)       # beyond any reachable value
@@ -65,9 +77,34 @@ def _draw(lfsr, n):
     return value
 
 
+# --- the fault generator (evolving under faults) ------------------------------------------------
+#
+# SplitMix64: a 64-bit state, one addition and two multiply-xorshift rounds per draw; the engine's
+# own stream, independent of the LFSR (whose draws are the hardware's), deterministic per seed.
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1, _MIX2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+#: Mixed into the user seed so the fault stream does not start at SplitMix64's 0, 1, 2, ...
+_FAULT_SEED_SALT = 0x6576_6F68_7746_6C74              # "evohwFlt"
+
+
+@njit(cache=True, inline="always")
+def _splitmix(rng):
+    s = rng[0] + _GOLDEN
+    rng[0] = s
+    z = (s ^ (s >> np.uint64(30))) * _MIX1
+    z = (z ^ (z >> np.uint64(27))) * _MIX2
+    return z ^ (z >> np.uint64(31))
+
+
+def _fault_seed(seed):
+    return (int(seed) ^ _FAULT_SEED_SALT) & ((1 << 64) - 1)
+
+
 # --- one run of the beam --------------------------------------------------------------------------
 #
-# A run record (one for the parent's run, one for the offspring's, selected by index r):
+# A run record (one for the parent's run, one for the offspring's, selected by index r; a third,
+# record 2, is the scratch record of the faulty runs when evolving under faults):
 #   motor[r]    uint64[LANES]  the controller's motor plane (bit c: motor bit of cell c)
 #   count[r]                   number of cells the run visited
 #   cells[r], steps[r], states[r]  the visits in order: cell, step of the first visit, (x, v, b)
@@ -183,11 +220,72 @@ def _evaluate_parent(r, parent, config_bits, config, vfpga, beam_args, runs, sta
 
 
 @njit(cache=True)
+def _fault_plane(vfpga, config, out, code, index, masks):
+    """The motor plane of ``config`` with one fault into ``out``: code 0 / 1 holds LE output
+    bit ``index`` at 0 / 1, code 2 flips configuration bit ``index`` (restored after)."""
+    arch, planes, sel, func, work = vfpga
+    stuck0, stuck1 = masks
+    if code == 2:
+        config[index] ^= 1
+        motor_plane(arch, config, planes, sel, func, work, out)
+        config[index] ^= 1
+    else:
+        mask = stuck0 if code == 0 else stuck1
+        mask[index] = 1
+        motor_plane_faulty(arch, config, planes, sel, func, work, out, stuck0, stuck1)
+        mask[index] = 0
+
+
+@njit(cache=True)
+def _faulty_run(base, free, config, vfpga, beam_args, runs, faults, use_neutral, use_resume,
+                stats):
+    """The faulty run of an evaluation: a fault drawn at random, the chromosome in ``config``
+    run with it (scratch record 2); returns its fitness. ``base`` is the record of the same
+    chromosome's fault-free run and ``free`` its fitness: the faulty run is that run up to the
+    first visited cell the fault changes (the shortcuts' argument, with the faulty plane in
+    the offspring's place). ``faults`` = (draw table, generator state, masks, counters:
+    [faulty runs simulated, faulty runs that were the fault-free run], faulty runs per
+    evaluation)."""
+    codes, rng, masks, fault_stats, _ = faults
+    motor, count, cells, steps, states, order = runs
+    d = np.int64(_splitmix(rng) % np.uint64(codes.shape[0]))
+    _fault_plane(vfpga, config, motor[2], codes[d, 0], codes[d, 1], masks)
+    first = _divergence(base, 2, motor, count, order)
+    if first < 0 and use_neutral:
+        fault_stats[1] += 1
+        return free
+    fault_stats[0] += 1
+    _clear(2, count, cells, order)
+    # Record 2 is scratch (only its fitness is used), so the base's earlier visits are not
+    # copied into it before resuming.
+    if first < 0 or not use_resume:
+        t0 = 0
+        x, v, b = beam_args[0], beam_args[1], beam_args[2]
+    else:
+        t0 = steps[base, first]
+        x, v, b = states[base, first, 0], states[base, first, 1], states[base, first, 2]
+        stats[1] += t0
+    return _simulate(2, x, v, b, t0, beam_args, motor, count, cells, steps, states, order,
+                     stats)
+
+
+@njit(cache=True)
 def _start(lfsr, parent, offspring, pos_width, config_bits, config, vfpga, beam_args, runs,
-           stats):
-    """GA reset, then generation 0: the random parent evaluated into run record 0."""
+           stats, faults, use_neutral, use_resume, state):
+    """GA reset, then generation 0: the random parent evaluated into run record 0 (and, under
+    faults, with a random fault). Sets ``state``'s best, parent record (0) and parent
+    fault-free fitness."""
     _ga_reset(lfsr, parent, offspring, pos_width)
-    return _evaluate_parent(0, parent, config_bits, config, vfpga, beam_args, runs, stats)
+    free = _evaluate_parent(0, parent, config_bits, config, vfpga, beam_args, runs, stats)
+    fitness = free
+    if faults[0].shape[0] > 0:                # config holds the parent's configuration
+        for _ in range(faults[4]):
+            fitness = min(fitness, _faulty_run(0, free, config, vfpga, beam_args, runs, faults,
+                                               use_neutral, use_resume, stats))
+    state[1] = fitness
+    state[2] = 0
+    state[3] = free
+    return fitness
 
 
 @njit(cache=True)
@@ -238,15 +336,18 @@ def _divergence(p, o, motor, count, order):
 @njit(cache=True)
 def _generations(state, parent, offspring, pos_width, rate_from_chromosome, config_bits,
                  config, vfpga, beam_args, runs, target, n_max, use_neutral, use_resume,
-                 out_fitness, out_accepted, out_best, out_rate, stats):
+                 out_fitness, out_accepted, out_best, out_rate, stats, faults):
     """Run up to ``n_max`` generations (stopping at the target); returns how many ran.
 
-    ``state`` = [LFSR state, best fitness, index of the parent's run record]. ``stats``:
-    [steps simulated, steps skipped by resuming, neutral offspring]. ``use_neutral`` and
-    ``use_resume`` switch the two shortcuts (both exact) off for measurements and tests."""
+    ``state`` = [LFSR state, best fitness, index of the parent's run record, the parent's
+    fault-free fitness (= best without faults)]. ``stats``: [steps simulated, steps skipped by
+    resuming, neutral offspring]. ``use_neutral`` and ``use_resume`` switch the two shortcuts
+    (both exact) off for measurements and tests. ``faults``: see :func:`_faulty_run`; an empty
+    draw table means no faults."""
     arch, planes, sel, func, work = vfpga
     motor, count, cells, steps, states, order = runs
     lfsr = state[0:1]
+    faulty = faults[0].shape[0] > 0
     for g in range(n_max):
         best = state[1]
         if best >= target:
@@ -255,15 +356,17 @@ def _generations(state, parent, offspring, pos_width, rate_from_chromosome, conf
         o = 1 - p
         changed = _mutate(lfsr, parent, offspring, pos_width, rate_from_chromosome, best,
                           out_rate[g])
-        fitness = best                        # the parent's fitness, if nothing differs
-        first = -1
+        fitness = state[3]                    # the parent's (fault-free) fitness, if nothing
+        first = -1                            # differs
         if changed or not use_neutral:
             _config_of(offspring, config_bits, config)
             motor_plane(arch, config, planes, sel, func, work, motor[o])
             first = _divergence(p, o, motor, count, order)
+        base = p                              # the record of the offspring's fault-free run
         if first < 0 and use_neutral:
             stats[2] += 1
         else:
+            base = o
             _clear(o, count, cells, order)
             if first < 0 or not use_resume:   # from reset
                 t0 = 0
@@ -281,10 +384,19 @@ def _generations(state, parent, offspring, pos_width, rate_from_chromosome, conf
             fitness = _simulate(o, x, v, b, t0, beam_args, motor, count, cells, steps, states,
                                 order, stats)
             first = 0                         # the offspring has a run record of its own
+        free = fitness
+        if faulty:
+            # The config buffer may hold an earlier (rejected) offspring: the neutral path
+            # above does not write it.
+            _config_of(offspring, config_bits, config)
+            for _ in range(faults[4]):
+                fitness = min(fitness, _faulty_run(base, free, config, vfpga, beam_args, runs,
+                                                   faults, use_neutral, use_resume, stats))
         accepted = fitness >= best
         if accepted:
             parent[:, :] = offspring
             state[1] = fitness
+            state[3] = free
             if first >= 0:
                 state[2] = o                  # the offspring's run is the parent's now
         out_fitness[g] = fitness
@@ -295,14 +407,50 @@ def _generations(state, parent, offspring, pos_width, rate_from_chromosome, conf
 
 # --- the driver ----------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class FaultInjection:
+    """The fast engine's fault option: every evaluation is also run with one single fault of
+    ``classes`` (:data:`sim.vfpga.faults.FAULT_CLASSES`: ``stuck0``, ``stuck1``, ``flip``),
+    drawn uniformly from all of them by the engine's own generator (seeded from the engine's
+    seed), and scores the smaller of the fault-free and the faulty fitness. With
+    ``per_evaluation`` = k > 1 it runs k faulty runs, each with its own single fault, and scores
+    the smallest of the k + 1 fitnesses.
+
+    Raises
+    ------
+    ValueError
+        An unknown fault class, or ``per_evaluation`` not a positive integer.
+    """
+
+    classes: tuple = FAULT_CLASSES
+    per_evaluation: int = 1
+
+    def __post_init__(self):
+        object.__setattr__(self, "classes", parse_classes(self.classes))
+        k = self.per_evaluation
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise ValueError(f"per_evaluation must be a positive integer, not {k!r}")
+
+    def to_dict(self):
+        return dict(classes=list(self.classes), per_evaluation=int(self.per_evaluation))
+
+    @classmethod
+    def from_dict(cls, d):
+        return cls(tuple(d["classes"]), d.get("per_evaluation", 1))
+
+
 class EngineStats:
     """Counters of one engine run: steps really simulated, steps skipped by resuming an
-    offspring where its run leaves the parent's, and neutral offspring (nothing simulated)."""
+    offspring where its run leaves the parent's, and neutral offspring (nothing simulated);
+    under faults also the faulty runs simulated and those that were the fault-free run (the
+    fault changed no cell the run visited)."""
 
-    def __init__(self, raw):
+    def __init__(self, raw, fault_raw=(0, 0)):
         self.steps_simulated = int(raw[0])
         self.steps_resumed = int(raw[1])
         self.neutral = int(raw[2])
+        self.faulty_runs = int(fault_raw[0])
+        self.faulty_unchanged = int(fault_raw[1])
 
 
 class LogChunk:
@@ -357,9 +505,13 @@ class FastEngine:
     neutral, resume : bool
         The two shortcuts (skip neutral offspring; resume an offspring's run where it leaves
         the parent's). Both are exact: switching them off changes the speed, not the log.
+    faults : FaultInjection, optional
+        Evolve under faults (see :class:`FaultInjection` and the module docstring); the fault
+        stream is deterministic per seed. ``None`` (default): no faults, and the engine is
+        exactly the engine without this option.
     """
 
-    def __init__(self, spec, seed, *, target_ms=None, neutral=True, resume=True):
+    def __init__(self, spec, seed, *, target_ms=None, neutral=True, resume=True, faults=None):
         if not isinstance(spec, SystemSpec):
             raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
         self.spec = spec
@@ -368,6 +520,9 @@ class FastEngine:
         if not 0 < self.target_ms <= spec.target_ms:
             raise ValueError(f"target_ms must be in 1..{spec.target_ms}, not {self.target_ms}")
         self.neutral, self.resume = bool(neutral), bool(resume)
+        if faults is not None and not isinstance(faults, FaultInjection):
+            raise TypeError(f"faults must be a FaultInjection or None, not {faults!r}")
+        self.faults = faults
         arch = get_architecture(spec.arch)
         self._vfpga = (np.int64(ARCH_CODES[arch.name]), input_planes(), *decoded_buffers())
         self._beam_args = params_tuple(spec.beam)
@@ -375,13 +530,18 @@ class FastEngine:
         shape = (spec.units, spec.unit_length)
         self.parent = np.zeros(shape, np.uint8)
         self._offspring = np.zeros(shape, np.uint8)
-        self._runs = (np.zeros((2, LANES), np.uint64), np.zeros(2, np.int64),
-                      np.zeros((2, TABLE_SIZE), np.int64), np.zeros((2, TABLE_SIZE), np.int64),
-                      np.zeros((2, TABLE_SIZE, 3), np.int64),
-                      np.full((2, TABLE_SIZE), -1, np.int64))
-        # [LFSR state, best fitness, parent's run record]
-        self._state = np.array([state_from_seed(seed), 0, 0], np.int64)
+        self._runs = (np.zeros((3, LANES), np.uint64), np.zeros(3, np.int64),
+                      np.zeros((3, TABLE_SIZE), np.int64), np.zeros((3, TABLE_SIZE), np.int64),
+                      np.zeros((3, TABLE_SIZE, 3), np.int64),
+                      np.full((3, TABLE_SIZE), -1, np.int64))
+        # [LFSR state, best fitness, parent's run record, parent's fault-free fitness]
+        self._state = np.array([state_from_seed(seed), 0, 0, 0], np.int64)
         self._stats = np.zeros(3, np.int64)
+        codes = (fault_codes(arch, faults.classes) if faults is not None
+                 else np.zeros((0, 2), np.int64))
+        self._faults = (codes, np.array([_fault_seed(seed)], np.uint64), fault_masks(),
+                        np.zeros(2, np.int64),
+                        np.int64(faults.per_evaluation if faults is not None else 0))
         self.generation = None        # last generation run (None before start)
         self._entries = []            # dict entries (generation 0, a resumed run's prefix)
         self._chunks = []             # then LogChunks
@@ -422,13 +582,15 @@ class FastEngine:
 
     @property
     def stats(self):
-        return EngineStats(self._stats)
+        return EngineStats(self._stats, self._faults[3])
 
     @property
     def success(self):
         return self.generation is not None and self.best >= self.target_ms
 
     def _wall(self):
+        if self._t0 is None:                  # not run in this session (a resumed, finished run)
+            return round(self._wall_offset, 6)
         return round(self._wall_offset + time.perf_counter() - self._t0, 6)
 
     # -- running ----------------------------------------------------------------------------
@@ -439,9 +601,8 @@ class FastEngine:
         lfsr = self._state[0:1]
         fitness = _start(lfsr, self.parent, self._offspring, self.spec.pos_width,
                          self.spec.config_bits, self._config, self._vfpga, self._beam_args,
-                         self._runs, self._stats)
-        self._state[1] = fitness
-        self._state[2] = 0
+                         self._runs, self._stats, self._faults, self.neutral, self.resume,
+                         self._state)
         self.generation = 0
         entry = dict(generation=0, fitness=int(fitness), accepted=True, best=int(fitness),
                      rate=None, wall_s=self._wall())
@@ -482,7 +643,7 @@ class FastEngine:
                                 self.spec.rate_from_chromosome, self.spec.config_bits,
                                 self._config, self._vfpga, self._beam_args, self._runs,
                                 self.target_ms, n, self.neutral, self.resume, fitness,
-                                accepted, best, rate, self._stats)
+                                accepted, best, rate, self._stats, self._faults)
             elapsed = time.perf_counter() - t
             chunk = int(min(max(chunk * min(0.1 / max(elapsed, 1e-4), 4.0), 16), 1 << 16))
             if done:
@@ -503,17 +664,24 @@ class FastEngine:
         """Everything needed to continue exactly: JSON-ready."""
         if self.generation is None:
             raise RuntimeError("nothing to checkpoint before the first generation")
-        return dict(system=self.spec.to_dict(), seed=self.seed, target_ms=self.target_ms,
-                    generation=self.generation, best=self.best, lfsr=self.lfsr_state,
-                    parent=["".join(map(str, u)) for u in self.parent.tolist()],
-                    log_entries=self.n_entries, wall_s=self._wall(),
-                    stats=[int(k) for k in self._stats])
+        d = dict(system=self.spec.to_dict(), seed=self.seed, target_ms=self.target_ms,
+                 generation=self.generation, best=self.best, lfsr=self.lfsr_state,
+                 parent=["".join(map(str, u)) for u in self.parent.tolist()],
+                 log_entries=self.n_entries, wall_s=self._wall(),
+                 stats=[int(k) for k in self._stats])
+        if self.faults is not None:           # (absent without faults: the format unchanged)
+            d.update(faults=self.faults.to_dict(), fault_rng=int(self._faults[1][0]),
+                     parent_fault_free=int(self._state[3]),
+                     fault_stats=[int(k) for k in self._faults[3]])
+        return d
 
     @classmethod
     def from_state_dict(cls, d, log):
         """Rebuild an engine from :meth:`state_dict` and the log up to that point; the parent's
         run is re-simulated from reset (deterministic) and must give the recorded best."""
-        engine = cls(SystemSpec.from_dict(d["system"]), d["seed"], target_ms=d["target_ms"])
+        faults = FaultInjection.from_dict(d["faults"]) if "faults" in d else None
+        engine = cls(SystemSpec.from_dict(d["system"]), d["seed"], target_ms=d["target_ms"],
+                     faults=faults)
         parent = np.array([[int(c) for c in u] for u in d["parent"]], np.uint8)
         if parent.shape != engine.parent.shape:
             raise ValueError(f"checkpoint parent has shape {parent.shape}, the system needs "
@@ -526,12 +694,18 @@ class FastEngine:
         stats = np.zeros(3, np.int64)
         fitness = _evaluate_parent(0, engine.parent, engine.spec.config_bits, engine._config,
                                    engine._vfpga, engine._beam_args, engine._runs, stats)
-        if fitness != d["best"]:
+        # Under faults the best is the smaller of two runs; the parent's own (fault-free) run
+        # is the one that can be re-simulated.
+        free = d["parent_fault_free"] if faults is not None else d["best"]
+        if fitness != free:
             raise ValueError(f"checkpoint parent evaluates to {fitness} ms, the checkpoint "
-                             f"says {d['best']}: it does not belong to this system or is "
+                             f"says {free}: it does not belong to this system or is "
                              f"corrupt")
-        engine._state[:] = (d["lfsr"], d["best"], 0)
+        engine._state[:] = (d["lfsr"], d["best"], 0, free)
         engine._stats[:] = d["stats"]
+        if faults is not None:
+            engine._faults[1][0] = d["fault_rng"]
+            engine._faults[3][:] = d["fault_stats"]
         engine.generation = d["generation"]
         engine._entries = list(log)
         engine.n_entries = len(log)

@@ -12,6 +12,10 @@ Decoded form (bit orders of :mod:`sim.vfpga.codec`), as int64 arrays ``sel`` (64
 (64,): the reducing layer uses rows 0-15 for layer 1 (three input selections each) and rows
 16-30 for layers 2-5 (8, 4, 2, 1 LEs; selections A, B of groups of the layer before); the fixed
 layer uses rows ``16 * (layer - 1) + j``.
+
+:func:`motor_plane_faulty` also takes stuck-at fault masks (one ``uint8`` per LE output bit, the
+sites of :mod:`sim.vfpga.sites`: site ``3 row + k`` for the reducing layer, ``row`` for the
+fixed one), tested against :func:`sim.vfpga.fast.equivalent_table` with the same masks.
 """
 
 import numpy as np
@@ -22,7 +26,7 @@ from params.vfpga import FIXED, MOTOR_BIT, REDUCING
 from sim.vfpga.fast import _bool_fn, _field
 
 __all__ = ["LANES", "ARCH_CODES", "decoded_buffers", "input_planes", "decode", "motor_plane",
-           "plane_bit"]
+           "motor_plane_faulty", "fault_masks", "plane_bit"]
 
 LANES = (TABLE_SIZE + 63) // 64            # 9
 ARCH_CODES = {"reducing": 0, "fixed": 1}
@@ -38,6 +42,12 @@ def decoded_buffers():
     """Fresh (sel, func, work) buffers for :func:`decode` and :func:`motor_plane`."""
     return (np.zeros((64, 3), np.int64), np.zeros(64, np.int64),
             np.zeros((2, 16, 3, LANES), np.uint64))
+
+
+def fault_masks():
+    """Fresh zero (stuck0, stuck1) masks for :func:`motor_plane_faulty`, long enough for either
+    architecture (64 fixed-layer sites, 93 reducing-layer sites)."""
+    return np.zeros(96, np.uint8), np.zeros(96, np.uint8)
 
 
 def input_planes():
@@ -67,12 +77,23 @@ def decode(arch, bits, sel, func):
             row += 1
 
 
+@njit(cache=True, inline="always")
+def _stick(group, k, site, stuck0, stuck1):
+    """Hold bit plane ``group[k]`` at 0 / 1 where the fault masks say so (stuck-at-1 wins)."""
+    if stuck0[site]:
+        group[k, :] = 0
+    if stuck1[site]:
+        group[k, :] = ~np.uint64(0)
+
+
 @njit(cache=True)
-def _reducing(sel, func, planes, work, out):
+def _reducing(sel, func, planes, work, out, faulty, stuck0, stuck1):
     prev, cur = work[0], work[1]
     for j in range(16):                          # layer 1: three inputs per 3-bit group
         for k in range(3):
             prev[j, k, :] = planes[sel[j, k]]
+            if faulty:
+                _stick(prev[j], k, 3 * j + k, stuck0, stuck1)
     row, width = 16, 8
     while width >= 1:
         for j in range(width):
@@ -100,6 +121,9 @@ def _reducing(sel, func, planes, work, out):
                 else:                            # XOR
                     r0, r1, r2 = a0 ^ b0, a1 ^ b1, a2 ^ b2
                 cur[j, 0, ln], cur[j, 1, ln], cur[j, 2, ln] = r0, r1, r2
+            if faulty:
+                for k in range(3):
+                    _stick(cur[j], k, 3 * (row + j) + k, stuck0, stuck1)
         prev, cur = cur, prev
         row += width
         width //= 2
@@ -107,24 +131,31 @@ def _reducing(sel, func, planes, work, out):
 
 
 @njit(cache=True)
-def _fixed(sel, func, planes, work, out):
+def _fixed(sel, func, planes, work, out, faulty, stuck0, stuck1):
     prev, cur = work[0], work[1]
     for j in range(16):                          # layer 1: A, or NOT B
         if func[j] == 0:
             prev[j, 0, :] = planes[sel[j, 0]]
         else:
             prev[j, 0, :] = ~planes[sel[j, 1]]
+        if faulty:
+            _stick(prev[j], 0, j, stuck0, stuck1)
     for layer in range(1, 4):
         for j in range(16):
             row = 16 * layer + j
             f, a, b = func[row], sel[row, 0], sel[row, 1]
             for ln in range(LANES):
                 cur[j, 0, ln] = _bool_fn(f, prev[a, 0, ln], prev[b, 0, ln])
+            if faulty:
+                _stick(cur[j], 0, row, stuck0, stuck1)
         prev, cur = cur, prev
     out[:] = 0
     for j in range(16):                          # the motor is the XOR of the 16 outputs
         for ln in range(LANES):
             out[ln] ^= prev[j, 0, ln]
+
+
+_NO_FAULT = np.zeros(96, np.uint8)
 
 
 @njit(cache=True)
@@ -133,9 +164,20 @@ def motor_plane(arch, bits, planes, sel, func, work, out):
     Bits beyond cell 569 are unspecified."""
     decode(arch, bits, sel, func)
     if arch == 0:
-        _reducing(sel, func, planes, work, out)
+        _reducing(sel, func, planes, work, out, False, _NO_FAULT, _NO_FAULT)
     else:
-        _fixed(sel, func, planes, work, out)
+        _fixed(sel, func, planes, work, out, False, _NO_FAULT, _NO_FAULT)
+
+
+@njit(cache=True)
+def motor_plane_faulty(arch, bits, planes, sel, func, work, out, stuck0, stuck1):
+    """:func:`motor_plane` of the circuit with the LE output bits set in ``stuck0`` /
+    ``stuck1`` (uint8 per site, :func:`fault_masks`) held at 0 / 1."""
+    decode(arch, bits, sel, func)
+    if arch == 0:
+        _reducing(sel, func, planes, work, out, True, stuck0, stuck1)
+    else:
+        _fixed(sel, func, planes, work, out, True, stuck0, stuck1)
 
 
 @njit(cache=True, inline="always")

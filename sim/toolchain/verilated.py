@@ -19,6 +19,7 @@ its inputs, so both backends see the same cycle-by-cycle behaviour.
 import ctypes
 import hashlib
 import json
+import shutil
 import subprocess
 import time
 
@@ -227,6 +228,9 @@ def verilate(design, params, *, kind, source, shared, on_build=None):
         _run(verilate_cmd, build / "build.log")
         _run(link, build / "build.log", append=True)
         stamp.write_text(inputs)
+        # The object files (and Verilator's precompiled headers, ~180 MB) are only inputs of
+        # the link just done: a rebuild starts from scratch, so they are not kept.
+        shutil.rmtree(obj, ignore_errors=True)
         if on_build is not None:
             on_build(time.perf_counter() - t0)
     return output, component

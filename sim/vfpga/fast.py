@@ -6,7 +6,9 @@ of the reducing layer is a ripple adder on planes). For one chromosome the 570 r
 are 9 lanes: the whole equivalent lookup table costs a few thousand operations.
 
 Public entry points: :func:`outputs` / :func:`motors` for any 32-bit words,
-:func:`equivalent_table` for one chromosome and :func:`equivalent_tables` for many.
+:func:`equivalent_table` for one chromosome and :func:`equivalent_tables` for many. The first
+three take optional stuck-at fault masks (:mod:`sim.vfpga.sites`), the model of the
+fault-injection gateware.
 """
 
 import numpy as np
@@ -15,6 +17,7 @@ from numba import njit
 from params.sensors import TABLE_SHAPE, TABLE_SIZE, reachable_words
 from params.vfpga import FIXED, MOTOR_BIT, get_architecture
 from sim.vfpga.codec import as_chromosome
+from sim.vfpga.sites import as_mask
 
 __all__ = ["word_planes", "outputs", "motors", "equivalent_table", "equivalent_tables"]
 
@@ -106,11 +109,15 @@ def _group_bit_fn(f, a, b):
 
 
 @njit(cache=True)
-def _run(bits, specs, planes):
-    """Final-layer signals uint64[les, 3, lanes] (group bit k in [:, k]) for one chromosome."""
+def _run(bits, specs, planes, stuck0, stuck1):
+    """Final-layer signals uint64[les, 3, lanes] (group bit k in [:, k]) for one chromosome,
+    with the LE output bits set in the fault masks ``stuck0`` / ``stuck1`` (uint8 per site,
+    :mod:`sim.vfpga.sites`) held at 0 / 1."""
     lanes = planes.shape[1]
     prev = np.zeros((32, 3, lanes), np.uint64)
     prev[:, 0, :] = planes
+    group_bits = 1 if specs[0, 5] == _FIXED_L1 else 3
+    r = 0                                   # LE index, layer by layer (the fault sites)
     for layer in range(specs.shape[0]):
         les, muxes, sel_bits, func_bits, offset, kind = specs[layer]
         le_bits = muxes * sel_bits + func_bits
@@ -144,6 +151,13 @@ def _run(bits, specs, planes):
                     else:
                         for k in range(3):
                             cur[j, k, ln] = _group_bit_fn(f, prev[s0, k, ln], prev[s1, k, ln])
+            for k in range(group_bits):     # stuck-at-0, then stuck-at-1 (which wins)
+                site = r * group_bits + k
+                if stuck0[site]:
+                    cur[j, k, :] = 0
+                if stuck1[site]:
+                    cur[j, k, :] = ~np.uint64(0)
+            r += 1
         prev = cur
     return prev
 
@@ -164,27 +178,29 @@ def _unpack(final, group_bits, n, out):
 
 
 @njit(cache=True)
-def _tables(chromosomes, specs, planes, group_bits, n, out):
+def _tables(chromosomes, specs, planes, group_bits, n, stuck0, stuck1, out):
     for c in range(chromosomes.shape[0]):
-        _unpack(_run(chromosomes[c], specs, planes), group_bits, n, out[c])
+        _unpack(_run(chromosomes[c], specs, planes, stuck0, stuck1), group_bits, n, out[c])
 
 
-def outputs(arch, bits, words):
+def outputs(arch, bits, words, *, stuck0=None, stuck1=None):
     """uint8 outputs of one chromosome for any 32-bit words: the motor bit (fixed layer) or the
-    3-bit output (reducing layer); equal to :func:`sim.vfpga.model.evaluate` per word."""
+    3-bit output (reducing layer); equal to :func:`sim.vfpga.model.evaluate` per word, with
+    the same optional fault masks (:mod:`sim.vfpga.sites`)."""
     arch = get_architecture(arch)
     bits = as_chromosome(bits, arch)
     words = np.asarray(words)
     planes = word_planes(words)
     out = np.empty(words.size, np.uint8)
-    _unpack(_run(bits, _specs_of(arch), planes), arch.group_bits, words.size, out)
+    _unpack(_run(bits, _specs_of(arch), planes, as_mask(stuck0, arch, "stuck0"),
+                 as_mask(stuck1, arch, "stuck1")), arch.group_bits, words.size, out)
     return out
 
 
-def motors(arch, bits, words):
+def motors(arch, bits, words, *, stuck0=None, stuck1=None):
     """uint8 motor-direction bits for any 32-bit words (reducing layer: output bit 2)."""
     arch = get_architecture(arch)
-    out = outputs(arch, bits, words)
+    out = outputs(arch, bits, words, stuck0=stuck0, stuck1=stuck1)
     return out if arch is FIXED else (out >> MOTOR_BIT) & 1
 
 
@@ -217,18 +233,22 @@ def equivalent_tables(arch, chromosomes, *, full_output=False):
         raise ValueError(f"{arch.name} chromosomes: expected only 0 and 1 (integers)")
     chrom = np.ascontiguousarray(chrom, dtype=np.uint8)
     out = np.empty((len(chrom), TABLE_SIZE), np.uint8)
-    _tables(chrom, _specs_of(arch), _reachable_planes(), arch.group_bits, TABLE_SIZE, out)
+    none = as_mask(None, arch)
+    _tables(chrom, _specs_of(arch), _reachable_planes(), arch.group_bits, TABLE_SIZE, none,
+            none, out)
     if arch is not FIXED and not full_output:
         out = (out >> MOTOR_BIT) & 1
     return out.reshape((len(chrom), *TABLE_SHAPE))
 
 
-def equivalent_table(arch, bits, *, full_output=False):
+def equivalent_table(arch, bits, *, full_output=False, stuck0=None, stuck1=None):
     """The controller's equivalent lookup table: uint8 ``(19, 10, 3)`` indexed
-    ``[ball, beam, speed]``, the motor bit for each of the 570 reachable one-hot words."""
+    ``[ball, beam, speed]``, the motor bit for each of the 570 reachable one-hot words; with
+    fault masks (:mod:`sim.vfpga.sites`), that of the faulty circuit."""
     arch = get_architecture(arch)
     out = np.empty(TABLE_SIZE, np.uint8)
-    _unpack(_run(as_chromosome(bits, arch), _specs_of(arch), _reachable_planes()),
+    _unpack(_run(as_chromosome(bits, arch), _specs_of(arch), _reachable_planes(),
+                 as_mask(stuck0, arch, "stuck0"), as_mask(stuck1, arch, "stuck1")),
             arch.group_bits, TABLE_SIZE, out)
     if arch is not FIXED and not full_output:
         out = (out >> MOTOR_BIT) & 1

@@ -1,7 +1,9 @@
 """Clear reference evaluators of the two virtual FPGAs: sensor word + chromosome -> output.
 
 Written for clarity, one LE at a time; :mod:`sim.vfpga.fast` is the fast engine, tested equal to
-this. The bit orders are those of :mod:`sim.vfpga.codec`.
+this. The bit orders are those of :mod:`sim.vfpga.codec`. The evaluators take optional stuck-at
+fault masks (``stuck0``, ``stuck1``; the sites of :mod:`sim.vfpga.sites`): the model of the
+fault-injection gateware.
 """
 
 import numpy as np
@@ -9,6 +11,7 @@ import numpy as np
 from params.sensors import reachable_words
 from params.vfpga import FIXED, REDUCING, get_architecture
 from sim.vfpga.codec import decode, random_chromosome
+from sim.vfpga.sites import as_mask
 
 __all__ = ["fixed_function", "reducing_function", "layer_values", "evaluate", "motor",
            "evaluate_words", "random_vectors", "MOTOR_BIT"]
@@ -54,41 +57,58 @@ def reducing_function(code, a, b):
     return _REDUCING_FNS[code](a, b)
 
 
-def layer_values(arch, bits, word):
+def layer_values(arch, bits, word, *, stuck0=None, stuck1=None):
     """Every LE's output for one 32-bit sensor word: a list per layer (bits for the fixed
-    layer, 3-bit group values for the reducing layer), layer 1 first."""
+    layer, 3-bit group values for the reducing layer), layer 1 first; with fault masks, the
+    faulty outputs."""
     arch = get_architecture(arch)
-    return _layer_values(arch, decode(arch, bits), word)
+    return _layer_values(arch, decode(arch, bits), word, _masks(arch, stuck0, stuck1))
 
 
-def _layer_values(arch, layers, word):
+def _masks(arch, stuck0, stuck1):
+    """Per LE, the (stuck-at-0, stuck-at-1) bits of its output group as integers."""
+    s0, s1 = as_mask(stuck0, arch, "stuck0"), as_mask(stuck1, arch, "stuck1")
+    g = arch.group_bits
+    return [(sum(int(s0[g * r + k]) << k for k in range(g)),
+             sum(int(s1[g * r + k]) << k for k in range(g))) for r in range(len(s0) // g)]
+
+
+def _layer_values(arch, layers, word, masks=None):
     word = int(word)
     if not 0 <= word < 1 << 32:
         raise ValueError(f"sensor word must be a 32-bit unsigned integer, not {word!r}")
     prev = [(word >> i) & 1 for i in range(32)]
     values = []
+    r = 0                                       # LE index, layer by layer (the fault sites)
     for n, les in enumerate(layers, start=1):
         out = []
         for le in les:
             if arch is FIXED:
                 a, b = prev[le.selects[0]], prev[le.selects[1]]
-                out.append(fixed_function(n, le.function, a, b))
+                value = fixed_function(n, le.function, a, b)
             elif n == 1:
                 # Group bit k is input selects[k].
-                out.append(sum(prev[s] << k for k, s in enumerate(le.selects)))
+                value = sum(prev[s] << k for k, s in enumerate(le.selects))
             else:
-                out.append(reducing_function(le.function, prev[le.selects[0]],
-                                             prev[le.selects[1]]))
+                value = reducing_function(le.function, prev[le.selects[0]],
+                                          prev[le.selects[1]])
+            if masks is not None:
+                # Stuck-at-0 bits cleared, then stuck-at-1 bits set (stuck-at-1 wins).
+                stuck0, stuck1 = masks[r]
+                value = (value & ~stuck0) | stuck1
+            out.append(value)
+            r += 1
         values.append(out)
         prev = out
     return values
 
 
-def evaluate(arch, bits, word):
+def evaluate(arch, bits, word, *, stuck0=None, stuck1=None):
     """The design's output for one sensor word: the motor bit (fixed layer: XOR of the 16
-    layer-4 outputs) or the 3-bit output group (reducing layer)."""
+    layer-4 outputs) or the 3-bit output group (reducing layer); with fault masks, that of
+    the faulty circuit."""
     arch = get_architecture(arch)
-    return _output(arch, layer_values(arch, bits, word)[-1])
+    return _output(arch, layer_values(arch, bits, word, stuck0=stuck0, stuck1=stuck1)[-1])
 
 
 def _output(arch, last):
@@ -108,11 +128,12 @@ def motor(arch, bits, word):
     return (out >> MOTOR_BIT) & 1 if arch is REDUCING else out
 
 
-def evaluate_words(arch, bits, words):
+def evaluate_words(arch, bits, words, *, stuck0=None, stuck1=None):
     """:func:`evaluate` for many words (the chromosome decoded once): a list of ints."""
     arch = get_architecture(arch)
     layers = decode(arch, bits)
-    return [_output(arch, _layer_values(arch, layers, w)[-1]) for w in words]
+    masks = None if stuck0 is None and stuck1 is None else _masks(arch, stuck0, stuck1)
+    return [_output(arch, _layer_values(arch, layers, w, masks)[-1]) for w in words]
 
 
 def random_vectors(arch, seed, n_random=1000):
