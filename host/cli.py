@@ -26,7 +26,7 @@ COMMANDS = {
     "verilog": ("host.commands.verilog",
                 "write the systems' Verilog for a real FPGA under build/verilog/"),
     "vfpga": ("host.commands.vfpga",
-              "virtual-FPGA chromosome files: LE table, equivalent lookup table"),
+              "virtual-FPGA chromosome files: inspect, export as Verilog, fault analysis"),
     "synth": ("host.commands.synth", "Yosys synth_ecp5 of the designs, cell counts"),
     "bitstream": ("host.commands.bitstream",
                   "the board's bitstream for a ULX3S, with utilisation and timing"),

@@ -289,3 +289,25 @@ def test_the_python_api_runs_records_and_resumes_like_the_command_line(tmp_path)
     assert comparable(evohw.load_run(run_dir).read_log()) == comparable(whole.log)
     with pytest.raises(ValueError, match="unknown engine"):
         evohw.evolve(seed=1, engine="gpu", out=tmp_path / "x")
+
+
+def test_vfpga_show_names_a_binary_file_and_a_chromosome_of_the_other_architecture(
+        tmp_path, capsys):
+    binary = tmp_path / "bin.chrom"
+    binary.write_bytes(b"\x00\x01\xff")
+    assert main(["vfpga", "show", str(binary)]) == 1
+    assert f"{binary}: not a chromosome file (binary data" in capsys.readouterr().err
+    fixed = tmp_path / "fixed.chrom"
+    assert main(["vfpga", "random", "fixed", "-o", str(fixed), "--seed", "4"]) == 0
+    wrong = tmp_path / "wrong.chrom"
+    wrong.write_text(fixed.read_text().replace("arch fixed", "arch reducing"))
+    capsys.readouterr()
+    assert main(["vfpga", "show", str(wrong)]) == 1
+    assert "the header says arch reducing, but part 1 is the size of a fixed part" \
+        in capsys.readouterr().err
+
+
+def test_vfpga_random_takes_the_same_seed_range():
+    proc = subprocess.run([sys.executable, "-m", "host.cli", "vfpga", "random", "fixed", "-o",
+                           "/dev/null", "--seed", "-1"], capture_output=True, text=True)
+    assert proc.returncode != 0 and "seeds are integers 0..4294967294, got -1" in proc.stderr

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from host.commands.options import add_json, add_run_dir, positive
+from host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
 from params.systems import SYSTEMS
 from params.vfpga import ARCHITECTURES
 from sim.vfpga.analysis import describe, format_table
@@ -30,7 +30,8 @@ def add_arguments(parser):
     p.add_argument("arch", choices=sorted(ARCHITECTURES), help="architecture")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="FILE",
                    help="chromosome file to write")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument("--seed", type=seed, default=0, help=f"random seed, 0..{MAX_SEED} "
+                                                         f"(default: 0)")
 
     p = sub.add_parser("export", help="the evolved circuit as a standalone Verilog module "
                                       "(Yosys-optimised, gate netlist, sizes), proven equal to "

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from params.vfpga import get_architecture
+from params.vfpga import ARCHITECTURES, get_architecture
 
 __all__ = [
     "LogicElement", "bits_to_int", "int_to_bits", "as_chromosome", "random_chromosome",
@@ -225,7 +225,16 @@ def parse_chromosome(text, source="<text>"):
         if not 1 <= k <= arch.parts or k in parts:
             raise ValueError(f"{source} line {n}: part number must be a new one in "
                              f"1..{arch.parts}, got {k}")
-        if len(digits_text) != digits or set(digits_text.lower()) - set("0123456789abcdef"):
+        if set(digits_text.lower()) - set("0123456789abcdef"):
+            raise ValueError(f"{source} line {n}: part {k} is not hex digits: {digits_text!r}")
+        if len(digits_text) != digits:
+            others = [a.name for a in ARCHITECTURES.values()
+                      if a.name != arch.name and (a.part_bits + 3) // 4 == len(digits_text)]
+            if others:
+                raise ValueError(f"{source} line {n}: the header says arch {arch.name}, but "
+                                 f"part {k} is the size of a {others[0]} part ({len(digits_text)} "
+                                 f"hex digits, {arch.name} has {digits}): a chromosome of the "
+                                 f"other architecture, or the wrong header")
             raise ValueError(f"{source} line {n}: expected {digits} hex digits for part {k}, "
                              f"got {digits_text!r}")
         value = int(digits_text, 16)
@@ -250,4 +259,9 @@ def write_chromosome(path, arch, bits, comments=()):
 def read_chromosome(path):
     """``(architecture, bits)`` from a chromosome file."""
     path = Path(path)
-    return parse_chromosome(path.read_text(), source=str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a chromosome file (binary data; a chromosome file is "
+                         f"text starting with {_MAGIC!r})") from None
+    return parse_chromosome(text, source=str(path))
