@@ -139,8 +139,8 @@ def run_experiment(name, *, runs, jobs=1, out=None, seed_base=1, max_generations
                          f"{', '.join(EXPERIMENTS)}")
     description, variants = EXPERIMENTS[name]
     out = Path(out) if out else Path("runs") / f"experiment-{name}-{time.strftime('%Y%m%dT%H%M%S')}"
-    settings = dict(experiment=name, seed_base=seed_base, max_generations=max_generations,
-                    replay=replay)
+    settings = dict(experiment=name, runs=runs, seed_base=seed_base,
+                    max_generations=max_generations, replay=replay)
     _check_settings(out, settings)
     console = console or Console()
     seeds = list(range(seed_base, seed_base + runs))

@@ -160,7 +160,7 @@ def test_other_codec_errors():
     ("evohw-chromosome 1\narch lut\n", "unknown architecture 'lut'"),
     ("evohw-chromosome 1\narch reducing\n", "missing 1"),
     ("evohw-chromosome 1\narch reducing\npart 1 12\n", "expected 96 hex digits for part 1"),
-    ("evohw-chromosome 1\narch reducing\npart 1 " + "g" * 96, "expected 96 hex digits"),
+    ("evohw-chromosome 1\narch reducing\npart 1 " + "g" * 96, "part 1 is not hex digits"),
     ("evohw-chromosome 1\narch reducing\npart 1 " + "8" + "0" * 95, "bits above bit 382"),
     ("evohw-chromosome 1\narch reducing\npart 2 " + "0" * 96, "part number must be a new one"),
     ("evohw-chromosome 1\narch fixed\npart 1 " + "0" * 44 + "\npart 1 " + "0" * 44,

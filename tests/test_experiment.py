@@ -34,8 +34,11 @@ def test_an_experiment_records_every_run_and_summarises_them(tmp_path):
                  "fitness_vs_time.png"):
         assert (out / name).stat().st_size > 0
     assert json.loads((out / "summary.json").read_text())["experiment"] == "ch8-1ms"
-    with pytest.raises(FileExistsError, match="already holds an experiment"):
+    with pytest.raises(ValueError, match="holds an experiment with other settings "
+                                         r"\(runs 3, not 1\)"):
         run_experiment("ch8-1ms", runs=1, out=out)
+    again, _ = run_experiment("ch8-1ms", runs=3, out=out)          # the same: nothing redone
+    assert json.loads((out / "summary.json").read_text())["runs_per_variant"] == 3
 
 
 def test_failed_runs_count_as_failures(tmp_path):
