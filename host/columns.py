@@ -5,12 +5,16 @@ states) and numeric; as JSON lines they take hundreds of megabytes and seconds t
 column file is a sequence of chunks, each written with one ``write`` and self-checking::
 
     b"EVC1" | header length (u32) | payload length (u32) | CRC-32 of header + payload (u32)
-    header: JSON {"rows": n, "columns": [[name, kind, width], ...], "none0": [name, ...]}
+    header: JSON {"rows": n, "columns": [[name, kind, width, type], ...], "none0": [name, ...]}
     payload: zlib of the columns one after the other, little-endian
 
-Column kinds: ``"i"`` int64, stored as differences from the row before (the first row as it
-is), so counters and slowly changing values compress to almost nothing; ``"f"`` float64; a
-width above 1 is a 2-d column (ch.8's four rates). A column listed in ``none0`` stores None as
+Column kinds: ``"i"`` integers stored as differences from the row before (the first row as
+it is), so counters and slowly changing values compress to almost nothing; ``"r"`` integers as
+they are (chosen when the differences would be larger: an offspring's fitness); ``"u"`` floats
+as whole microseconds, as differences (the wall times, which are rounded to microseconds);
+``"f"`` other floats as float64. Each column is stored in the narrowest integer type that holds
+it (the fourth entry of its header triple, a numpy type code). A width above 1 is a 2-d column
+(ch.8's four rates). A column listed in ``none0`` stores None as
 0 (the rate of generation 0). A chunk cut short by a crash fails its length or checksum: the
 reader stops before it and says where (a viewer or a resumed run then knows the file is
 half-written); nothing before it is lost.
@@ -52,6 +56,25 @@ def entries_to_columns(entries):
     return columns, none0
 
 
+_INT_TYPES = ("<i1", "<i2", "<i4", "<i8")
+
+
+def _narrowest(data):
+    """The smallest little-endian integer type that holds every value of ``data``."""
+    if data.size == 0:
+        return "<i1"
+    lo, hi = int(data.min()), int(data.max())
+    for code in _INT_TYPES:
+        info = np.iinfo(code)
+        if info.min <= lo and hi <= info.max:
+            return code
+    return "<i8"
+
+
+def _delta(data):
+    return np.diff(data, axis=0, prepend=np.zeros((1, *data.shape[1:]), data.dtype))
+
+
 def encode_chunk(columns, none0=()):
     """The bytes of one chunk holding ``columns`` (name -> array of equal length)."""
     rows = {len(v) for v in columns.values()}
@@ -62,13 +85,23 @@ def encode_chunk(columns, none0=()):
         values = np.asarray(values)
         width = 1 if values.ndim == 1 else values.shape[1]
         if values.dtype.kind == "f":
-            kind, data = "f", values.astype("<f8")
+            micro = np.round(values * 1e6)
+            if np.isfinite(micro).all() and np.abs(micro).max(initial=0) < 2**62:
+                kind, data = "u", _delta(micro.astype("<i8"))      # microseconds, as deltas
+            else:
+                kind, data = "f", values.astype("<f8")
         else:
-            kind = "i"
-            data = values.astype("<i8")
-            data = np.diff(data, axis=0, prepend=np.zeros((1, *data.shape[1:]), "<i8"))
-        spec.append([name, kind, width])
-        parts.append(np.ascontiguousarray(data).tobytes())
+            raw = values.astype("<i8")
+            delta = _delta(raw)
+            # Counters and slowly changing values shrink as differences; values that jump
+            # about (an offspring's fitness) do not, and stay as they are.
+            if 2 * np.abs(delta[1:]).max(initial=0) <= np.abs(raw).max(initial=0):
+                kind, data = "i", delta
+            else:
+                kind, data = "r", raw
+        code = "<f8" if kind == "f" else _narrowest(data)
+        spec.append([name, kind, width, code])
+        parts.append(np.ascontiguousarray(data.astype(code)).tobytes())
     header = json.dumps(dict(rows=rows.pop(), columns=spec, none0=list(none0)),
                         separators=(",", ":")).encode()
     payload = zlib.compress(b"".join(parts), 6)
@@ -87,13 +120,18 @@ def append_chunk(path, columns, none0=()):
 def _decode(header, payload):
     raw = zlib.decompress(payload)
     rows, at, out = header["rows"], 0, {}
-    for name, kind, width in header["columns"]:
-        size = rows * width * 8
-        data = np.frombuffer(raw, "<f8" if kind == "f" else "<i8", rows * width, at)
-        at += size
+    for name, kind, width, *code in header["columns"]:
+        code = code[0] if code else ("<f8" if kind == "f" else "<i8")
+        count = rows * width
+        data = np.frombuffer(raw, code, count, at).astype("<f8" if kind == "f" else "<i8")
+        at += count * np.dtype(code).itemsize
         if width > 1:
             data = data.reshape(rows, width)
-        out[name] = data.copy() if kind == "f" else np.cumsum(data, axis=0)
+        if kind == "i":
+            data = np.cumsum(data, axis=0)
+        elif kind == "u":
+            data = np.cumsum(data, axis=0) / 1e6
+        out[name] = data
     return out
 
 

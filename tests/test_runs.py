@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from host.runs import LOG, REPLAY, RunFileError, RunRecord, read_replay
@@ -96,3 +97,27 @@ def test_truncate_log_keeps_a_prefix(tmp_path):
     assert run.read_log() == [{"g": 0}, {"g": 1}]
     with pytest.raises(RunFileError, match="cannot keep 9"):
         run.truncate_log(9)
+
+
+def test_column_chunks_round_trip_every_kind_in_the_narrowest_type():
+    from host.columns import _decode, encode_chunk
+    rng = np.random.default_rng(7)
+    n = 5000
+    columns = dict(generation=np.arange(n), fitness=rng.integers(0, 300_000, n),
+                   accepted=rng.random(n) < 0.5, big=rng.integers(-2**40, 2**40, n),
+                   wall_s=np.round(np.cumsum(rng.random(n)) * 1e-3, 6),
+                   ratio=rng.random(n), rate=rng.integers(1, 5, (n, 4)))
+    data = encode_chunk(columns)
+    header_len = int.from_bytes(data[4:8], "little")
+    header = json.loads(data[16:16 + header_len])
+    kinds = {name: (kind, code) for name, kind, _, code in header["columns"]}
+    assert kinds["generation"] == ("i", "<i1") and kinds["fitness"] == ("r", "<i4")
+    assert kinds["wall_s"][0] == "u" and kinds["big"] == ("r", "<i8")
+    assert kinds["rate"][1] == "<i1"
+    out = _decode(header, data[16 + header_len:])
+    for name, values in columns.items():
+        if name == "ratio":
+            # not whole microseconds... but floats come back within half a microsecond
+            assert np.allclose(out[name], values, atol=5e-7, rtol=0)
+        else:
+            assert np.array_equal(out[name], np.asarray(values, out[name].dtype)), name
