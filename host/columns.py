@@ -11,13 +11,13 @@ column file is a sequence of chunks, each written with one ``write`` and self-ch
 Column kinds: ``"i"`` integers stored as differences from the row before (the first row as
 it is), so counters and slowly changing values compress to almost nothing; ``"r"`` integers as
 they are (chosen when the differences would be larger: an offspring's fitness); ``"u"`` floats
-as whole microseconds, as differences (the wall times, which are rounded to microseconds);
-``"f"`` other floats as float64. Each column is stored in the narrowest integer type that holds
-it (the fourth entry of its header triple, a numpy type code). A width above 1 is a 2-d column
-(ch.8's four rates). A column listed in ``none0`` stores None as
-0 (the rate of generation 0). A chunk cut short by a crash fails its length or checksum: the
-reader stops before it and says where (a viewer or a resumed run then knows the file is
-half-written); nothing before it is lost.
+that are whole microseconds (the wall times, rounded to them), as integer differences; ``"f"``
+other floats as float64. Every kind gives back exactly the values written. Each column is
+stored in the narrowest integer type that holds it (the fourth entry of its header entry, a
+numpy type code). A width above 1 is a 2-d column (ch.8's four rates). A column listed in
+``none0`` stores None as 0 (the rate of generation 0). A chunk cut short by a crash fails its
+length or checksum: the reader stops before it and says where (a viewer or a resumed run then
+knows the file is half-written); nothing before it is lost.
 """
 
 import json
@@ -86,8 +86,11 @@ def encode_chunk(columns, none0=()):
         width = 1 if values.ndim == 1 else values.shape[1]
         if values.dtype.kind == "f":
             micro = np.round(values * 1e6)
-            if np.isfinite(micro).all() and np.abs(micro).max(initial=0) < 2**62:
-                kind, data = "u", _delta(micro.astype("<i8"))      # microseconds, as deltas
+            # Whole microseconds (wall times are rounded to them) as integer deltas; any
+            # other float as it is: the file gives back exactly what was written.
+            if np.isfinite(micro).all() and np.abs(micro).max(initial=0) < 2**52 \
+                    and np.array_equal(micro / 1e6, values):
+                kind, data = "u", _delta(micro.astype("<i8"))
             else:
                 kind, data = "f", values.astype("<f8")
         else:

@@ -115,9 +115,6 @@ def test_column_chunks_round_trip_every_kind_in_the_narrowest_type():
     assert kinds["wall_s"][0] == "u" and kinds["big"] == ("r", "<i8")
     assert kinds["rate"][1] == "<i1"
     out = _decode(header, data[16 + header_len:])
+    assert kinds["ratio"][0] == "f"              # not whole microseconds: kept as float64
     for name, values in columns.items():
-        if name == "ratio":
-            # not whole microseconds... but floats come back within half a microsecond
-            assert np.allclose(out[name], values, atol=5e-7, rtol=0)
-        else:
-            assert np.array_equal(out[name], np.asarray(values, out[name].dtype)), name
+        assert np.array_equal(out[name], np.asarray(values, out[name].dtype)), name

@@ -46,7 +46,7 @@ def _synthetic_log(n, rng):
     fitness[changes] = best[changes]
     fitness[0] = best[0]
     rate = 4 - np.searchsorted(np.asarray(RATE_THRESHOLDS_MS), before, side="right")
-    wall = np.arange(n) * 2e-7
+    wall = np.round(np.arange(n) * 2e-7, 6)        # wall times are whole microseconds
     return fitness, best, fitness >= before, rate, wall
 
 
