@@ -11,11 +11,10 @@ import time
 import numpy as np
 
 from host.access.base import Access
-from host.control.lines import Observation
 from host.control.program import ControlProgram
 from host.runs import LOG, CheckpointError, read_checkpoint, write_checkpoint
 from params.ga import rate_from_bits
-from sim.beam.model import BeamModel
+from sim.beam.fast import table_trace
 from sim.engine.evolution import FastEngine
 from sim.vfpga.codec import write_chromosome
 from sim.vfpga.fast import equivalent_table
@@ -33,23 +32,17 @@ def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, 
 
 
 def replay_rows(spec, units, should_stop=None):
-    """The run of the best controller from reset, state by state, computed by the clear model:
-    the rows the control program's replay reads from the hardware; None if ``should_stop()``
-    turned true first (it is asked every 10,000 states)."""
+    """The run of the best controller from reset, state by state, computed by the compiled
+    model (:func:`sim.beam.fast.table_trace`, bit-exact with the clear one): the rows the
+    control program's replay reads from the hardware; None if ``should_stop()`` was already
+    true (the whole trace takes a few milliseconds; turning it into rows, a fraction of a
+    second)."""
+    if should_stop is not None and should_stop():
+        return None
     table = equivalent_table(spec.arch, spec.vfpga_config(units))
-    beam = BeamModel(spec.beam)
-    rows = []
-    while True:
-        if should_stop is not None and len(rows) % 10_000 == 0 and should_stop():
-            return None
-        ball, speed, beam_bin = beam.fields
-        motor = int(table[ball, beam_bin, speed])
-        s = beam.state
-        rows.append(Observation(beam.fitness, s.x, s.v, s.b, beam.word, motor,
-                                int(beam.done)).row())
-        if beam.done:
-            return rows
-        beam.step(motor)
+    trace = table_trace(spec.beam, table)
+    names = list(trace)
+    return [dict(zip(names, row)) for row in zip(*(trace[n].tolist() for n in names))]
 
 
 def write_results(record, spec, seed, units, best, rows, summary):

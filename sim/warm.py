@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from params.systems import SYSTEMS
-from sim.beam.fast import table_fitness
+from sim.beam.fast import table_fitness, table_trace
 from sim.engine.evolution import FastEngine
 
 __all__ = ["warm_kernels", "main"]
@@ -24,6 +24,7 @@ def warm_kernels():
         FastEngine(spec, 0).run(2)
     spec = SYSTEMS["ch9"]
     table_fitness(spec.beam, np.zeros((19, 10, 3), np.uint8))
+    table_trace(spec.beam, np.zeros((19, 10, 3), np.uint8))
     return time.perf_counter() - t0
 
 

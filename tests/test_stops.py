@@ -80,18 +80,57 @@ def test_sigint_stops_the_model_engine_and_the_run_resumes_to_the_same_end(tmp_p
     assert main(["evolve", "--resume", str(out)]) == 0
 
 
-def test_sigint_during_the_fast_engines_replay_stops_it_and_resume_finishes_it(tmp_path):
+def test_sigint_after_the_fast_engines_evolution_is_not_swallowed(tmp_path):
+    """Once the target is reached only the replay and the plots are left: a stop then either
+    ends the run before its replay (resume finishes it) or finds it finished; either way the
+    exit code says it was stopped (it used to exit 0)."""
     out = tmp_path / "run"
     process = _start("--engine", "fast", "--seed", "3", "--out", str(out))
-    _wait_for(process, out, lambda e: e["best"] >= CH9.target_ms)       # now replaying
+    while True:                            # the window is about a second: poll closely
+        if process.poll() is not None:
+            pytest.skip("the run ended before the signal could be sent")
+        try:
+            entry = RunRecord.open(out).last_log_entry()
+        except (OSError, RunFileError, ValueError):
+            entry = None
+        if entry is not None and entry["best"] >= CH9.target_ms:
+            break
+        time.sleep(0.005)
     code, text, seconds = _interrupt(process)
     assert code == 130 and seconds < 5, text
-    record, summary = _interrupted_files(out)
-    assert summary["success"] and read_replay(record) is None
-    assert main(["evolve", "--resume", str(out)]) == 0
+    record = RunRecord.open(out)
     _, whole, rows = run_fast(CH9, 3)
+    if record.summary().get("interrupted"):
+        assert read_replay(record) is None
+        assert main(["evolve", "--resume", str(out)]) == 0
+    else:
+        assert "its records are complete" in text
     assert read_replay(record) == rows
     assert record.summary()["generations"] == whole["generations"]
+
+
+def test_the_replay_is_the_clear_models_run_state_by_state():
+    from host.control.lines import Observation
+    from host.evolution import replay_rows
+    from sim.beam.model import BeamModel
+    from sim.vfpga.fast import equivalent_table
+    rng = np.random.default_rng(11)
+    engine, _, _ = run_fast(CH9, 3, replay=False)
+    candidates = [[engine.parent[0]]] + [[rng.integers(0, 2, CH9.unit_length).astype(np.uint8)]
+                                         for _ in range(20)]
+    for units in candidates:
+        table = equivalent_table(CH9.arch, CH9.vfpga_config(units))
+        beam, expected = BeamModel(CH9.beam), []
+        while True:
+            ball, speed, beam_bin = beam.fields
+            motor = int(table[ball, beam_bin, speed])
+            s = beam.state
+            expected.append(Observation(beam.fitness, s.x, s.v, s.b, beam.word, motor,
+                                        int(beam.done)).row())
+            if beam.done:
+                break
+            beam.step(motor)
+        assert replay_rows(CH9, units) == expected
 
 
 def test_sigint_stops_the_verilator_engine_cleanly_and_says_it_cannot_resume(tmp_path, capsys):

@@ -174,9 +174,12 @@ def _evolve(args, console, record, spec, seed, engine, generations, replay, shou
         if args.json:
             print(json.dumps(summary))
         return INTERRUPTED_EXIT
+    # A stop asked for after the last safe point: the run is complete, and the exit code says
+    # that it was asked to stop all the same (as any program stopped by Ctrl-C does).
+    code = INTERRUPTED_EXIT if should_stop() else 0
     if args.json:
         print(json.dumps(summary))
-        return 0
+        return code
     cycles = summary.get("cycles")
     readback = summary.get("readback_ok")
     console.print(
@@ -191,4 +194,6 @@ def _evolve(args, console, record, spec, seed, engine, generations, replay, shou
            f"; read-back {'matches' if readback else 'FAILED'} the model")
         + f"\nrecords: {record.dir}/ ({LOG}, best.chrom, summary.json, evolution.png"
         + (f", {REPLAY}, replay.png)" if rows else ")"))
-    return 0
+    if code:
+        console.print("stopped when the run had already finished: its records are complete")
+    return code

@@ -168,3 +168,39 @@ def table_fitness(params, table):
     if flat.size != TABLE_SIZE:
         raise ValueError(f"a controller table has {TABLE_SIZE} cells, got {flat.size}")
     return int(_table_fitness(flat, *params_tuple(params)))
+
+
+@njit(cache=True)
+def _table_trace(table, x, v, b, step, limit, stop_left, stop_right, max_fitness,
+                 ball_edges, speed_edges, beam_edges, out):
+    n = 0
+    fitness = 0
+    while True:
+        ball, speed, beam = bin_index(x, ball_edges), bin_index(v, speed_edges), \
+            bin_index(b, beam_edges)
+        motor = table[cell_index(ball, beam, speed)]
+        done = not (stop_left <= x <= stop_right) or fitness >= max_fitness
+        out[n, 0], out[n, 1], out[n, 2], out[n, 3] = fitness, x, v, b
+        out[n, 4], out[n, 5], out[n, 6], out[n, 7], out[n, 8] = ball, speed, beam, motor, done
+        n += 1
+        if done:
+            return n
+        x, v, b = next_state(x, v, b, motor, step, limit)
+        fitness += 1
+
+
+#: The columns of :func:`table_trace`, in the order of a replay row.
+TRACE_COLUMNS = ("ms", "x", "v", "b", "ball", "speed", "beam", "motor", "done")
+
+
+def table_trace(params, table):
+    """The whole run from reset of a controller given as its equivalent table, state by state
+    up to and including the first done state: columns ``ms, x, v, b, ball, speed, beam,
+    motor, done`` (int64 arrays), bit-exact with stepping :class:`sim.beam.model.BeamModel`
+    (the rows the control program's replay reads from the hardware)."""
+    flat = np.ascontiguousarray(table, dtype=np.uint8).reshape(-1)
+    if flat.size != TABLE_SIZE:
+        raise ValueError(f"a controller table has {TABLE_SIZE} cells, got {flat.size}")
+    out = np.empty((params.max_fitness + 1, len(TRACE_COLUMNS)), np.int64)
+    n = _table_trace(flat, *params_tuple(params), out)
+    return {name: out[:n, k].copy() for k, name in enumerate(TRACE_COLUMNS)}
