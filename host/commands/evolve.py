@@ -175,8 +175,9 @@ def _evolve(args, console, record, spec, seed, engine, generations, replay, shou
             print(json.dumps(summary))
         return INTERRUPTED_EXIT
     # A stop asked for after the last safe point: the run is complete, and the exit code says
-    # that it was asked to stop all the same (as any program stopped by Ctrl-C does).
-    code = INTERRUPTED_EXIT if should_stop() else 0
+    # that it was asked to stop all the same (as any program stopped by Ctrl-C does). With
+    # --view, Ctrl-C after the run is how the page is closed: not an interruption.
+    code = INTERRUPTED_EXIT if should_stop() and not args.view else 0
     if args.json:
         print(json.dumps(summary))
         return code
