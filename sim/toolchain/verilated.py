@@ -17,6 +17,7 @@ its inputs, so both backends see the same cycle-by-cycle behaviour.
 """
 
 import ctypes
+import fcntl
 import hashlib
 import json
 import shutil
@@ -201,6 +202,16 @@ def verilate(design, params, *, kind, source, shared, on_build=None):
     design = get_design(design) if isinstance(design, str) else design
     name = design.name
     build = BUILD_DIR / "verilated" / f"{name}-{kind}-{design.digest(params)}"
+    build.mkdir(parents=True, exist_ok=True)
+    # One build at a time per directory: test workers and a run's child process may ask for
+    # the same model at once, and a build deletes its objects when it is done.
+    with open(build / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        return _verilate_locked(design, params, build, kind, source, shared, root, on_build)
+
+
+def _verilate_locked(design, params, build, kind, source, shared, root, on_build):
+    name = design.name
     component = design.build(params)
     verilog = write_verilog(component, name, build / f"{name}.v")
     if callable(source):
