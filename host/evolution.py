@@ -88,14 +88,8 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
                              should_stop=should_stop)
     resume_from = None
     if resume:
-        state = read_checkpoint(record)
-        n = state.get("log_entries")
-        log = record.read_log()
-        if not isinstance(n, int) or n > len(log):
-            raise CheckpointError(f"{record.checkpoint_path}: expects {n} log entries, "
-                                  f"{record.path(LOG)} has {len(log)}; nothing was changed")
-        resume_from = (state, log[:n])
-        record.truncate_log(n)
+        resume_from = checkpoint_and_log(record)
+        record.truncate_log(len(resume_from[1]))
     await program.evolve(resume_from)
     units = await program.read_back()           # raises if the hardware disagrees with the model
     interrupted = program.interrupted
@@ -116,6 +110,18 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
             write_checkpoint(record, program.state_dict())
         write_results(record, spec, seed, units, program.best, rows, summary)
     return program, summary, rows
+
+
+def checkpoint_and_log(record):
+    """``(state, log entries up to it)`` of a run's checkpoint, checked against its log (which
+    may run past the checkpoint: those entries are redone); CheckpointError otherwise."""
+    state = read_checkpoint(record)
+    log = record.read_log()
+    n = state.get("log_entries")
+    if not isinstance(n, int) or n > len(log):
+        raise CheckpointError(f"{record.checkpoint_path}: expects {n} log entries, "
+                              f"{record.path(LOG)} has {len(log)}; nothing was changed")
+    return state, log[:n]
 
 
 def _can_load_state(access):
@@ -149,14 +155,10 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
     or its replay): the best chromosome so far is written and ``resume=True`` goes on.
     """
     if resume:
-        state = read_checkpoint(record)
-        log = record.read_log()
-        n = state.get("log_entries")
-        if not isinstance(n, int) or n > len(log):
-            raise CheckpointError(f"{record.checkpoint_path}: expects {n} log entries, "
-                                  f"{record.path(LOG)} has {len(log)}; nothing was changed")
+        state, log = checkpoint_and_log(record)
+        n = len(log)
         try:
-            engine = FastEngine.from_state_dict(state, log[:n])
+            engine = FastEngine.from_state_dict(state, log)
         except (KeyError, TypeError, ValueError) as exc:
             raise CheckpointError(f"{record.checkpoint_path}: does not fit this run: "
                                   f"{exc}; nothing was changed") from None
