@@ -15,6 +15,7 @@ from hdl.systems.ch9 import HardwareSimulationSystem
 from hdl.vfpga.external import ExternalController
 from hdl.vfpga.fixed import FixedLayerVFPGA
 from hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
+from hdl.vfpga.ram_table import RamTable
 from hdl.vfpga.reducing import ReducingLayerVFPGA
 from hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
 from params.beam import BeamParams
@@ -67,6 +68,8 @@ DESIGNS = {d.name: d for d in (
            lambda _: ReducingLayerVFPGA(pipelined=False)),
     Design("vfpga_reducing_pipelined", "reducing-layer vFPGA, every layer registered",
            lambda _: ReducingLayerVFPGA(pipelined=True)),
+    Design("ram_table", "RAM-table controller: 570 config bits, one per reachable sensor state, "
+                        "combinational", lambda _: RamTable()),
     Design("vfpga_fixed_faults", "fixed-layer vFPGA with stuck-at fault masks on its 64 LE "
                                  "outputs", lambda _: FaultyFixedLayerVFPGA()),
     Design("vfpga_reducing_faults", "reducing-layer vFPGA (combinational) with stuck-at fault "
@@ -78,6 +81,12 @@ DESIGNS = {d.name: d for d in (
                          "(a step every 10 clocks)", HardwareSimulationSystem, get_system("ch9")),
     Design("system_ch9_comb", "ch.9 system with the combinational vFPGA (a step per clock)",
            HardwareSimulationSystem, get_system("ch9").with_(pipelined=False)),
+    Design("system_fixed_ch9", "fixed-layer vFPGA on the ch.9 system: GA unit (704 bits) + "
+                               "combinational fixed-layer vFPGA + beam simulator (a step per "
+                               "clock)", HardwareSimulationSystem, get_system("fixed-ch9")),
+    Design("system_ram_ch9", "RAM-table controller on the ch.9 system: GA unit (570 bits) + "
+                             "570-cell lookup table + beam simulator (a step per clock)",
+           HardwareSimulationSystem, get_system("ram-ch9")),
     Design("system_ch8", "ch.8 system: four GA units + fixed-layer vFPGA (state word from the "
                          "control program)", SoftwareSimulationSystem, get_system("ch8-1ms")),
     Design("board_core", "the board without its pins: ch.9 system, control unit, UART, packets",
@@ -121,6 +130,10 @@ def system_design(spec):
         raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
     if spec.hardware_simulation and spec.arch == "reducing":
         return DESIGNS["system_ch9" if spec.pipelined else "system_ch9_comb"]
+    if spec.hardware_simulation and spec.units == 1 and spec.arch == "fixed":
+        return DESIGNS["system_fixed_ch9"]
+    if spec.hardware_simulation and spec.arch == "ram-table":
+        return DESIGNS["system_ram_ch9"]
     if not spec.hardware_simulation and spec.arch == "fixed":
         return DESIGNS["system_ch8"]
     raise ValueError(f"system {spec.name} has no hardware top level (models and the fast "

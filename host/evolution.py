@@ -17,7 +17,7 @@ from params.ga import rate_from_bits
 from sim.beam.fast import table_trace
 from sim.engine.evolution import FastEngine
 from sim.vfpga.codec import write_chromosome
-from sim.vfpga.fast import equivalent_table
+from sim.vfpga.ram_table import controller_table
 
 __all__ = ["run_evolution", "run_fast", "summarize", "replay_rows", "write_results"]
 
@@ -39,7 +39,7 @@ def replay_rows(spec, units, should_stop=None):
     second)."""
     if should_stop is not None and should_stop():
         return None
-    table = equivalent_table(spec.arch, spec.vfpga_config(units))
+    table = controller_table(spec.arch, spec.vfpga_config(units))
     trace = table_trace(spec.beam, table)
     names = list(trace)
     return [dict(zip(names, row)) for row in zip(*(trace[n].tolist() for n in names))]

@@ -6,7 +6,10 @@
   thesis' 5 MHz on 50 MHz) or the combinational one (a step every clock).
 * ``fixed-ch9`` — the fixed-layer vFPGA (one 704-bit GA unit, 10-bit positions) on the ch.9
   simulation, start state and rate schedule: the thesis' open question of fixed vs reducing
-  layer (models and fast engine only; no hardware top-level).
+  layer; combinational, a step every clock.
+* ``ram-ch9`` — the RAM-table controller (one motor bit per reachable sensor state, 570 bits:
+  :mod:`params.controllers`) on the ch.9 simulation, evolved by one 570-bit GA unit with 10-bit
+  positions; combinational, a step every clock (the thesis' future work).
 * ``ch8-1ms``, ``ch8-2ms`` — software simulation (thesis ch. 8): four GA units (176
   configuration bits + 2 rate bits each, 10-bit positions, the rate evolves) + fixed-layer
   vFPGA; the control program runs the beam simulation and writes the state word; target 500 s;
@@ -20,9 +23,10 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from params.beam import BeamParams, step_for_pulse
-from params.vfpga import get_architecture
+from params.controllers import CONTROLLERS, get_controller
 
-__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "ch8_system", "get_system", "system_spec"]
+__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "ch8_system", "get_system",
+           "system_spec"]
 
 #: Motor pulse periods (ms) of the ch.8 experiments.
 CH8_PULSE_MS = (1, 2)
@@ -36,7 +40,8 @@ class SystemSpec:
     -------
     name : str
     arch : str
-        Virtual-FPGA architecture ("reducing" or "fixed", :mod:`params.vfpga`).
+        The controller: a virtual-FPGA architecture ("reducing" or "fixed",
+        :mod:`params.vfpga`) or the RAM table ("ram-table", :mod:`params.controllers`).
     units : int
         GA units; unit k holds the configuration bits of part k of the architecture.
     unit_length : int
@@ -63,7 +68,10 @@ class SystemSpec:
     pipelined: bool = False
 
     def __post_init__(self):
-        arch = get_architecture(self.arch)
+        arch = get_controller(self.arch)
+        if self.pipelined and arch.name != "reducing":
+            raise ValueError(f"pipelined: only the reducing-layer vFPGA has a clocked variant, "
+                             f"not the {arch.name} controller")
         part = arch.length // self.units
         if part * self.units != arch.length:
             raise ValueError(f"{arch.name}: {arch.length} bits do not split into {self.units}")
@@ -129,6 +137,9 @@ SYSTEMS = {spec.name: spec for spec in (
     SystemSpec("fixed-ch9", "fixed", units=1, unit_length=704, pos_width=10,
                rate_from_chromosome=False, hardware_simulation=True,
                beam=BeamParams(step=1250, max_fitness=300_000)),
+    SystemSpec("ram-ch9", "ram-table", units=1, unit_length=570, pos_width=10,
+               rate_from_chromosome=False, hardware_simulation=True,
+               beam=BeamParams(step=1250, max_fitness=300_000)),
     *(ch8_system(pulse_ms) for pulse_ms in CH8_PULSE_MS),
 )}
 
@@ -141,11 +152,30 @@ def get_system(name):
             from None
 
 
-def system_spec(system, *, pipelined=True, pulse_ms=1, target_ms=None):
+#: ch.9 controller name -> the system that evolves it on the ch.9 simulation.
+CH9_CONTROLLERS = {"reducing": "ch9", "fixed": "fixed-ch9", "ram-table": "ram-ch9"}
+assert set(CH9_CONTROLLERS) == set(CONTROLLERS)
+
+
+def system_spec(system, *, pipelined=True, pulse_ms=1, target_ms=None, controller=None):
     """The spec of a thesis system as a user names it: ``"ch9"`` (clocked or combinational
-    vFPGA) or ``"ch8"`` (with its pulse period), with an optional lower target (and cap)."""
+    vFPGA) or ``"ch8"`` (with its pulse period), with an optional lower target (and cap).
+
+    ``controller`` (ch.9 only): ``"reducing"`` (default; ``pipelined`` picks the clocked or the
+    combinational vFPGA), ``"fixed"`` (the fixed-layer vFPGA, :data:`SYSTEMS` ``fixed-ch9``) or
+    ``"ram-table"`` (``ram-ch9``); the last two are combinational, so ``pipelined`` does not
+    apply to them."""
+    if controller is not None and system != "ch9":
+        raise ValueError(f"controller applies to the ch9 system, not to {system!r} (ch8 evolves "
+                         f"the fixed-layer vFPGA)")
     if system == "ch9":
-        spec = SYSTEMS["ch9"].with_(pipelined=pipelined)
+        controller = controller or "reducing"
+        if controller not in CH9_CONTROLLERS:
+            raise ValueError(f"unknown controller {controller!r}; expected one of "
+                             f"{', '.join(CH9_CONTROLLERS)}")
+        spec = SYSTEMS[CH9_CONTROLLERS[controller]]
+        if controller == "reducing":
+            spec = spec.with_(pipelined=pipelined)
     elif system == "ch8":
         spec = ch8_system(pulse_ms)
     else:

@@ -1,4 +1,5 @@
-"""The ch.9 hardware-simulation system: GA unit, reducing-layer vFPGA and beam simulator."""
+"""The ch.9 hardware-simulation system: GA unit, controller (reducing-layer vFPGA, fixed-layer
+vFPGA or RAM table) and beam simulator."""
 
 from amaranth.hdl import Module
 from amaranth.lib import wiring
@@ -7,25 +8,41 @@ from hdl.beam.simulator import BeamSimulator
 from hdl.ga.lfsr import LFSR
 from hdl.ga.unit import GAUnit
 from hdl.systems.signature import hardware_simulation_signature
+from hdl.vfpga.fixed import FixedLayerVFPGA
+from hdl.vfpga.ram_table import RamTable
 from hdl.vfpga.reducing import ReducingLayerVFPGA
 from params.systems import SystemSpec, get_system
 
-__all__ = ["HardwareSimulationSystem"]
+__all__ = ["HardwareSimulationSystem", "controller_of"]
+
+
+def controller_of(spec):
+    """The controller block a hardware-simulation spec evolves: the reducing-layer vFPGA
+    (clocked or combinational), the fixed-layer vFPGA or the RAM table."""
+    if spec.arch == "reducing":
+        return ReducingLayerVFPGA(pipelined=spec.pipelined)
+    if spec.arch == "fixed":
+        return FixedLayerVFPGA()
+    if spec.arch == "ram-table":
+        return RamTable()
+    raise ValueError(f"no controller block for {spec.arch!r}")
 
 
 class HardwareSimulationSystem(wiring.Component):
     """Thesis Fig. 9-3: everything but the control processor, which drives the control lines.
 
-    The GA unit's offspring configures the reducing-layer vFPGA in parallel; the vFPGA reads
+    The GA unit's offspring configures the controller in parallel; the controller reads
     the beam simulator's 32-bit state word and drives its motor bit. With the pipelined vFPGA
-    (latency 5) the simulation steps every 10 clocks; with the combinational one, every clock.
-    Either way the motor bit used for step t answers the state after step t-1, so both give the
-    same trajectory and fitness.
+    (latency 5) the simulation steps every 10 clocks; with a combinational controller, every
+    clock. Either way the motor bit used for step t answers the state after step t-1, so both
+    give the same trajectory and fitness.
 
     Parameters
     ----------
     spec : params.systems.SystemSpec
-        A ch.9 system (hardware simulation, one GA unit, reducing layer).
+        A hardware-simulation system with one GA unit; ``spec.arch`` picks the controller
+        (``ch9``: the reducing layer; ``fixed-ch9``: the fixed layer; ``ram-ch9``: the RAM
+        table, :func:`controller_of`).
 
     Members
     -------
@@ -55,9 +72,9 @@ class HardwareSimulationSystem(wiring.Component):
     def __init__(self, spec=None):
         spec = get_system("ch9") if spec is None else spec
         if not isinstance(spec, SystemSpec) or not spec.hardware_simulation \
-                or spec.arch != "reducing" or spec.units != 1:
-            raise ValueError(f"spec must be a ch.9 SystemSpec (hardware simulation, one "
-                             f"reducing-layer GA unit), not {spec!r}")
+                or spec.arch not in ("reducing", "fixed", "ram-table") or spec.units != 1:
+            raise ValueError(f"spec must be a ch.9 SystemSpec (hardware simulation, one GA "
+                             f"unit; reducing layer, fixed layer or RAM table), not {spec!r}")
         self._spec = spec
         super().__init__(hardware_simulation_signature())
 
@@ -81,7 +98,7 @@ class HardwareSimulationSystem(wiring.Component):
         spec = self._spec
         m.submodules.lfsr = lfsr = LFSR(spec.pos_width)
         m.submodules.ga = ga = GAUnit(spec.unit_length, spec.pos_width)
-        m.submodules.vfpga = vfpga = ReducingLayerVFPGA(pipelined=spec.pipelined)
+        m.submodules.vfpga = vfpga = controller_of(spec)
         m.submodules.beam = beam = BeamSimulator(spec.beam, period=spec.step_period)
         assert vfpga.latency == self.controller_latency < spec.step_period
 

@@ -3,9 +3,9 @@
 A command acts at the rising edge of its line, on the next tick, as in the hardware; ticks take
 no simulated time (the model counts no clocks). A simulation reset at full speed runs the whole
 evaluation at once, so the wait for ``done`` returns at once. The controller is the vFPGA's
-equivalent lookup table, rebuilt whenever the offspring changes: the state word is always
-one-hot, so the table gives exactly the motor bit the circuit computes (:mod:`sim.vfpga.fast` is
-tested equal to the clear evaluator).
+equivalent lookup table (or the RAM table's own bits), rebuilt whenever the offspring changes:
+the state word is always one-hot, so the table gives exactly the motor bit the circuit computes
+(:mod:`sim.vfpga.fast` is tested equal to the clear evaluator).
 """
 
 from amaranth.lib import wiring
@@ -17,7 +17,7 @@ from sim.beam.fast import table_fitness
 from sim.beam.model import BeamModel, decode_sensor_word
 from sim.ga.lfsr import LFSRModel
 from sim.ga.unit import GAUnitModel
-from sim.vfpga.fast import equivalent_table
+from sim.vfpga.ram_table import controller_table
 
 __all__ = ["ModelAccess"]
 
@@ -65,7 +65,7 @@ class ModelAccess(Access):
     def table(self):
         if self._table is None:
             config = self.spec.vfpga_config([u.offspring for u in self.units])
-            self._table = equivalent_table(self.spec.arch, config)
+            self._table = controller_table(self.spec.arch, config)
         return self._table
 
     def _motor(self, word):

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from params.controllers import get_controller, is_vfpga
 from params.ga import MASK, MAX_POINTS, state_from_seed
 from params.sensors import TABLE_SIZE
 from params.systems import SystemSpec
-from params.vfpga import get_architecture
 from sim.beam.fast import bin_index, cell_index, next_state, params_tuple, track_bin
 from sim.engine.planes import (
     ARCH_CODES,
@@ -523,7 +523,10 @@ class FastEngine:
         if faults is not None and not isinstance(faults, FaultInjection):
             raise TypeError(f"faults must be a FaultInjection or None, not {faults!r}")
         self.faults = faults
-        arch = get_architecture(spec.arch)
+        arch = get_controller(spec.arch)
+        if faults is not None and not is_vfpga(arch):
+            raise ValueError(f"faults: {spec.name}'s {arch.name} controller has no fault sites "
+                             f"(evolving under faults is for the vFPGAs)")
         self._vfpga = (np.int64(ARCH_CODES[arch.name]), input_planes(), *decoded_buffers())
         self._beam_args = params_tuple(spec.beam)
         self._config = np.zeros(arch.length, np.uint8)

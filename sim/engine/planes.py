@@ -29,7 +29,9 @@ __all__ = ["LANES", "ARCH_CODES", "decoded_buffers", "input_planes", "decode", "
            "motor_plane_faulty", "fault_masks", "plane_bit"]
 
 LANES = (TABLE_SIZE + 63) // 64            # 9
-ARCH_CODES = {"reducing": 0, "fixed": 1}
+#: Controller codes of the compiled kernels: the two vFPGAs and the RAM table (whose plane is its
+#: configuration itself, bit c the motor bit of cell c).
+ARCH_CODES = {"reducing": 0, "fixed": 1, "ram-table": 2}
 
 _R_LAYERS = np.array([(la.les, la.muxes, la.sel_bits, la.func_bits, la.offset)
                       for la in REDUCING.layers], np.int64)
@@ -159,9 +161,20 @@ _NO_FAULT = np.zeros(96, np.uint8)
 
 
 @njit(cache=True)
+def _table_plane(bits, out):
+    """The RAM table's plane: its configuration bits packed, bit c of lane c // 64 = bit c."""
+    out[:] = 0
+    for c in range(TABLE_SIZE):
+        out[c >> 6] |= np.uint64(bits[c]) << np.uint64(c & 63)
+
+
+@njit(cache=True)
 def motor_plane(arch, bits, planes, sel, func, work, out):
     """The motor bits of all 570 cells of chromosome ``bits`` into ``out`` (uint64[LANES]).
-    Bits beyond cell 569 are unspecified."""
+    Bits beyond cell 569 are unspecified. Arch 2, the RAM table: the bits themselves."""
+    if arch == 2:
+        _table_plane(bits, out)
+        return
     decode(arch, bits, sel, func)
     if arch == 0:
         _reducing(sel, func, planes, work, out, False, _NO_FAULT, _NO_FAULT)

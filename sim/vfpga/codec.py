@@ -33,7 +33,9 @@ Chromosome file (text, written and read by :func:`write_chromosome` / :func:`rea
     part 2 ...
 
 The fixed-layer design is stored as its four 176-bit layer parts (44 hex digits each), the
-reducing-layer design as one 383-bit part (96 hex digits).
+reducing-layer design as one 383-bit part (96 hex digits). The same format holds the RAM-table
+controller (``arch ram-table``, :mod:`params.controllers`): one 570-bit part (143 hex digits),
+bit i the motor bit of table cell i; :func:`decode` and :func:`encode` are for the vFPGAs only.
 """
 
 from dataclasses import dataclass
@@ -41,7 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-from params.vfpga import ARCHITECTURES, get_architecture
+from params.controllers import CONTROLLERS, get_controller
+from params.vfpga import get_architecture
 
 __all__ = [
     "LogicElement", "bits_to_int", "int_to_bits", "as_chromosome", "random_chromosome",
@@ -84,9 +87,10 @@ def as_chromosome(bits, arch):
     Raises
     ------
     ValueError
-        The length is not the architecture's, or an element is not 0 or 1.
+        The length is not the architecture's (or the RAM table's, :mod:`params.controllers`),
+        or an element is not 0 or 1.
     """
-    arch = get_architecture(arch)
+    arch = get_controller(arch)
     if isinstance(bits, str):
         bad = sorted(set(bits) - {"0", "1"})
         if bad:
@@ -106,7 +110,7 @@ def as_chromosome(bits, arch):
 
 def random_chromosome(arch, rng):
     """Uniformly random chromosome (``rng``: a ``np.random.Generator``)."""
-    return rng.integers(0, 2, get_architecture(arch).length, dtype=np.uint8)
+    return rng.integers(0, 2, get_controller(arch).length, dtype=np.uint8)
 
 
 def _field(bits, offset, width):
@@ -166,14 +170,14 @@ def encode(arch, layers):
 
 def split_layers(bits, arch="fixed"):
     """The chromosome as its parts: for the fixed layer, four 176-bit arrays (layer 1 first)."""
-    arch = get_architecture(arch)
+    arch = get_controller(arch)
     bits = as_chromosome(bits, arch)
     return [bits[k * arch.part_bits:(k + 1) * arch.part_bits].copy() for k in range(arch.parts)]
 
 
 def join_layers(parts, arch="fixed"):
     """The inverse of :func:`split_layers`; every part is validated."""
-    arch = get_architecture(arch)
+    arch = get_controller(arch)
     if len(parts) != arch.parts:
         raise ValueError(f"{arch.name} chromosome: expected {arch.parts} parts of "
                          f"{arch.part_bits} bits, got {len(parts)} parts")
@@ -192,7 +196,7 @@ _MAGIC = "evohw-chromosome 1"
 
 def format_chromosome(arch, bits, comments=()):
     """The text of a chromosome file (see the module docstring)."""
-    arch = get_architecture(arch)
+    arch = get_controller(arch)
     lines = [_MAGIC, f"arch {arch.name}", *(f"# {c}" for c in comments)]
     digits = (arch.part_bits + 3) // 4
     for k, part in enumerate(split_layers(bits, arch), start=1):
@@ -212,7 +216,7 @@ def parse_chromosome(text, source="<text>"):
     if len(lines) < 2 or lines[1][1].split()[:1] != ["arch"] or len(lines[1][1].split()) != 2:
         raise ValueError(f"{source}: expected a line 'arch NAME' after {_MAGIC!r}")
     try:
-        arch = get_architecture(lines[1][1].split()[1])
+        arch = get_controller(lines[1][1].split()[1])
     except ValueError as exc:
         raise ValueError(f"{source} line {lines[1][0]}: {exc}") from None
     digits = (arch.part_bits + 3) // 4
@@ -228,7 +232,7 @@ def parse_chromosome(text, source="<text>"):
         if set(digits_text.lower()) - set("0123456789abcdef"):
             raise ValueError(f"{source} line {n}: part {k} is not hex digits: {digits_text!r}")
         if len(digits_text) != digits:
-            others = [a.name for a in ARCHITECTURES.values()
+            others = [a.name for a in CONTROLLERS.values()
                       if a.name != arch.name and (a.part_bits + 3) // 4 == len(digits_text)]
             if others:
                 raise ValueError(f"{source} line {n}: the header says arch {arch.name}, but "

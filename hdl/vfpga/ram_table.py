@@ -1,0 +1,74 @@
+"""The RAM-table controller: one motor bit per reachable sensor state, looked up, combinational."""
+
+from amaranth.hdl import Module, Mux, Signal
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from hdl.layouts import SensorWord
+from params.controllers import RAM_TABLE
+from params.sensors import BEAM_BINS, SPEED_BINS, TABLE_SIZE
+
+__all__ = ["RamTable", "lowest_bin"]
+
+
+def lowest_bin(m, field, name):
+    """Add a priority encoder to ``m``: the index of ``field``'s lowest set bit, 0 if none is set
+    (:func:`params.controllers.field_bin`). Returns the index signal."""
+    index = Signal(range(len(field)), name=name)
+    value = 0
+    for k in reversed(range(len(field))):          # bit 0 decided last: it wins
+        value = Mux(field[k], k, value)
+    m.d.comb += index.eq(value)
+    return index
+
+
+class RamTable(wiring.Component):
+    """The RAM-table controller (docs/systems.md, RAM-table controller): its 570-bit
+    configuration is the table itself, bit ``i`` the motor bit of flat cell ``i``
+    (:func:`params.sensors.flat_index`, ``(ball * 10 + beam) * 3 + speed``). Combinational: each
+    sensor field goes through a priority encoder (its lowest set bit; 0 if none), the three
+    bins make the cell address, and the address selects one configuration bit. For the 570
+    reachable (one-hot) words the answer is exactly the table. Bit-exact with
+    :func:`sim.vfpga.ram_table.motors`.
+
+    The table lives where the GA unit keeps its offspring (registers); the block is the read
+    port of a 570 x 1 memory whose contents arrive in parallel.
+
+    Members
+    -------
+    state : In(SensorWord)
+        The 32-bit sensor word.
+    config : In(570)
+        The table (the GA unit's offspring).
+    motor : Out(1)
+        Motor direction.
+    """
+
+    def __init__(self):
+        super().__init__({
+            "state":  In(SensorWord),
+            "config": In(RAM_TABLE.length),
+            "motor":  Out(1),
+        })
+
+    @property
+    def latency(self):
+        """Clocks from ``state``/``config`` to ``motor``: 0 (combinational)."""
+        return 0
+
+    @property
+    def arch(self):
+        """The chromosome layout (:data:`params.controllers.RAM_TABLE`)."""
+        return RAM_TABLE
+
+    def elaborate(self, platform):
+        m = Module()
+        ball = lowest_bin(m, self.state.ball, "ball_bin")
+        beam = lowest_bin(m, self.state.beam, "beam_bin")
+        speed = lowest_bin(m, self.state.speed, "speed_bin")
+        cell = Signal(range(TABLE_SIZE), name="cell")
+        m.d.comb += [
+            cell.eq((ball * BEAM_BINS + beam) * SPEED_BINS + speed),
+            self.motor.eq(self.config.bit_select(cell, 1)),
+        ]
+        return m
