@@ -23,6 +23,9 @@ COMMANDS = {
     "experiment": ("host.commands.experiment",
                    "many seeded runs of a thesis experiment on the fast engine, with statistics "
                    "and plots"),
+    "sweep": ("host.commands.sweep",
+              "a grid of variants x seeds, one recorded run each, resumable, on local processes "
+              "or a dask cluster"),
     "verilog": ("host.commands.verilog",
                 "write the systems' Verilog for a real FPGA under build/verilog/"),
     "vfpga": ("host.commands.vfpga",

@@ -1,11 +1,19 @@
 """Progress of a long evolution on the terminal (rich): generation, best fitness, clocks per
-second of a clocked engine, and an estimate of the time left."""
+second of a clocked engine, and an estimate of the time left; and of a set of runs (runs done of
+the total, the last one's result, an estimate of the time left)."""
 
 import time
 
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
-__all__ = ["EvolutionProgress"]
+__all__ = ["EvolutionProgress", "CountProgress"]
 
 
 class EvolutionProgress:
@@ -81,3 +89,52 @@ class EvolutionProgress:
             return
         self.progress.update(self.task, completed=entry["best"], gen=entry["generation"],
                              best=f"{entry['best']:,}", rate=rate, eta=eta)
+
+
+class CountProgress:
+    """Progress of ``total`` jobs of which ``done`` are finished before the start (kept from an
+    earlier session): a bar with runs done / total, elapsed time and ETA; when the output is not
+    a terminal, one plain line per finished job instead.
+
+    The ETA follows the jobs finished in this session (the kept ones took no time)."""
+
+    def __init__(self, console, description, total, done=0):
+        self.console = console
+        self.description = description
+        self.total, self.done, self.kept = total, done, done
+        self.plain = not console.is_terminal
+        self.t0 = time.perf_counter()
+        self.progress = Progress(
+            TextColumn(f"[bold]{description}"), BarColumn(), MofNCompleteColumn(),
+            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+            TextColumn("{task.fields[last]}"), console=console, disable=self.plain)
+        self.task = self.progress.add_task(description, total=total, completed=done, last="")
+
+    def __enter__(self):
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self.progress.__exit__(*exc)
+
+    def eta(self):
+        """Seconds left at the pace of this session's jobs (None before the first)."""
+        new = self.done - self.kept
+        if not new:
+            return None
+        return (time.perf_counter() - self.t0) / new * (self.total - self.done)
+
+    def advance(self, text="", count=True):
+        """One job finished (``count=False``: a job ended without finishing, e.g. stopped);
+        ``text`` says how it went."""
+        if count:
+            self.done += 1
+        if self.plain:
+            eta = self.eta()
+            self.console.print(
+                f"{self.description}: {self.done}/{self.total} runs"
+                + (f" - {text}" if text else "")
+                + (f", ETA {eta:.0f} s" if eta is not None and self.done < self.total else ""),
+                soft_wrap=True, highlight=False)
+            return
+        self.progress.update(self.task, advance=1 if count else 0, last=text)

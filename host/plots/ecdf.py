@@ -1,0 +1,45 @@
+"""Empirical cumulative distributions of many runs (PNG files): the fraction of runs that had
+succeeded by a given number of generations or wall seconds, one line per variant."""
+
+import numpy as np
+
+from host.plots.figures import plt, save
+
+__all__ = ["plot_ecdf"]
+
+
+def plot_ecdf(path, series, *, xlabel, title, log_x=True):
+    """One step line per variant: after ``x`` (generations, seconds), the fraction of *all* of
+    the variant's runs that had succeeded, so a variant whose runs do not all succeed ends
+    below 1.
+
+    ``series`` maps a label to ``(values, runs)``: the values of the successful runs and the
+    number of runs (successful or not). A variant with no success is listed in the legend at 0.
+    Returns the path written."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    positive = [v for values, _ in series.values() for v in values if v > 0]
+    left = min(positive) if positive else 1.0
+    right = max(positive) if positive else 10.0
+    for label, (values, runs) in series.items():
+        xs = np.sort(np.asarray(values, dtype=float))
+        if log_x:
+            xs = np.maximum(xs, left)
+        successes = len(xs)
+        text = f"{label} ({successes}/{runs})"
+        if not successes:
+            ax.plot([], [], label=text)
+            continue
+        ys = np.arange(1, successes + 1) / runs
+        # a step up at each run's value, flat to the right edge after the last one
+        ax.step(np.concatenate(([xs[0]], xs, [right])), np.concatenate(([0.0], ys, [ys[-1]])),
+                where="post", label=text, lw=1.6)
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlim(left, right if right > left else left * 10)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("fraction of runs succeeded")
+    ax.set_title(title)
+    ax.grid(True, which="both", color="0.9", lw=0.6)
+    ax.legend(loc="upper left")
+    return save(fig, path)

@@ -1,0 +1,233 @@
+"""Sweeps: one result file per run, resume after an interruption (in process and by SIGINT to a
+real `evohw sweep`), a changed configuration refused, the dask backend equal to local
+processes, bad input named."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from host.cli import main
+from host.sweep import (
+    SweepInterrupted,
+    load_sweep_file,
+    make_sweep,
+    parse_seeds,
+    parse_variant,
+    result_path,
+    run_sweep,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+SEEDS = "1..4"
+VARIANTS = {"base": dict(target_ms=20_000), "step2500": dict(target_ms=20_000, step=2500)}
+
+
+def _sweep(variants=VARIANTS, seeds=SEEDS):
+    return make_sweep({k: dict(v) for k, v in variants.items()}, seeds)
+
+
+def _results(out):
+    """{(variant, seed): (generations, best_fitness_ms)} of the result files in ``out``."""
+    found = {}
+    for path in sorted((Path(out) / "results").glob("*/seed-*.json")):
+        r = json.loads(path.read_text())
+        found[r["variant"], r["seed"]] = (r["generations"], r["best_fitness_ms"])
+    return found
+
+
+def _stamps(out):
+    """Bytes and mtime of every result file."""
+    return {p: (p.read_bytes(), p.stat().st_mtime_ns)
+            for p in (Path(out) / "results").glob("*/seed-*.json")}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """An uninterrupted sweep on local processes."""
+    out = tmp_path_factory.mktemp("sweep") / "reference"
+    summary = run_sweep(_sweep(), out, jobs=2)
+    return out, summary
+
+
+def test_seeds_and_variants_parse():
+    assert parse_seeds("1..3") == (1, 2, 3)
+    assert parse_seeds("1,2,5") == (1, 2, 5)
+    assert parse_seeds("5,1..3,2") == (1, 2, 3, 5)
+    assert parse_seeds([3, 1]) == (1, 3)
+    assert parse_variant("step2500:step=2500,replay=true,controller=ram-table") == (
+        "step2500", dict(step=2500, replay=True, controller="ram-table"))
+    assert parse_variant("plain") == ("plain", {})
+    for bad, message in (("1..", r"'1\.\.' is not a seed or a range"),
+                         ("3..1", "is empty"), ("a", "'a' is not a seed"),
+                         ("1,,", "'' is not a seed"), ("4294967295", "seeds are integers")):
+        with pytest.raises(ValueError, match=message):
+            parse_seeds(bad)
+    with pytest.raises(ValueError, match="'step' is not key=value"):
+        parse_variant("v:step")
+    with pytest.raises(ValueError, match="variant name 'a/b'"):
+        parse_variant("a/b:step=2500")
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(colour=3), "variant 'v': unknown key 'colour'"),
+    (dict(step=1000), "variant 'v': key 'step': expected one of 1250, 2500, 5000, 10000"),
+    (dict(target_ms=400_000), "variant 'v': key 'target_ms': at most 300000"),
+    (dict(target_ms="fast"), "variant 'v': key 'target_ms': expected a positive integer"),
+    (dict(system="ch7"), "variant 'v': key 'system'"),
+    (dict(system="ch8", vfpga="pipelined"), "variant 'v': key 'vfpga': applies to system ch9"),
+    (dict(runner="nope"), "variant 'v': key 'runner': unknown runner 'nope'"),
+    (dict(controller="nope"), "variant 'v': key 'controller'"),
+])
+def test_a_bad_variant_is_refused_naming_it_and_the_key(options, message):
+    with pytest.raises(ValueError, match=message):
+        make_sweep({"v": options}, "1")
+
+
+def test_one_result_file_per_run_a_manifest_and_a_summary(reference):
+    out, summary = reference
+    assert set(_results(out)) == {(v, s) for v in VARIANTS for s in (1, 2, 3, 4)}
+    for variant in VARIANTS:
+        for seed in (1, 2, 3, 4):
+            result = json.loads(result_path(out, variant, seed).read_text())
+            run_dir = out / result["run_dir"]
+            assert json.loads((run_dir / "summary.json").read_text())["generations"] \
+                == result["generations"]
+            assert result["success"] and result["best_fitness_ms"] == 20_000
+    step = json.loads((out / "runs/step2500/seed-1/config.json").read_text())
+    assert step["config"]["spec"]["beam"]["step"] == 2500
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["config"]["seeds"] == [1, 2, 3, 4]
+    assert set(manifest["config"]["variants"]) == set(VARIANTS)
+    assert {"evohw", "python", "numpy", "numba"} <= set(manifest["versions"])
+    assert manifest["backend"] == "local" and manifest["started"] and manifest["finished"]
+    assert manifest["git"] is None or {"commit", "dirty"} <= set(manifest["git"])
+    base = summary["variants"]["base"]
+    assert base["runs"] == base["successes"] == 4
+    gens = sorted(r["generations"] for r in summary["runs"]["base"])
+    assert base["generations_q1_median_q3"][1] == (gens[1] + gens[2]) / 2
+    for name in ("summary.json", "summary.md", "ecdf-generations.png", "ecdf-wall.png"):
+        assert (out / name).stat().st_size > 0
+
+
+def test_a_rerun_keeps_every_finished_run_and_a_changed_config_is_refused(reference):
+    out, _ = reference
+    before = _stamps(out)
+    run_sweep(_sweep(), out, jobs=2)
+    assert _stamps(out) == before
+    changed = dict(VARIANTS, step2500=dict(target_ms=20_000, step=5000))
+    with pytest.raises(ValueError, match=r"variant 'step2500' has another configuration "
+                                         r"\(config hash \w+ there, \w+ now: step 2500 there, "
+                                         r"5000 now\)"):
+        run_sweep(_sweep(changed), out, jobs=2)
+    assert _stamps(out) == before
+
+
+def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(reference, tmp_path):
+    out = tmp_path / "sweep"
+
+    def should_stop():
+        return len(list((out / "results").glob("*/*.json"))) >= 2
+
+    with pytest.raises(SweepInterrupted, match=f"continue with: evohw sweep --out {out}"):
+        run_sweep(_sweep(), out, jobs=2, should_stop=should_stop)
+    kept = _stamps(out)
+    assert 2 <= len(kept) < 8
+    run_sweep(_sweep(), out, jobs=2)
+    after = _stamps(out)
+    assert {p: after[p] for p in kept} == kept
+    assert _results(out) == _results(reference[0])
+
+
+def test_ctrl_c_stops_a_real_sweep_with_130_and_the_same_command_finishes_it(reference,
+                                                                            tmp_path):
+    out = tmp_path / "sweep"
+    command = [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..8", "--jobs", "2",
+               "--set", "target_ms=20000", "--variant", "base", "--out", str(out)]
+    child = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not list((out / "results").glob("*/*.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(child.pid, signal.SIGINT)          # as Ctrl-C: the whole process group
+    stdout, stderr = child.communicate(timeout=60)
+    assert child.returncode == 130, stdout + stderr
+    assert f"continue with: evohw sweep --out {out}" in stdout
+    kept = _stamps(out)
+    assert 1 <= len(kept) < 8
+    assert subprocess.run([sys.executable, "-m", "host.cli", "sweep", "--out", str(out)],
+                          cwd=ROOT, capture_output=True, text=True).returncode == 0
+    after = _stamps(out)
+    assert {p: after[p] for p in kept} == kept
+    results = _results(out)
+    assert len(results) == 8
+    reference_results = _results(reference[0])
+    assert {k: v for k, v in results.items() if k[1] <= 4} == \
+        {k: v for k, v in reference_results.items() if k[0] == "base"}
+
+
+def test_the_dask_backend_gives_the_results_of_local_processes(reference, tmp_path):
+    pytest.importorskip("distributed", reason="dask.distributed not installed "
+                                              "(pip install -e '.[cluster]')")
+    out = tmp_path / "dask"
+    summary = run_sweep(_sweep(), out, backend="dask", jobs=2)
+    assert _results(out) == _results(reference[0])
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["backend"] == "dask" and manifest["sessions"][0]["workers"] == 2
+    assert summary["variants"]["base"]["runs"] == 4
+
+
+def test_dask_missing_says_how_to_install_it(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    monkeypatch.delitem(sys.modules, "host.sweep_dask", raising=False)
+    with pytest.raises(ValueError, match=r"pip install -e '\.\[cluster\]'"):
+        run_sweep(_sweep(seeds="1"), tmp_path / "sweep", backend="dask", jobs=1)
+
+
+def test_a_corrupt_result_file_is_named(reference, tmp_path, capsys):
+    out = tmp_path / "copy"
+    subprocess.run(["cp", "-r", str(reference[0]), str(out)], check=True)
+    bad = result_path(out, "base", 3)
+    bad.write_text('{"variant": "base", "seed": 3')
+    assert main(["sweep", "--out", str(out)]) == 1
+    assert f"{bad}: corrupt result file" in capsys.readouterr().err
+    bad.write_text(json.dumps(dict(variant="base", seed=3)))
+    with pytest.raises(ValueError, match=f"{bad}: corrupt result file \\(no 'config_hash'\\); "
+                                         "delete it to run seed 3 of variant 'base' again"):
+        run_sweep(_sweep(), out, jobs=1)
+
+
+def test_the_command_line_describes_sweeps_and_redraws_a_summary(reference, tmp_path, capsys):
+    assert main(["sweep", "--variant", "a:target_ms=20000", "--seeds", "1..",
+                 "--out", str(tmp_path / "x")]) == 1
+    assert "seeds '1..': '1..' is not a seed or a range" in capsys.readouterr().err
+    assert main(["sweep", "--variant", "a:colour=red", "--seeds", "1",
+                 "--out", str(tmp_path / "x")]) == 1
+    assert "variant 'a': unknown key 'colour'" in capsys.readouterr().err
+    config = tmp_path / "sweep.toml"
+    config.write_text('seeds = "1..2"\n[defaults]\ntarget_ms = 20000\n'
+                      '[variants.base]\n[variants.step2500]\nstep = 2500\n')
+    data = load_sweep_file(config)
+    assert data["seeds"] == "1..2" and data["variants"]["step2500"] == dict(step=2500)
+    (tmp_path / "bad.toml").write_text("seeds = [1,\n")
+    assert main(["sweep", str(tmp_path / "bad.toml")]) == 1
+    assert "bad.toml: not valid TOML" in capsys.readouterr().err
+    out = tmp_path / "copy"
+    subprocess.run(["cp", "-r", str(reference[0]), str(out)], check=True)
+    for name in ("summary.json", "summary.md", "ecdf-generations.png", "ecdf-wall.png"):
+        (out / name).unlink()
+    assert main(["sweep", "--summary-only", str(out), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert printed["variants"]["step2500"]["successes"] == 4
+    assert (out / "ecdf-wall.png").stat().st_size > 0
+    # the same description from a file, on an existing sweep directory: nothing is redone
+    before = _stamps(out)
+    config.write_text(f'seeds = "1..4"\nout = "{out}"\n[defaults]\ntarget_ms = 20000\n'
+                      '[variants.base]\n[variants.step2500]\nstep = 2500\n')
+    assert main(["sweep", str(config), "--jobs", "1"]) == 0
+    assert _stamps(out) == before
