@@ -12,7 +12,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[synth]'
+	$(PY) -m pip install --quiet -e '.[synth,cluster]'
 	$(PY) -m sim.warm
 	touch $(STAMP)
 

@@ -20,10 +20,12 @@ def plot_ecdf(path, series, *, xlabel, title, log_x=True):
     positive = [v for values, _ in series.values() for v in values if v > 0]
     left = min(positive) if positive else 1.0
     right = max(positive) if positive else 10.0
+    # a margin either side, so the first and the last step show
+    left, right = (left / 1.5, right * 1.5) if log_x else (0.0, right * 1.05)
     for label, (values, runs) in series.items():
         xs = np.sort(np.asarray(values, dtype=float))
         if log_x:
-            xs = np.maximum(xs, left)
+            xs = np.maximum(xs, left)        # a zero (generation 0, no time) at the left edge
         successes = len(xs)
         text = f"{label} ({successes}/{runs})"
         if not successes:
@@ -35,11 +37,11 @@ def plot_ecdf(path, series, *, xlabel, title, log_x=True):
                 where="post", label=text, lw=1.6)
     if log_x:
         ax.set_xscale("log")
-    ax.set_xlim(left, right if right > left else left * 10)
+    ax.set_xlim(left, right)
     ax.set_ylim(0, 1.02)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("fraction of runs succeeded")
     ax.set_title(title)
     ax.grid(True, which="both", color="0.9", lw=0.6)
-    ax.legend(loc="upper left")
+    ax.legend(loc="lower right")
     return save(fig, path)
