@@ -19,22 +19,24 @@ __all__ = ["evolve", "resume", "load_run", "ENGINES"]
 
 
 def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=None,
-           vfpga="pipelined", pulse_ms=1, out=None, replay=True, on_generation=None,
-           should_stop=None, **engine_options):
+           vfpga="pipelined", pulse_ms=1, controller=None, out=None, replay=True,
+           on_generation=None, should_stop=None, **engine_options):
     """Evolve a controller for ``system`` ("ch9" or "ch8") from ``seed`` on ``engine`` (one of
     :data:`ENGINES`: model, rtl, verilator, fast, board) and record the run.
 
     ``generations`` limits the mutate-and-evaluate generations after generation 0;
-    ``target_ms`` lowers the target; ``vfpga`` ("pipelined"/"combinational") applies to ch9,
-    ``pulse_ms`` (1 or 2) to ch8; ``out`` names the run directory (default
-    ``runs/evolve-<time>-s<seed>``). ``on_generation(entry)`` sees log entries as they come,
-    ``should_stop()`` ends the run early (its summary then says ``interrupted``).
+    ``target_ms`` lowers the target; ``controller`` ("reducing", the default, "fixed" or
+    "ram-table") picks what ch9 evolves (docs/systems.md); ``vfpga``
+    ("pipelined"/"combinational") applies to ch9's reducing layer, ``pulse_ms`` (1 or 2) to
+    ch8; ``out`` names the run directory (default ``runs/evolve-<time>-s<seed>``).
+    ``on_generation(entry)`` sees log entries as they come, ``should_stop()`` ends the run
+    early (its summary then says ``interrupted``).
     ``engine_options`` go to the engine (``simulator`` for rtl, ``checkpoint_every`` for fast,
     ``sim``/``port`` for board).
 
     Returns ``(summary dict, run directory Path)``."""
     spec = system_spec(system, pipelined=vfpga == "pipelined", pulse_ms=pulse_ms,
-                       target_ms=target_ms)
+                       target_ms=target_ms, controller=controller)
     runner = make_engine(engine, **engine_options)
     record = create_run(spec, seed, runner, generations=generations, replay=replay, out=out)
     summary, _ = _evolve(record, spec, seed, runner, generations=generations, replay=replay,

@@ -11,7 +11,7 @@ from host.evolve import create_run, evolve, finished_summary, open_run
 from host.interrupts import INTERRUPTED_EXIT, stop_requests
 from host.progress import EvolutionProgress
 from host.runs import LOG, REPLAY
-from params.systems import CH8_PULSE_MS, system_spec
+from params.systems import CH8_PULSE_MS, CH9_CONTROLLERS, system_spec
 from sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["add_arguments", "run"]
@@ -32,10 +32,15 @@ def add_arguments(parser):
     parser.add_argument("--target-ms", type=positive, metavar="T",
                         help="fitness cap and target in ms (default: the system's, 300,000 "
                              "for ch9, 500,000 for ch8)")
+    parser.add_argument("--controller", choices=tuple(CH9_CONTROLLERS),
+                        help="ch9: what the GA evolves: the reducing-layer vFPGA (383 bits), "
+                             "the fixed-layer vFPGA (704 bits) or the RAM table (570 bits, one "
+                             "motor bit per sensor state; docs/systems.md) (default: reducing)")
     parser.add_argument("--vfpga", choices=("pipelined", "combinational"),
-                        help="ch9: the clocked vFPGA (a step every 10 clocks) or the "
-                             "combinational one (a step every clock); same trajectories "
-                             "(default: pipelined)")
+                        help="ch9, reducing controller: the clocked vFPGA (a step every 10 "
+                             "clocks) or the combinational one (a step every clock); same "
+                             "trajectories (default: pipelined; the other controllers are "
+                             "combinational)")
     parser.add_argument("--pulse-ms", type=int, choices=CH8_PULSE_MS,
                         help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms; default 1)")
     parser.add_argument("--simulator", choices=SIMULATORS,
@@ -61,6 +66,8 @@ def add_arguments(parser):
 _NEW_RUN_OPTIONS = ("system", "engine", "seed", "generations", "target_ms", "vfpga", "pulse_ms",
                     "simulator", "out", "no_replay", "checkpoint_every")
 
+_NEW_RUN_OPTIONS += ("controller",)
+
 
 def _flag(name):
     return "--" + name.replace("_", "-")
@@ -77,10 +84,20 @@ def check_options(args):
         return
     args.system = args.system or "ch9"
     args.engine = args.engine or "model"
-    wrong = {"ch9": ["pulse_ms"], "ch8": ["vfpga"]}[args.system]
+    wrong = {"ch9": ["pulse_ms"], "ch8": ["vfpga", "controller"]}[args.system]
     for name in wrong:
         if getattr(args, name) is not None:
             raise ValueError(f"{_flag(name)} does not apply to --system {args.system}")
+    if args.system == "ch9":
+        args.controller = args.controller or "reducing"
+        if args.controller != "reducing" and args.vfpga is not None:
+            raise ValueError(f"--vfpga chooses the reducing-layer vFPGA's variant; the "
+                             f"{args.controller} controller is combinational (a step every "
+                             f"clock)")
+        if args.controller != "reducing" and args.engine == "board":
+            raise ValueError(f"--controller {args.controller}: the board's gateware holds the "
+                             f"reducing-layer vFPGA only (--engine model, fast, verilator or "
+                             f"rtl run the {args.controller} controller)")
     if args.simulator is not None and args.engine != "rtl":
         raise ValueError(f"--simulator chooses the simulator of --engine rtl, not of "
                          f"--engine {args.engine}")
@@ -101,7 +118,8 @@ def check_options(args):
 
 def _spec(args):
     """The spec the options describe, the target checked against the system's cap."""
-    spec = system_spec(args.system, pipelined=args.vfpga == "pipelined", pulse_ms=args.pulse_ms)
+    spec = system_spec(args.system, pipelined=args.vfpga == "pipelined", pulse_ms=args.pulse_ms,
+                       controller=args.controller)
     if args.target_ms is not None:
         if args.target_ms > spec.target_ms:
             raise ValueError(f"--target-ms must be at most {spec.target_ms} for {spec.name}, "

@@ -1,14 +1,17 @@
 """A virtual FPGA run's circuit for the page: its LEs, the active cone of the motor bit and its
-equivalent lookup table, all from the run's ``best.chrom`` (docs/vfpga.md)."""
+equivalent lookup table, all from the run's ``best.chrom`` (docs/vfpga.md). A RAM-table run
+(docs/systems.md) has no circuit: its ``best.chrom`` is its table, shown as the table alone."""
 
 import numpy as np
 
 from host.runs import RunFileError
+from params.controllers import is_vfpga
 from params.sensors import input_name
 from params.vfpga import FIXED, MOTOR_BIT
 from sim.vfpga.analysis import active_cone, describe, used_sources
 from sim.vfpga.codec import decode, read_chromosome
 from sim.vfpga.fast import equivalent_table
+from sim.vfpga.ram_table import table_of
 
 __all__ = ["read_circuit", "circuit_data"]
 
@@ -24,8 +27,10 @@ def read_circuit(record, spec):
     except ValueError as exc:
         raise RunFileError(str(exc)) from None
     if arch.name != spec.arch:
-        raise RunFileError(f"{path}: a {arch.name}-layer chromosome, but the run's system "
-                           f"{spec.name} has the {spec.arch} layer")
+        def kind(name):
+            return f"{name}-layer" if is_vfpga(name) else name
+        raise RunFileError(f"{path}: a {kind(arch.name)} chromosome, but the run's system "
+                           f"{spec.name} has the {kind(spec.arch)} controller")
     return arch, bits
 
 
@@ -37,8 +42,11 @@ def circuit_data(arch, bits):
     layer a list of LEs: ``index``, ``sources`` (indices into the layer before, or inputs for
     layer 1), ``used`` (the multiplexers its function reads), ``function`` (name, None for the
     reducing layer's routing layer 1), ``active``), ``active_les``, ``total_les``,
-    ``output`` (how the motor bit is formed) and ``text`` (:func:`describe`).
+    ``output`` (how the motor bit is formed) and ``text`` (:func:`describe`). For the RAM
+    table (not a vFPGA), ``circuit`` is None and the table is its bits.
     """
+    if not is_vfpga(arch):
+        return None, table_of(bits)
     cone = active_cone(arch, bits)
     layers = []
     for spec, les in zip(arch.layers, decode(arch, bits)):

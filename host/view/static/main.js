@@ -118,8 +118,9 @@
     $("table-panel").hidden = !d.table;
     tableView = null;
     if (!d.table) return;
-    $("table-title").textContent = d.table.kind === "bits"
-      ? "Equivalent lookup table of the circuit" : "Lookup table (the best table)";
+    $("table-title").textContent = d.table.kind !== "bits" ? "Lookup table (the best table)"
+      : d.circuit ? "Equivalent lookup table of the circuit"
+      : "The evolved RAM table (motor bit per sensor state)";
     $("table-source").textContent = d.table.source;
     tableView = new EV.TableView($("table-canvas"), d.table);
   }
