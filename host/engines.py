@@ -81,6 +81,8 @@ class _ControlProgramEngine(Engine):
     """The control program in this process, on one backend."""
 
     access_class = None
+    #: a :class:`host.evolution.WavesWindow`, for engines that take the ``waves`` option
+    waves = None
 
     def __init__(self):
         self._access = None
@@ -103,7 +105,8 @@ class _ControlProgramEngine(Engine):
         _, summary, rows = asyncio.run(run_evolution(
             self._access, spec, seed=seed, record=record, max_generations=max_generations,
             replay=replay, on_generation=on_generation, should_stop=should_stop,
-            resume=resume, checkpoint_every=self.checkpoint_every if self.resumable else None))
+            resume=resume, checkpoint_every=self.checkpoint_every if self.resumable else None,
+            waves=self.waves))
         summary["compile_s"] = round(self.compile_s, 3)
         return summary, rows
 
@@ -119,6 +122,11 @@ class VerilatorEngine(_ControlProgramEngine):
     name = "verilator"
     description = "the generated Verilog, Verilated and clocked from C++ (fastest cycle-accurate)"
     access_class = VerilatedAccess
+    options = ("waves",)
+
+    def __init__(self, waves=None):
+        super().__init__()
+        self.waves = waves
 
     def make_access(self, spec):
         def on_build(seconds):
@@ -127,7 +135,7 @@ class VerilatorEngine(_ControlProgramEngine):
                           f"cached under build/verilated/)...")
             else:
                 self.note(f"Verilator built the model in {seconds:.1f} s")
-        return VerilatedAccess(spec, on_build=on_build)
+        return VerilatedAccess(spec, on_build=on_build, waves=self.waves is not None)
 
 
 class RtlEngine(Engine):
@@ -136,13 +144,14 @@ class RtlEngine(Engine):
 
     name = "rtl"
     description = "cocotb on the generated Verilog (Verilator, or --simulator icarus)"
-    options = ("simulator",)
+    options = ("simulator", "waves")
 
-    def __init__(self, simulator="verilator"):
+    def __init__(self, simulator="verilator", waves=None):
         if simulator not in SIMULATORS:
             raise ValueError(f"unknown simulator {simulator!r}; expected one of "
                              f"{', '.join(SIMULATORS)}")
         self.simulator = simulator
+        self.waves = waves
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
@@ -157,7 +166,8 @@ class RtlEngine(Engine):
             run_bench(system_design(spec), spec, bench_module="host.access.cocotb_bench",
                       simulator=self.simulator,
                       config=dict(spec=spec.to_dict(), seed=seed, run_dir=str(record.dir),
-                                  max_generations=max_generations, replay=replay))
+                                  max_generations=max_generations, replay=replay,
+                                  waves=None if self.waves is None else self.waves.to_dict()))
         finally:
             stop.set()
             tail.join()

@@ -7,6 +7,8 @@ engine also keeps ``checkpoint.json`` so a run can be resumed exactly (:mod:`hos
 """
 
 import time
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -19,7 +21,7 @@ from sim.engine.evolution import FastEngine
 from sim.vfpga.codec import write_chromosome
 from sim.vfpga.ram_table import controller_table
 
-__all__ = ["run_evolution", "run_fast", "summarize", "replay_rows", "write_results"]
+__all__ = ["run_evolution", "WavesWindow", "run_fast", "summarize", "replay_rows", "write_results"]
 
 
 def summarize(spec, seed, *, generations, evaluations, best, target_ms, wall_s, simulated_ms,
@@ -61,7 +63,7 @@ def write_results(record, spec, seed, units, best, rows, summary):
 
 async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
                         max_generations=None, replay=True, on_generation=None, should_stop=None,
-                        resume=False, checkpoint_every=None):
+                        resume=False, checkpoint_every=None, waves=None):
     """Evolve with the control program on a backend (:mod:`host.access`), read the chromosome
     back (checked against the model's parent), replay, and with a :class:`host.runs.RunRecord`
     record it all. Returns ``(program, summary, replay rows or None)``.
@@ -70,11 +72,16 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
     best chromosome so far is read back and written, the summary is marked ``interrupted`` and
     (on a backend that can load a GA state, the model) a checkpoint is written; ``resume=True``
     goes on from it. ``checkpoint_every`` generations a checkpoint is also written (the model),
-    so that a killed run loses little."""
+    so that a killed run loses little. ``waves`` (a :class:`WavesWindow`) dumps the signals of
+    the generations in its window to a waveform file."""
     t0 = time.perf_counter()
     can_checkpoint = record is not None and _can_load_state(access)
+    if waves is not None and waves.first == 0 and not resume:
+        waves.start(access)
 
     def on_entry(entry):
+        if waves is not None:
+            waves.after_generation(access, entry["generation"])
         if record is not None:
             record.log(entry)
             if can_checkpoint and checkpoint_every and entry["generation"] % checkpoint_every == 0 \
@@ -91,6 +98,8 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
         resume_from = checkpoint_and_log(record)
         record.truncate_log(len(resume_from[1]))
     await program.evolve(resume_from)
+    if waves is not None:
+        await access.finish_waves()
     units = await program.read_back()           # raises if the hardware disagrees with the model
     interrupted = program.interrupted
     rows = (await program.replay() if replay and not interrupted and program.log[-1]["accepted"]
@@ -110,6 +119,41 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
             write_checkpoint(record, program.state_dict())
         write_results(record, spec, seed, units, program.best, rows, summary)
     return program, summary, rows
+
+
+@dataclass(frozen=True)
+class WavesWindow:
+    """The generations ``first`` .. ``last`` (inclusive) of a run dumped to the waveform file
+    ``path``, at most ``max_clocks`` clocks in all (a long evaluation does not fill the disk)."""
+
+    path: Path
+    first: int = 0
+    last: int = 0
+    max_clocks: int = 1_000_000
+
+    def __post_init__(self):
+        if not 0 <= self.first <= self.last:
+            raise ValueError(f"waves window {self.first}:{self.last}: needs 0 <= first <= last")
+        if self.max_clocks <= 0:
+            raise ValueError(f"waves max clocks must be positive, got {self.max_clocks}")
+
+    def to_dict(self):
+        return dict(path=str(self.path), first=self.first, last=self.last,
+                    max_clocks=self.max_clocks)
+
+    @classmethod
+    def from_dict(cls, d):
+        return cls(Path(d["path"]), d["first"], d["last"], d["max_clocks"])
+
+    def start(self, access):
+        access.start_waves(self.path, self.max_clocks)
+
+    def after_generation(self, access, generation):
+        """Open the dump before generation ``first`` and close it after ``last``."""
+        if generation == self.first - 1:
+            self.start(access)
+        elif generation == self.last:
+            access.stop_waves()
 
 
 def checkpoint_and_log(record):

@@ -37,13 +37,15 @@ from host.columns import (
 )
 
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "tool_versions", "DEFAULT_RUNS_DIR",
-           "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE"]
+           "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE", "WAVES"]
 
 #: The log and the replay of a run directory (column files); older runs wrote JSON lines
 #: (``log.jsonl``, ``replay.jsonl``), which are still read.
 LOG, REPLAY = "log.bin", "replay.bin"
 #: A file the parent creates to ask a run in a simulator process to stop after its generation.
 STOP_FILE = "stop.request"
+#: The waveform file of ``evohw evolve --waves`` (rtl, verilator engines).
+WAVES = "waves.vcd"
 #: Entries are buffered and written as one chunk at most this often (seconds), or when this
 #: many are waiting.
 _FLUSH_S, _FLUSH_ENTRIES = 0.5, 4096

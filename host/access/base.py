@@ -51,6 +51,19 @@ class Access(abc.ABC):
         raise NotImplementedError(f"{type(self).__name__}: the hardware cannot load a GA "
                                   f"state, so a run on it cannot be resumed")
 
+    def start_waves(self, path, max_clocks):
+        """Dump the system's signals to the waveform file ``path`` (VCD) for at most
+        ``max_clocks`` clocks, or until :meth:`stop_waves`."""
+        raise NotImplementedError(f"{type(self).__name__}: this backend has no waveforms "
+                                  f"(the rtl and verilator engines have)")
+
+    def stop_waves(self):
+        """Stop dumping (nothing happens if no dump is under way)."""
+
+    async def finish_waves(self):
+        """Stop dumping and let the waveform file be closed."""
+        self.stop_waves()
+
     async def settle(self):
         """Let combinational outputs follow the inputs just set (nothing to do where ``set``
         evaluates the design at once)."""

@@ -6,6 +6,7 @@ Inputs are driven and outputs sampled at falling edges, half a clock away from t
 where the design samples and updates.
 """
 
+import cocotb
 from amaranth.hdl import Shape
 from amaranth.lib import wiring
 from cocotb.simtime import get_sim_time
@@ -34,6 +35,7 @@ class CocotbAccess(Access):
         self.spec = spec
         self.signature = system_signature(spec)
         self.tb = TB(dut, _PERIOD_NS, impl="gpi")
+        self._waves = None                  # (task, stop flag) of a dump under way
 
     async def start(self):
         """Start the clock and apply the domain reset, every input low."""
@@ -49,6 +51,40 @@ class CocotbAccess(Access):
 
     def get(self, port):
         return uint(getattr(self.dut, port))
+
+    def start_waves(self, path, max_clocks):
+        """Sample every top-level port at each falling clock edge into a VCD file (pyvcd): the
+        system's boundary, whatever the simulator, only while the window is open."""
+        self.stop_waves()
+        stop = []
+        self._waves = (cocotb.start_soon(self._dump_ports(path, max_clocks, stop)), stop)
+
+    def stop_waves(self):
+        if self._waves is not None:
+            self._waves[1].append(True)
+
+    async def finish_waves(self):
+        if self._waves is not None:
+            task, stop = self._waves
+            stop.append(True)
+            await task
+            self._waves = None
+
+    async def _dump_ports(self, path, max_clocks, stop):
+        from vcd import VCDWriter
+        ports = [(name, Shape.cast(member.shape).width)
+                 for name, member in self.signature.members.items()]
+        with open(path, "w") as f, VCDWriter(f, timescale="1 ns", version="evohw") as vcd:
+            handles = [(getattr(self.dut, name),
+                        vcd.register_var("system", name, "wire", size=width))
+                       for name, width in ports]
+            for _ in range(max_clocks):
+                if stop:
+                    break
+                t = int(get_sim_time("ns"))
+                for handle, var in handles:
+                    vcd.change(var, t, uint(handle))
+                await self.tb.falling
 
     async def tick(self, n=1):
         await self.tb.clocks(n)

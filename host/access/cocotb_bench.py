@@ -13,7 +13,7 @@ import signal
 import cocotb
 
 from host.access.cocotb import CocotbAccess
-from host.evolution import run_evolution
+from host.evolution import WavesWindow, run_evolution
 from host.runs import STOP_FILE, RunRecord
 from params.systems import SystemSpec
 from sim.benches.config import bench_config
@@ -39,5 +39,7 @@ async def evolve(dut):
     _, summary, _ = await run_evolution(access, spec, seed=cfg["seed"], record=record,
                                         target_ms=cfg.get("target_ms"),
                                         max_generations=cfg.get("max_generations"),
-                                        replay=cfg.get("replay", True), should_stop=should_stop)
+                                        replay=cfg.get("replay", True), should_stop=should_stop,
+                                        waves=WavesWindow.from_dict(cfg["waves"])
+                                        if cfg.get("waves") else None)
     dut._log.info("%s", summary)

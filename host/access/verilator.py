@@ -17,11 +17,13 @@ _WAIT_LIMIT = 2**40
 
 class VerilatedAccess(Access):
     """A system's Verilated model (built on first use, cached under ``build/verilated/``;
-    ``on_build(None)`` is called when a build starts, ``on_build(seconds)`` when it is done)."""
+    ``on_build(None)`` is called when a build starts, ``on_build(seconds)`` when it is done).
+    With ``waves`` the model is built with Verilator's tracing, so that :meth:`start_waves`
+    dumps every signal of the design."""
 
-    def __init__(self, spec, on_build=None):
+    def __init__(self, spec, on_build=None, waves=False):
         self.spec = spec
-        self.model = build_model(system_design(spec), spec, on_build=on_build)
+        self.model = build_model(system_design(spec), spec, on_build=on_build, trace=waves)
         self.signature = self.model.signature
 
     @property
@@ -33,6 +35,14 @@ class VerilatedAccess(Access):
 
     def get(self, port):
         return self.model.get(port)
+
+    def start_waves(self, path, max_clocks):
+        if not self.model.can_trace:
+            super().start_waves(path, max_clocks)
+        self.model.trace_start(path, max_clocks)
+
+    def stop_waves(self):
+        self.model.trace_stop()
 
     async def tick(self, n=1):
         self.model.tick(n)

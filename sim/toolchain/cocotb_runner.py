@@ -10,18 +10,22 @@ The bench receives its configuration as JSON in an environment variable
 (:func:`sim.benches.config.bench_config` reads it back inside the simulator process).
 """
 
+import fcntl
+import hashlib
 import json
+import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from cocotb_tools.runner import get_results, get_runner
+import cocotb
+from cocotb_tools.runner import Verilator, get_results, get_runner
 
 from hdl.designs import get_design
 from hdl.export import BUILD_DIR, TIMESCALE, write_verilog
 from sim.benches.config import CONFIG_ENV
 from sim.toolchain.simulators import SIMULATORS, have_simulator
 
-__all__ = ["BenchFailed", "run_bench", "build_dir_for"]
+__all__ = ["BenchFailed", "run_bench", "build_dir_for", "STAMP"]
 
 
 
@@ -29,10 +33,12 @@ class BenchFailed(AssertionError):
     """A cocotb bench reported failures (or the simulator crashed)."""
 
 
-def build_dir_for(design, params, simulator):
-    """The build directory of one design variant (parameter set) on one simulator."""
+def build_dir_for(design, params, simulator, waves=False):
+    """The build directory of one design variant (parameter set) on one simulator (a build
+    with waveform tracing is another)."""
     design = get_design(design) if isinstance(design, str) else design
-    return BUILD_DIR / "cocotb" / f"{design.name}-{simulator}-{design.digest(params)}"
+    suffix = "-waves" if waves else ""
+    return BUILD_DIR / "cocotb" / f"{design.name}-{simulator}-{design.digest(params)}{suffix}"
 
 
 def run_bench(design, params=None, *, bench_module, config=None, simulator="verilator",
@@ -70,17 +76,26 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
         raise RuntimeError(f"simulator {simulator} is not available")
     design = get_design(design) if isinstance(design, str) else design
     name = design.name
-    build_dir = build_dir_for(design, params, simulator)
-    verilog = write_verilog(design.build(params), name, build_dir / f"{name}.v")
+    build_dir = build_dir_for(design, params, simulator, waves)
+    build_dir.mkdir(parents=True, exist_ok=True)
+    component = design.build(params)
     args = list(build_args)
     if simulator == "icarus":
         args.append("-g2005")               # Amaranth emits `always @*` blocks
     elif simulator == "verilator":
         args += ["-Wno-fatal", "-O3"]
-    runner = get_runner(simulator)
-    runner.build(sources=[verilog, *sources], hdl_toplevel=name, build_dir=build_dir,
-                 build_args=args, timescale=TIMESCALE, waves=waves, always=False,
-                 log_file=build_dir / "build.log")
+    # One build at a time per directory (test workers may ask for the same design at once).
+    with open(build_dir / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        verilog = write_verilog(component, name, build_dir / f"{name}.v")
+        built = simulator == "verilator" and _built(build_dir, name, verilog, sources, args,
+                                                    waves)
+        runner = _BuiltVerilator() if built else get_runner(simulator)
+        runner.build(sources=[verilog, *sources], hdl_toplevel=name, build_dir=build_dir,
+                     build_args=args, timescale=TIMESCALE, waves=waves, always=False,
+                     log_file=None if built else build_dir / "build.log")
+        if simulator == "verilator" and not built:
+            _trim(build_dir, name, verilog, sources, args, waves)
     env = {CONFIG_ENV: json.dumps(config or {})}
     env.update(extra_env or {})
     results = build_dir / f"results-{bench_module}.xml"
@@ -98,6 +113,48 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
                           f"{build_dir}" + (f", log {log}" if log else "") + "\n"
                           + _failures(results))
     return Path(results)
+
+
+#: What a Verilator build leaves besides its program: C++ sources, objects, dependency files
+#: and precompiled headers (~180 MB a system), none of which running a bench needs.
+_INTERMEDIATE = {".o", ".a", ".gch", ".d", ".cpp", ".h", ".mk", ".dat"}
+#: What a trimmed Verilator build was made from (its inputs' digest).
+STAMP = "built-from.sha256"
+
+
+class _BuiltVerilator(Verilator):
+    """cocotb's Verilator runner with nothing to do in its build step: the program in the build
+    directory was made from the same inputs (the runner itself always re-runs Verilator and
+    make, which after :func:`_trim` would mean a build from scratch)."""
+
+    def _build_command(self):
+        return []
+
+
+def _inputs(name, verilog, sources, args, waves):
+    """A digest of everything a Verilator build is made from."""
+    h = hashlib.sha256()
+    for path in (verilog, *sources):
+        h.update(Path(path).read_bytes())
+    h.update(json.dumps([name, list(args), bool(waves), list(TIMESCALE), cocotb.__version__,
+                         shutil.which("verilator")]).encode())
+    return h.hexdigest()
+
+
+def _built(build_dir, name, verilog, sources, args, waves):
+    """The program in ``build_dir`` was built from these inputs (cocotb's Verilator runner
+    always rebuilds; with its intermediate files gone, that would be from scratch)."""
+    stamp = build_dir / STAMP
+    return (build_dir / name).exists() and stamp.exists() \
+        and stamp.read_text() == _inputs(name, verilog, sources, args, waves)
+
+
+def _trim(build_dir, name, verilog, sources, args, waves):
+    """Delete a finished Verilator build's intermediate files and stamp what it was made from."""
+    for path in build_dir.iterdir():
+        if path.is_file() and path.suffix in _INTERMEDIATE:
+            path.unlink()
+    (build_dir / STAMP).write_text(_inputs(name, verilog, sources, args, waves))
 
 
 def _failures(results):

@@ -37,16 +37,38 @@ _HARNESS = r"""
 #include <cstdint>
 #include "Vtop.h"
 #include "verilated.h"
+#ifdef EVOHW_TRACE
+#include "verilated_vcd_c.h"
+#endif
 
 struct Harness {
     VerilatedContext* ctx;
     Vtop* top;
     uint64_t cycles;
+#ifdef EVOHW_TRACE
+    VerilatedVcdC* vcd;
+    uint64_t trace_left;            // clocks still to dump before the trace closes itself
+#endif
 };
+
+#ifdef EVOHW_TRACE
+static void trace_close(Harness* h) {
+    if (h->vcd) { h->vcd->close(); delete h->vcd; h->vcd = nullptr; }
+}
+#endif
 
 static inline void cycle(Harness* h) {
     h->top->clk = 1; h->top->eval();
+#ifdef EVOHW_TRACE
+    if (h->vcd) h->vcd->dump(2 * h->cycles + 1);
+#endif
     h->top->clk = 0; h->top->eval();
+#ifdef EVOHW_TRACE
+    if (h->vcd) {
+        h->vcd->dump(2 * h->cycles + 2);
+        if (--h->trace_left == 0) trace_close(h);
+    }
+#endif
     h->cycles++;
 }
 
@@ -54,6 +76,11 @@ extern "C" {
 void* h_new() {
     Harness* h = new Harness;
     h->ctx = new VerilatedContext;
+#ifdef EVOHW_TRACE
+    h->ctx->traceEverOn(true);
+    h->vcd = nullptr;
+    h->trace_left = 0;
+#endif
     h->top = new Vtop{h->ctx};
     h->cycles = 0;
     h->top->clk = 0;
@@ -67,6 +94,9 @@ void* h_new() {
 }
 void h_free(void* p) {
     Harness* h = (Harness*)p;
+#ifdef EVOHW_TRACE
+    trace_close(h);
+#endif
     h->top->final();
     delete h->top; delete h->ctx; delete h;
 }
@@ -95,6 +125,26 @@ uint64_t h_run_until(void* p, int port, uint32_t value, uint64_t max_cycles) {
     while (n < max_cycles && h_get(p, port) != value) { cycle(h); n++; }
     return n;
 }
+#ifdef EVOHW_TRACE
+// Dump every signal of the design to a VCD file for the next max_clocks clocks (or until
+// h_trace_stop); time unit: half a clock.
+int h_trace_start(void* p, const char* path, uint64_t max_clocks) {
+    Harness* h = (Harness*)p;
+    trace_close(h);
+    if (max_clocks == 0) return 0;
+    h->vcd = new VerilatedVcdC;
+    h->top->trace(h->vcd, 99);
+    h->vcd->set_time_unit("10ns");          // half a 50 MHz clock, as the cocotb backend's
+    h->vcd->set_time_resolution("10ns");
+    h->vcd->open(path);
+    if (!h->vcd->isOpen()) { delete h->vcd; h->vcd = nullptr; return -1; }
+    h->trace_left = max_clocks;
+    h->vcd->dump(2 * h->cycles);
+    return 0;
+}
+void h_trace_stop(void* p) { trace_close((Harness*)p); }
+int h_tracing(void* p) { return ((Harness*)p)->vcd != nullptr; }
+#endif
 }
 """
 
@@ -112,10 +162,16 @@ def _ports(component):
 class VerilatedModel:
     """A loaded harness library. Use :func:`build_model` to make one."""
 
-    def __init__(self, library, ports, signature):
+    def __init__(self, library, ports, signature, trace=False):
         #: The design's ``wiring.Signature`` (its ports, as the host's protocol reads them).
         self.signature = signature
+        self.can_trace = trace
         self._lib = ctypes.CDLL(str(library))
+        if trace:
+            self._lib.h_trace_start.argtypes = [ctypes.c_void_p, ctypes.c_char_p,
+                                                ctypes.c_uint64]
+            self._lib.h_trace_stop.argtypes = [ctypes.c_void_p]
+            self._lib.h_tracing.argtypes = [ctypes.c_void_p]
         self._lib.h_new.restype = ctypes.c_void_p
         self._lib.h_free.argtypes = [ctypes.c_void_p]
         self._lib.h_cycles.argtypes = [ctypes.c_void_p]
@@ -169,6 +225,22 @@ class VerilatedModel:
     def tick(self, n=1):
         self._lib.h_tick(self._handle, n)
 
+    def trace_start(self, path, max_clocks):
+        """Dump every signal to the VCD file ``path`` for the next ``max_clocks`` clocks at most
+        (the trace closes itself then) or until :meth:`trace_stop`."""
+        if not self.can_trace:
+            raise RuntimeError("this model was built without tracing (build_model(trace=True))")
+        if self._lib.h_trace_start(self._handle, str(path).encode(), max_clocks) != 0:
+            raise OSError(f"{path}: cannot write the waveform file")
+
+    def trace_stop(self):
+        if self.can_trace:
+            self._lib.h_trace_stop(self._handle)
+
+    @property
+    def tracing(self):
+        return bool(self.can_trace and self._lib.h_tracing(self._handle))
+
     def run_until(self, name, value, max_cycles):
         """Clock until the output ``name`` shows ``value`` (at most ``max_cycles`` clocks);
         returns the cycles taken."""
@@ -189,10 +261,11 @@ def _harness_source(ports):
     return _HARNESS % dict(setters="\n".join(setters), getters="\n".join(getters))
 
 
-def verilate(design, params, *, kind, source, shared, on_build=None):
+def verilate(design, params, *, kind, source, shared, on_build=None, trace=False):
     """Verilate ``design`` (a :class:`hdl.designs.Design` or its name) built with ``params`` and
     link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
-    C++ text, or a function of the component returning it.
+    C++ text, or a function of the component returning it. ``trace`` builds in Verilator's VCD
+    tracing (``EVOHW_TRACE`` is defined for the C++ code): a separate, slower build.
 
     One build directory per design, parameters and ``kind`` under ``build/verilated/``; rebuilt
     only when the Verilog, the source or the commands change. Returns ``(output path,
@@ -201,16 +274,18 @@ def verilate(design, params, *, kind, source, shared, on_build=None):
     root = setup_verilator()
     design = get_design(design) if isinstance(design, str) else design
     name = design.name
+    kind = f"{kind}-trace" if trace else kind
     build = BUILD_DIR / "verilated" / f"{name}-{kind}-{design.digest(params)}"
     build.mkdir(parents=True, exist_ok=True)
     # One build at a time per directory: test workers and a run's child process may ask for
     # the same model at once, and a build deletes its objects when it is done.
     with open(build / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        return _verilate_locked(design, params, build, kind, source, shared, root, on_build)
+        return _verilate_locked(design, params, build, kind, source, shared, root, on_build,
+                                trace)
 
 
-def _verilate_locked(design, params, build, kind, source, shared, root, on_build):
+def _verilate_locked(design, params, build, kind, source, shared, root, on_build, trace):
     name = design.name
     component = design.build(params)
     verilog = write_verilog(component, name, build / f"{name}.v")
@@ -224,8 +299,10 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
     verilate_cmd = [str(root / "bin" / "verilator"), "--cc", "--build", "-j", "2", "-O3",
                     "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
                     "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
+                    *(["--trace"] if trace else []),
                     "-CFLAGS", "-fPIC -O3 --std=c++20", str(verilog)]
-    link = ["c++", *(["-shared"] if shared else []), "-fPIC", "-O3", "--std=c++20", f"-I{obj}",
+    link = ["c++", *(["-shared"] if shared else []), *(["-DEVOHW_TRACE"] if trace else []),
+            "-fPIC", "-O3", "--std=c++20", f"-I{obj}",
             f"-I{root / 'include'}", f"-I{root / 'include' / 'vltstd'}", str(harness),
             "-Wl,--whole-archive", str(obj / "libVtop.a"), str(obj / "libverilated.a"),
             "-Wl,--no-whole-archive", "-pthread", "-o", str(output)]
@@ -247,12 +324,14 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
     return output, component
 
 
-def build_model(design, params=None, on_build=None):
+def build_model(design, params=None, on_build=None, trace=False):
     """Verilate ``design`` built with ``params`` into the ctypes harness library and load it
-    (see :func:`verilate`; ``on_build`` hears of a build starting and its seconds)."""
+    (see :func:`verilate`; ``on_build`` hears of a build starting and its seconds). With
+    ``trace`` the model can dump its signals (:meth:`VerilatedModel.trace_start`)."""
     library, component = verilate(design, params, kind="harness", shared=True,
-                                  source=lambda c: _harness_source(_ports(c)), on_build=on_build)
-    return VerilatedModel(library, _ports(component), component.signature)
+                                  source=lambda c: _harness_source(_ports(c)), on_build=on_build,
+                                  trace=trace)
+    return VerilatedModel(library, _ports(component), component.signature, trace=trace)
 
 
 def _run(cmd, log, append=False):
