@@ -37,6 +37,8 @@ COMMANDS = {
     "lut": ("host.commands.lut",
             "evolve lookup-table controllers (pendulum, beam) with the software GA"),
     "plot": ("host.commands.plot", "redraw a run directory's plots; --csv exports its log"),
+    "clean": ("host.commands.clean", "prune the simulator builds under build/ that are no "
+                                     "longer needed"),
     "view": ("host.commands.view",
              "a run directory as a local web page (live while it runs), HTML file or GIF"),
 }

@@ -1,5 +1,6 @@
 """`evohw evolve`: one evolution of a thesis system on a chosen engine, recorded in a run dir."""
 
+import argparse
 import json
 from pathlib import Path
 
@@ -7,10 +8,11 @@ from rich.console import Console
 
 from host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
 from host.engines import ENGINES, make_engine
+from host.evolution import WavesWindow
 from host.evolve import create_run, evolve, finished_summary, open_run
 from host.interrupts import INTERRUPTED_EXIT, stop_requests
 from host.progress import EvolutionProgress
-from host.runs import LOG, REPLAY
+from host.runs import LOG, REPLAY, WAVES
 from params.systems import CH8_PULSE_MS, CH9_CONTROLLERS, system_spec
 from sim.toolchain.simulators import SIMULATORS, have_simulator
 
@@ -60,11 +62,33 @@ def add_arguments(parser):
                              "docs/viewer.md); it stays up after the run until Ctrl-C")
     parser.add_argument("--view-port", type=int, default=0, metavar="PORT",
                         help="port of --view (default: a free one)")
+    parser.add_argument("--waves", action="store_true",
+                        help="rtl, verilator: write the signals of the --waves-window "
+                             "generations to waves.vcd in the run directory (verilator: every "
+                             "signal of the design; rtl: the system's ports)")
+    parser.add_argument("--waves-window", type=_window, metavar="FIRST:LAST",
+                        help="generations to dump with --waves (default 0:0, generation 0)")
+    parser.add_argument("--waves-max-clocks", type=positive, metavar="N",
+                        help="stop the dump after N clocks in all (default 200,000)")
+
+
+def _window(text):
+    """``FIRST:LAST`` (or one generation ``G``) as a pair of generations."""
+    try:
+        first, _, last = text.partition(":")
+        first, last = int(first), int(last or first)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected FIRST:LAST generations, got {text!r}") \
+            from None
+    if not 0 <= first <= last:
+        raise argparse.ArgumentTypeError(f"needs 0 <= FIRST <= LAST, got {text!r}")
+    return first, last
 
 
 #: Options that describe a new run: with --resume the run's own are used, so none may be given.
 _NEW_RUN_OPTIONS = ("system", "engine", "seed", "generations", "target_ms", "vfpga", "pulse_ms",
-                    "simulator", "out", "no_replay", "checkpoint_every")
+                    "simulator", "out", "no_replay", "checkpoint_every", "waves", "waves_window",
+                    "waves_max_clocks")
 
 _NEW_RUN_OPTIONS += ("controller",)
 
@@ -101,6 +125,11 @@ def check_options(args):
     if args.simulator is not None and args.engine != "rtl":
         raise ValueError(f"--simulator chooses the simulator of --engine rtl, not of "
                          f"--engine {args.engine}")
+    if (args.waves_window is not None or args.waves_max_clocks is not None) and not args.waves:
+        raise ValueError("--waves-window and --waves-max-clocks shape --waves; give --waves too")
+    if args.waves and args.engine not in ("rtl", "verilator"):
+        raise ValueError(f"--waves applies to --engine rtl and verilator (the engines with "
+                         f"signals), not to --engine {args.engine}")
     if args.checkpoint_every is not None and args.engine != "fast":
         raise ValueError(f"--checkpoint-every applies to --engine fast, not to --engine "
                          f"{args.engine}")
@@ -144,6 +173,10 @@ def run(args):
         generations, replay = args.generations, not args.no_replay
         record = create_run(spec, seed, engine, generations=generations, replay=replay,
                             out=args.out)
+        if args.waves:
+            first, last = args.waves_window or (0, 0)
+            engine.waves = WavesWindow(record.path(WAVES), first, last,
+                                       args.waves_max_clocks or 200_000)
     console = Console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {record.dir}")
     engine.on_note = console.print
