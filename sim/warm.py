@@ -10,8 +10,10 @@ import time
 import numpy as np
 
 from params.systems import SYSTEMS
+from params.vfpga import get_architecture
 from sim.beam.fast import table_fitness, table_trace
 from sim.engine.evolution import FastEngine
+from sim.vfpga.fast import equivalent_table
 
 __all__ = ["warm_kernels", "main"]
 
@@ -25,6 +27,8 @@ def warm_kernels():
     spec = SYSTEMS["ch9"]
     table_fitness(spec.beam, np.zeros((19, 10, 3), np.uint8))
     table_trace(spec.beam, np.zeros((19, 10, 3), np.uint8))
+    for arch in ("reducing", "fixed"):          # a run's table, for its replay and records
+        equivalent_table(arch, np.zeros(get_architecture(arch).length, np.uint8))
     return time.perf_counter() - t0
 
 

@@ -25,6 +25,8 @@ BENCHMARKS = {
                                     "controller (evohw vfpga faults)"),
     "view": ("host.bench.view", "evohw view: a 5-million-generation log's page, ready in "
                                 "a browser"),
+    "coldstart": ("host.bench.coldstart", "a new user's first fast run on a fresh clone, "
+                                          "after make setup's warm-up"),
 }
 
 
