@@ -2,9 +2,10 @@
 
 Everything a beam simulation needs that is not state lives here, once: the fixed constants of the
 thesis' integer equations (docs/beam.md, Integer model), the sensor discretisation (Sensors), the
-motor's pulse periods (Pulse periods) and the values calibrated to the thesis' free-roll table
-(Calibration). The calibrated numbers are produced by ``python -m sim.beam.calibrate`` and
-committed below; ``tests/test_calibration.py`` checks that the script still reproduces them.
+motor's pulse periods (Pulse periods) and the values calibrated to the thesis' Tables 9-3 (free
+roll) and 9-4 (motor driven; Calibration). The calibrated numbers are produced by
+``python -m sim.beam.calibrate`` and committed below; ``tests/test_calibration.py`` checks that
+the script still reproduces them.
 """
 
 from dataclasses import asdict, dataclass, field, replace
@@ -13,8 +14,8 @@ from params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS
 
 __all__ = [
     "EQ", "PULSE_STEP", "STEPS", "step_for_pulse", "BeamParams", "CALIBRATED_START_X",
-    "CALIBRATED_BALL_EDGES", "CALIBRATED_SPEED_EDGES", "BEAM_EDGES", "CALIBRATED_STOP_LEFT",
-    "CALIBRATED_STOP_RIGHT",
+    "CALIBRATED_BALL_EDGES", "CALIBRATED_SPEED_EDGES", "CALIBRATED_BEAM_EDGES", "BEAM_EDGES",
+    "CALIBRATED_STOP_LEFT", "CALIBRATED_STOP_RIGHT",
     "reachable_bounds",
 ]
 
@@ -57,19 +58,23 @@ def step_for_pulse(pulse_ms, choices=tuple(PULSE_STEP)):
     return PULSE_STEP[pulse_ms]
 
 
-# --- Calibrated to thesis Table 9-3 by `python -m sim.beam.calibrate` (do not edit by hand) ----
+# --- Calibrated to thesis Tables 9-3 and 9-4 by `python -m sim.beam.calibrate` (do not edit by
+# hand; docs/beam.md, Calibration) ----------------------------------------------------------------
 CALIBRATED_START_X = -191_520
 CALIBRATED_BALL_EDGES = (
     -185_000, -165_000, -140_000, -118_000, -97_500, -72_000, -51_500, -31_000, -11_000,
     20_000, 40_000, 61_000, 81_000, 107_000, 127_000, 148_000, 173_000, 194_000,
 )
-CALIBRATED_SPEED_EDGES = (-44_799, 44_800)
-CALIBRATED_STOP_LEFT = -195_000
-CALIBRATED_STOP_RIGHT = 195_000
+CALIBRATED_SPEED_EDGES = (-6_200, 44_800)
+CALIBRATED_BEAM_EDGES = (
+    -719_000, -519_000, -319_000, -119_000, 81_000, 281_000, 481_000, 681_000, 881_000,
+)
+CALIBRATED_STOP_LEFT = -194_400
+CALIBRATED_STOP_RIGHT = 209_000
 # -------------------------------------------------------------------------------------------------
 
-#: Beam-bin edges: 200,000 apart, with the top two at 880,000 and 680,000 (docs/beam.md, Sensors).
-BEAM_EDGES = tuple(880_000 - 200_000 * k for k in reversed(range(BEAM_BINS - 1)))
+#: Beam-bin edges: 200,000 apart, the top two at 881,000 and 681,000 (docs/beam.md, Sensors).
+BEAM_EDGES = CALIBRATED_BEAM_EDGES
 
 
 def _check_edges(name, edges, count):

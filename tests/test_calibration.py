@@ -1,26 +1,74 @@
-"""Calibration: the committed constants are what the fit produces, and they fit Table 9-3."""
+"""Calibration: the committed constants are what the fit produces, and they fit thesis Tables 9-3
+and 9-4."""
 
 import pytest
 
 from params.beam import BeamParams
-from sim.beam.calibrate import calibrate, residual_table, roundest_in
+from params.thesis import TABLE_9_3, TABLE_9_4
+from sim.beam.calibrate import (
+    calibrate,
+    main,
+    residual_table,
+    roundest_in,
+    table_9_4_rows,
+    trace_events,
+)
+from sim.beam.model import BeamModel
 
 
 def test_the_fit_reproduces_the_committed_constants():
     assert calibrate().params() == BeamParams()
 
 
-def test_every_row_is_within_15_ms_and_the_free_edges_are_exact():
+def test_calibrate_check_accepts_the_committed_constants(capsys):
+    assert main(["--check"]) == 0
+    out = capsys.readouterr().out
+    assert "Table 9-3" in out and "Table 9-4" in out
+
+
+def test_every_table_9_3_row_is_within_6_ms_and_the_free_edges_are_exact():
     rows = residual_table()
+    assert len(rows) == len(TABLE_9_3)
     assert all(got is not None for *_, got, _ in rows)
-    assert max(abs(res) for *_, res in rows) <= 15
+    assert max(abs(res) for *_, res in rows) <= 6
     # Only the three rows crossing the published edges can miss (the start x is shared by them).
     assert [ball for ball, _, _, _, _, res in rows if res] == [1, 2, 3]
 
 
-def test_speed_bins_are_symmetric():
+def test_motor_held_at_0_shows_exactly_the_table_9_4_events():
+    # Beam 9->8 at 16 ms, speed leaves the slow bin at 157 ms, beam 8->7 at 176 ms, the left
+    # end-stop at 264 ms, the ball in bin 0 throughout; nothing else changes.
+    assert trace_events(motor=0) == [
+        (0, 1, 9, 0), (0, 1, 8, 16), (0, 0, 8, 157), (0, 0, 7, 176), (None, None, None, 264)]
+    assert trace_events(motor=0) == [tuple(e[1:]) for e in TABLE_9_4 if e[0] == 0]
+
+
+def test_the_free_roll_hits_the_right_end_stop_11_ms_after_bin_18():
+    events = trace_events(motor=1)
+    assert events[-2:] == [(18, 2, 9, 1085), (None, None, None, 1096)]
+    model = BeamModel()
+    while not model.done:
+        model.step(1)
+    assert model.fitness == 1096 and model.state.x > BeamParams().stop_right
+
+
+def test_the_table_9_4_comparison_has_no_difference():
+    rows = table_9_4_rows()
+    assert len(rows) == len(TABLE_9_4)
+    assert [diff for *_, diff in rows] == [0] * len(TABLE_9_4)
+
+
+def test_the_beam_edges_depend_only_on_b():
+    # Driving left, b = 900,000 - 1250 t: the beam bin turns 9->8 after 16 steps, 8->7 after 176.
+    p = BeamParams()
+    assert p.beam_edges[-1] - p.beam_edges[-2] == 200_000
+    for t, bins in ((15, 9), (16, 8), (175, 8), (176, 7)):
+        assert sum(900_000 - 1250 * t >= e for e in p.beam_edges) == bins, t
+
+
+def test_the_speed_edges_are_independent_and_slow_contains_rest():
     lo, hi = BeamParams().speed_edges
-    assert lo == 1 - hi            # slow means |v| < hi in both directions
+    assert lo < 0 < hi and lo != 1 - hi
 
 
 @pytest.mark.parametrize("lo,hi,expected", [

@@ -67,7 +67,8 @@ def test_generations_mean_mutate_and_evaluate_generations_after_generation_0(
     summaries = {}
     for engine in ("fast", "model"):
         out = tmp_path / engine
-        assert main(["evolve", "--engine", engine, "--system", system, "--seed", "4",
+        # seed 5 reaches neither system's target within 150 generations
+        assert main(["evolve", "--engine", engine, "--system", system, "--seed", "5",
                      "--generations", "150", "--out", str(out), "--no-replay", "--json"]) == 0
         summaries[engine] = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
         log = RunRecord.open(out).read_log()

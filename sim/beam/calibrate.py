@@ -1,19 +1,35 @@
-"""Fit the unpublished beam constants to the thesis' free-roll table (Table 9-3).
+"""Fit the unpublished beam constants to the thesis' Tables 9-3 and 9-4 together.
 
-Run ``python -m sim.beam.calibrate`` to print the fitted constants (in the form committed in
-:mod:`params.beam`) and the residual table. The fit is deterministic:
+Run ``python -m sim.beam.calibrate`` (``make calibrate``) to print the fitted constants (in the
+form committed in :mod:`params.beam`) and both tables, thesis ms against evohw ms. Table 9-3 is
+the free roll from reset (motor held at 1, the beam still at +limit); Table 9-4 is the trace
+with the motor driven (:data:`params.thesis.TABLE_9_4`): held at 0 (the beam falls ``step``
+per ms) the beam bin turns 9->8 at 16 ms and 8->7 at 176 ms, the ball's speed leaves the slow
+bin at 157 ms and the ball hits the left end-stop at 264 ms; held at 1 it hits the right
+end-stop at 1096 ms. The fit is deterministic:
 
 1. **Start x.** Only three ball-bin edges are published (-185,000, -165,000, -140,000), so the
-   start position is the one free parameter for the three rows that cross them (229, 445 and
-   581 ms). Every integer start x left of -185,000 is simulated (free roll: motor held towards
-   +limit, which keeps the beam still at +900,000) and the one with the smallest worst residual
-   on those rows wins (ties: smallest sum of squares, then the "roundest" number).
-2. **Remaining ball edges, speed threshold.** With the trajectory fixed, each remaining row
-   constrains its edge to an interval (value after t-1 steps, value after t steps]; we take the
-   roundest number in it, so those rows are reproduced exactly. The speed bins are symmetric:
-   edges (1 - T, T), so "stopped or slow" is |v| < T.
-3. **End-stops.** The left end-stop is the roundest x that a ball driven left from reset reaches
-   between 250 and 300 ms (the thesis: "roughly 250-300 ms"); the right one is its mirror image.
+   start position is the one free parameter for the three Table 9-3 rows that cross them (229,
+   445 and 581 ms). Every integer start x from -200,000 to -185,001 is simulated (free roll:
+   motor held towards +limit, which keeps the beam still at +900,000) and the one with the
+   smallest worst residual on those rows wins (ties: smallest sum of squares, then the
+   "roundest" number).
+2. **Remaining ball edges, upper speed edge** (Table 9-3). With the trajectory fixed, each
+   remaining row at t ms constrains its edge to the interval (value after t-1 steps, value after
+   t steps]; the roundest number in it is taken, so those rows are reproduced exactly. The upper
+   speed edge comes the same way from the row at 184 ms.
+3. **Beam edges, lower speed edge, left end-stop** (Table 9-4, motor 0). The top two beam
+   edges come from the beam's crossings at 16 and 176 ms (b depends on nothing else); the other
+   edges continue at their spacing. The lower speed edge comes from the speed's crossing at 157
+   ms, the left end-stop from the hit at 264 ms (x falls there): each the roundest number in the
+   interval its event allows. The two speed edges are independent: "slow" is not symmetric.
+4. **Right end-stop** (Table 9-4, motor 1): the roundest x that the free roll passes at 1096 ms.
+
+The fit then checks that the motor-0 trace shows exactly Table 9-4's events (the ball in bin 0
+throughout) and that the free roll ends at 1096 ms, after Table 9-3's last row.
+
+"Roundest" is the number divisible by the largest step of the 1-2-5 series (1, 2, 5, 10, 20, 50,
+...); ties go to the number nearest the middle of the interval.
 """
 
 import argparse
@@ -22,11 +38,12 @@ import sys
 import numpy as np
 
 from params.beam import BeamParams
-from params.thesis import TABLE_9_3
+from params.thesis import TABLE_9_3, TABLE_9_4
 from sim.beam.fast import BeamBatch
 from sim.beam.model import BeamModel, freeroll_rows
 
-__all__ = ["Calibration", "calibrate", "residual_table", "roundest_in"]
+__all__ = ["Calibration", "calibrate", "residual_table", "trace_events", "table_9_4_rows",
+           "roundest_in"]
 
 _FIXED_EDGES = (-185_000, -165_000, -140_000)
 _UNCONSTRAINED = dict(stop_left=-2**23, stop_right=2**23)   # no end-stop during the fit
@@ -83,29 +100,42 @@ def _first_at_or_above(trace, edge):
 class Calibration:
     """Result of :func:`calibrate`: the fitted constants and the rows they reproduce."""
 
-    def __init__(self, start_x, ball_edges, speed_edges, stop_left, stop_right):
+    def __init__(self, start_x, ball_edges, speed_edges, beam_edges, stop_left, stop_right):
         self.start_x = start_x
         self.ball_edges = tuple(ball_edges)
         self.speed_edges = tuple(speed_edges)
+        self.beam_edges = tuple(beam_edges)
         self.stop_left = stop_left
         self.stop_right = stop_right
 
     def params(self, **overrides):
         return BeamParams(start_x=self.start_x, ball_edges=self.ball_edges,
-                          speed_edges=self.speed_edges, stop_left=self.stop_left,
-                          stop_right=self.stop_right, **overrides)
+                          speed_edges=self.speed_edges, beam_edges=self.beam_edges,
+                          stop_left=self.stop_left, stop_right=self.stop_right, **overrides)
 
     def as_source(self):
-        """The constants as they are committed in sim/beam_params.py."""
+        """The constants as they are committed in params/beam.py."""
         def num(n):
             return f"{n:_}"
-        edges = ", ".join(num(e) for e in self.ball_edges)
+
+        def tup(values):
+            return "(" + ", ".join(num(e) for e in values) + ")"
         return (f"CALIBRATED_START_X = {num(self.start_x)}\n"
-                f"CALIBRATED_BALL_EDGES = ({edges})\n"
-                f"CALIBRATED_SPEED_EDGES = ({num(self.speed_edges[0])}, "
-                f"{num(self.speed_edges[1])})\n"
+                f"CALIBRATED_BALL_EDGES = {tup(self.ball_edges)}\n"
+                f"CALIBRATED_SPEED_EDGES = {tup(self.speed_edges)}\n"
+                f"CALIBRATED_BEAM_EDGES = {tup(self.beam_edges)}\n"
                 f"CALIBRATED_STOP_LEFT = {num(self.stop_left)}\n"
                 f"CALIBRATED_STOP_RIGHT = {num(self.stop_right)}\n")
+
+
+def _table_9_4(motor):
+    """Table 9-4's events with the motor held at ``motor``: (ball, speed, beam, ms) rows, the
+    bins None for the end-stop."""
+    return [tuple(e[1:]) for e in TABLE_9_4 if e[0] == motor]
+
+
+def _event_ms(motor, bins):
+    return next(ms for ball, speed, beam, ms in _table_9_4(motor) if (ball, speed, beam) == bins)
 
 
 def calibrate():
@@ -126,7 +156,8 @@ def calibrate():
                    key=lambda i: (squares[i], -_roundness(int(candidates[i]))))
     start_x = int(candidates[order[0]])
 
-    # 2. the free edges and the speed threshold, from the chosen trajectory.
+    # 2. Table 9-3: the free ball edges and the upper speed edge, from the chosen free roll.
+    #    A rising value enters the bin above edge e at t: x[t - 1] < e <= x[t].
     tr = _free_roll_traces([start_x])
     x, v = tr["x"][0], tr["v"][0]
     ball_edges = list(_FIXED_EDGES)
@@ -134,19 +165,47 @@ def calibrate():
         t = table[(ball, 2, 9)]
         ball_edges.append(roundest_in(int(x[t - 1]), int(x[t])))
     t = table[(0, 2, 9)]
-    threshold = roundest_in(int(v[t - 1]), int(v[t]))
-    speed_edges = (1 - threshold, threshold)
+    speed_hi = roundest_in(int(v[t - 1]), int(v[t]))
 
-    # 3. end-stops: drive left from reset; the roundest x crossed between 250 and 300 ms.
-    left = _free_roll_traces([start_x], horizon=300, motor=0)["x"][0]
-    # x falls monotonically here; a stop s is hit at the first t with x[t] < s.
-    stop_left = -roundest_in(-int(left[250]), -int(left[300]))
-    stop_right = -stop_left
-    cal = Calibration(start_x, ball_edges, speed_edges, stop_left, stop_right)
-    last_ms = max(ms for *_, ms in TABLE_9_3)
-    if int(x[last_ms]) > stop_right:
-        raise RuntimeError("right end-stop would end the free roll before the last table row")
+    # 3. Table 9-4, motor 0. A falling value leaves the bin above edge e at t: x[t] < e <= x[t-1].
+    left = _free_roll_traces([start_x], horizon=400, motor=0)
+    xl, vl, bl = left["x"][0], left["v"][0], left["b"][0]
+    t9, t8 = _event_ms(0, (0, 1, 8)), _event_ms(0, (0, 0, 7))
+    top = roundest_in(int(bl[t9]), int(bl[t9 - 1]))
+    spacing = top - roundest_in(int(bl[t8]), int(bl[t8 - 1]))
+    beam_edges = [top - spacing * k for k in reversed(range(9))]
+    t = _event_ms(0, (0, 0, 8))
+    speed_lo = roundest_in(int(vl[t]), int(vl[t - 1]))
+    t = _event_ms(0, (None, None, None))
+    stop_left = roundest_in(int(xl[t]), int(xl[t - 1]))
+
+    # 4. Table 9-4, motor 1: the right end-stop is passed at t: x[t - 1] <= stop < x[t].
+    t = _event_ms(1, (None, None, None))
+    stop_right = roundest_in(int(x[t - 1]) - 1, int(x[t]) - 1)
+
+    cal = Calibration(start_x, ball_edges, (speed_lo, speed_hi), beam_edges, stop_left,
+                      stop_right)
+    params = cal.params()
+    if trace_events(params, 0) != _table_9_4(0):
+        raise RuntimeError(f"the fit misses Table 9-4 (motor 0): {trace_events(params, 0)}")
+    if not set(_table_9_4(1)) <= set(trace_events(params, 1)):
+        raise RuntimeError("the fit misses Table 9-4 (motor 1)")
     return cal
+
+
+def trace_events(params=None, motor=1):
+    """The discretised trace from reset with the motor held at ``motor``, as (ball, speed, beam,
+    ms) rows (:func:`sim.beam.model.freeroll_rows`), followed by (None, None, None, ms) when
+    the ball passes an end-stop at ms."""
+    params = BeamParams.ensure(params)
+    rows = freeroll_rows(params, motor=motor)
+    events = [(r["ball"], r["speed"], r["beam"], r["ms"]) for r in rows]
+    model = BeamModel(params)
+    while not model.done:
+        model.step(motor)
+    if model.finished:
+        events.append((None, None, None, model.fitness))
+    return events
 
 
 def residual_table(params=None):
@@ -162,11 +221,41 @@ def residual_table(params=None):
     return rows
 
 
-def _hit_time_left(params):
-    model = BeamModel(params)
-    while not model.done:
-        model.step(0)
-    return model.fitness
+def _describe(motor, bins, before):
+    if bins == (None, None, None):
+        return "left end-stop" if motor == 0 else "right end-stop"
+    if before is None:
+        return "reset: ball {}, speed {}, beam {}".format(*bins)
+    names = ("ball", "speed", "beam")
+    changes = [f"{n} {a}→{b}" for n, a, b in zip(names, before, bins) if a != b]
+    return ", ".join(changes)
+
+
+def table_9_4_rows(params=None):
+    """Rows of (motor, event, thesis ms, our ms, difference) for every event of Table 9-4.
+
+    ``our ms`` is the time the trace with the motor held shows that event (None if never).
+    """
+    rows = []
+    for motor in (0, 1):
+        ours = {tuple(e[:3]): e[3] for e in trace_events(params, motor)}
+        thesis = _table_9_4(motor)
+        full = [tuple(e[:3]) for e in trace_events(params, motor)]
+        for ball, speed, beam, ms in thesis:
+            bins = (ball, speed, beam)
+            k = full.index(bins) if bins in full else -1
+            before = full[k - 1] if k > 0 and bins != (None, None, None) else None
+            if bins == (18, 2, 9):
+                name = "ball 17→18 (Table 9-3's last row)"
+            else:
+                name = _describe(motor, bins, before)
+            got = ours.get(bins)
+            rows.append((motor, name, ms, got, None if got is None else got - ms))
+    return rows
+
+
+def _signed(n):
+    return "–" if n is None else "0" if n == 0 else f"{n:+d}"
 
 
 def main(argv=None):
@@ -176,19 +265,25 @@ def main(argv=None):
                         help="exit non-zero unless the committed constants equal the fit")
     args = parser.parse_args(argv)
     cal = calibrate()
-    print("# fitted constants (sim/beam_params.py)")
+    params = cal.params()
+    print("# fitted constants (params/beam.py)")
     print(cal.as_source())
-    print("| ball | speed | beam | thesis ms | ours ms | residual |")
+    print("Table 9-3: free roll from reset, motor held at 1 (the beam still at +limit)\n")
+    print("| ball | speed | beam | thesis ms | evohw ms | difference |")
     print("|---|---|---|---|---|---|")
     worst = 0
-    for ball, speed, beam, ms, got, res in residual_table(cal.params()):
-        print(f"| {ball} | {speed} | {beam} | {ms} | {got} | {res:+d} |")
+    for ball, speed, beam, ms, got, res in residual_table(params):
+        print(f"| {ball} | {speed} | {beam} | {ms} | {got} | {_signed(res)} |")
         worst = max(worst, abs(res))
-    print(f"\nworst residual: {worst} ms; ball driven left from reset hits the left end-stop "
-          f"after {_hit_time_left(cal.params())} ms")
+    print(f"\nworst difference: {worst} ms\n")
+    print("Table 9-4: from reset with the motor held (0: the beam falls, 1: the free roll)\n")
+    print("| motor | event | thesis ms | evohw ms | difference |")
+    print("|---|---|---|---|---|")
+    for motor, name, ms, got, res in table_9_4_rows(params):
+        print(f"| {motor} | {name} | {ms} | {got} | {_signed(res)} |")
     if args.check:
         committed = BeamParams()
-        if cal.params() != committed:
+        if params != committed:
             print("committed constants differ from the fit", file=sys.stderr)
             return 1
     return 0
