@@ -257,14 +257,16 @@ def make_sweep(variants, seeds, defaults=None):
     return Sweep(made, parse_seeds(seeds))
 
 
-def sweep_from_manifest(out):
-    """The sweep recorded in ``OUT/manifest.json`` (to go on with it as it was)."""
+def sweep_from_manifest(out, seeds=None):
+    """The sweep recorded in ``OUT/manifest.json``, to go on with it as it was, or with other
+    ``seeds`` (e.g. more of them)."""
     manifest = _read_manifest(Path(out))
     if manifest is None:
         raise ValueError(f"{out}: no sweep here ({MANIFEST} missing)")
     config = manifest["config"]
     return make_sweep({n: dict(runner=v["runner"], **v["options"])
-                       for n, v in config["variants"].items()}, config["seeds"])
+                       for n, v in config["variants"].items()},
+                      config["seeds"] if seeds is None else seeds)
 
 
 # -- the manifest and the result files ------------------------------------------------------
@@ -342,9 +344,10 @@ def _differences(before, variant):
                      f"now" for k in keys)
 
 
-def _begin(out, sweep, session):
+def _begin(out, sweep, session, check_results):
     """Check ``sweep`` against the sweep recorded in ``out`` (refusing a variant whose options
-    changed), merge it in and record the session; returns the manifest."""
+    changed), then ``check_results()``, then merge the sweep in and record the session; returns
+    the manifest."""
     manifest = _read_manifest(out)
     if manifest is None:
         manifest = dict(format=_FORMAT, created=_now(),
@@ -358,6 +361,7 @@ def _begin(out, sweep, session):
                 f"(config hash {before.get('config_hash')} there, {variant.hash} now: "
                 f"{_differences(before, variant)}); use another --out, or another variant "
                 f"name")
+    check_results()
     config["variants"].update({n: v.to_dict() for n, v in sweep.variants.items()})
     config["seeds"] = sorted(set(config["seeds"]) | set(sweep.seeds))
     manifest["sessions"].append(session)
@@ -478,16 +482,19 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     versions, git = provenance()
     session = dict(started=_now(), finished=None, backend=backend, jobs=jobs, address=address,
                    runs=sweep.runs, versions=versions, git=git)
-    out.mkdir(parents=True, exist_ok=True)
-    manifest = _begin(out, sweep, session)
     todo = []
-    for name, variant in sweep.variants.items():
-        for seed in sweep.seeds:
-            path = result_path(out, name, seed)
-            if path.exists():
-                _load_result(path, name, seed, variant.hash)
-            else:
-                todo.append((variant, seed))
+
+    def check_results():
+        for name, variant in sweep.variants.items():
+            for seed in sweep.seeds:
+                path = result_path(out, name, seed)
+                if path.exists():
+                    _load_result(path, name, seed, variant.hash)
+                else:
+                    todo.append((variant, seed))
+
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = _begin(out, sweep, session, check_results)
     kept = sweep.runs - len(todo)
     stop_file = (out / STOP_FILE).resolve()
     stop_file.unlink(missing_ok=True)
@@ -499,6 +506,8 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
             pool = _make_pool(backend, jobs, address, warm_items)
             try:
                 session.update(workers=pool.workers, startup_s=round(pool.startup_s, 2))
+                if hasattr(pool, "cluster_s"):
+                    session["cluster_s"] = round(pool.cluster_s, 2)
                 progress = CountProgress(console, f"sweep {out.name}", sweep.runs, kept)
                 with progress:
                     futures = {pool.submit(run_task, v.runner, v.options, seed,

@@ -52,6 +52,7 @@ class DaskPool:
             except OSError as exc:
                 raise ValueError(f"--address {address}: cannot reach the dask scheduler "
                                  f"({exc})") from None
+        self.cluster_s = time.perf_counter() - t0
         try:
             self.client.register_plugin(WarmPlugin(warm_items), name="evohw-sweep-warm")
             self.workers = len(self.client.nthreads())

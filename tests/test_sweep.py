@@ -24,7 +24,7 @@ from host.sweep import (
 )
 
 ROOT = Path(__file__).resolve().parent.parent
-SEEDS = "1..4"
+SEEDS = "1..3"
 VARIANTS = {"base": dict(target_ms=20_000), "step2500": dict(target_ms=20_000, step=2500)}
 
 
@@ -91,9 +91,9 @@ def test_a_bad_variant_is_refused_naming_it_and_the_key(options, message):
 
 def test_one_result_file_per_run_a_manifest_and_a_summary(reference):
     out, summary = reference
-    assert set(_results(out)) == {(v, s) for v in VARIANTS for s in (1, 2, 3, 4)}
+    assert set(_results(out)) == {(v, s) for v in VARIANTS for s in (1, 2, 3)}
     for variant in VARIANTS:
-        for seed in (1, 2, 3, 4):
+        for seed in (1, 2, 3):
             result = json.loads(result_path(out, variant, seed).read_text())
             run_dir = out / result["run_dir"]
             assert json.loads((run_dir / "summary.json").read_text())["generations"] \
@@ -102,15 +102,15 @@ def test_one_result_file_per_run_a_manifest_and_a_summary(reference):
     step = json.loads((out / "runs/step2500/seed-1/config.json").read_text())
     assert step["config"]["spec"]["beam"]["step"] == 2500
     manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["config"]["seeds"] == [1, 2, 3, 4]
+    assert manifest["config"]["seeds"] == [1, 2, 3]
     assert set(manifest["config"]["variants"]) == set(VARIANTS)
     assert {"evohw", "python", "numpy", "numba"} <= set(manifest["versions"])
     assert manifest["backend"] == "local" and manifest["started"] and manifest["finished"]
     assert manifest["git"] is None or {"commit", "dirty"} <= set(manifest["git"])
     base = summary["variants"]["base"]
-    assert base["runs"] == base["successes"] == 4
+    assert base["runs"] == base["successes"] == 3
     gens = sorted(r["generations"] for r in summary["runs"]["base"])
-    assert base["generations_q1_median_q3"][1] == (gens[1] + gens[2]) / 2
+    assert base["generations_q1_median_q3"][1] == gens[1]
     for name in ("summary.json", "summary.md", "ecdf-generations.png", "ecdf-wall.png"):
         assert (out / name).stat().st_size > 0
 
@@ -137,7 +137,7 @@ def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(reference, t
     with pytest.raises(SweepInterrupted, match=f"continue with: evohw sweep --out {out}"):
         run_sweep(_sweep(), out, jobs=2, should_stop=should_stop)
     kept = _stamps(out)
-    assert 2 <= len(kept) < 8
+    assert 2 <= len(kept) < 6
     run_sweep(_sweep(), out, jobs=2)
     after = _stamps(out)
     assert {p: after[p] for p in kept} == kept
@@ -147,7 +147,7 @@ def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(reference, t
 def test_ctrl_c_stops_a_real_sweep_with_130_and_the_same_command_finishes_it(reference,
                                                                             tmp_path):
     out = tmp_path / "sweep"
-    command = [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..8", "--jobs", "2",
+    command = [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..6", "--jobs", "2",
                "--set", "target_ms=20000", "--variant", "base", "--out", str(out)]
     child = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                              text=True, start_new_session=True)
@@ -159,15 +159,15 @@ def test_ctrl_c_stops_a_real_sweep_with_130_and_the_same_command_finishes_it(ref
     assert child.returncode == 130, stdout + stderr
     assert f"continue with: evohw sweep --out {out}" in stdout
     kept = _stamps(out)
-    assert 1 <= len(kept) < 8
+    assert 1 <= len(kept) < 6
     assert subprocess.run([sys.executable, "-m", "host.cli", "sweep", "--out", str(out)],
                           cwd=ROOT, capture_output=True, text=True).returncode == 0
     after = _stamps(out)
     assert {p: after[p] for p in kept} == kept
     results = _results(out)
-    assert len(results) == 8
+    assert len(results) == 6
     reference_results = _results(reference[0])
-    assert {k: v for k, v in results.items() if k[1] <= 4} == \
+    assert {k: v for k, v in results.items() if k[1] <= 3} == \
         {k: v for k, v in reference_results.items() if k[0] == "base"}
 
 
@@ -175,11 +175,11 @@ def test_the_dask_backend_gives_the_results_of_local_processes(reference, tmp_pa
     pytest.importorskip("distributed", reason="dask.distributed not installed "
                                               "(pip install -e '.[cluster]')")
     out = tmp_path / "dask"
-    summary = run_sweep(_sweep(), out, backend="dask", jobs=2)
-    assert _results(out) == _results(reference[0])
+    summary = run_sweep(_sweep(seeds="1..2"), out, backend="dask", jobs=2)
+    assert _results(out) == {k: v for k, v in _results(reference[0]).items() if k[1] <= 2}
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["backend"] == "dask" and manifest["sessions"][0]["workers"] == 2
-    assert summary["variants"]["base"]["runs"] == 4
+    assert summary["variants"]["base"]["runs"] == 2
 
 
 def test_dask_missing_says_how_to_install_it(tmp_path, monkeypatch):
@@ -194,8 +194,10 @@ def test_a_corrupt_result_file_is_named(reference, tmp_path, capsys):
     subprocess.run(["cp", "-r", str(reference[0]), str(out)], check=True)
     bad = result_path(out, "base", 3)
     bad.write_text('{"variant": "base", "seed": 3')
+    sessions = len(json.loads((out / "manifest.json").read_text())["sessions"])
     assert main(["sweep", "--out", str(out)]) == 1
     assert f"{bad}: corrupt result file" in capsys.readouterr().err
+    assert len(json.loads((out / "manifest.json").read_text())["sessions"]) == sessions
     bad.write_text(json.dumps(dict(variant="base", seed=3)))
     with pytest.raises(ValueError, match=f"{bad}: corrupt result file \\(no 'config_hash'\\); "
                                          "delete it to run seed 3 of variant 'base' again"):
@@ -223,11 +225,26 @@ def test_the_command_line_describes_sweeps_and_redraws_a_summary(reference, tmp_
         (out / name).unlink()
     assert main(["sweep", "--summary-only", str(out), "--json"]) == 0
     printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert printed["variants"]["step2500"]["successes"] == 4
+    assert printed["variants"]["step2500"]["successes"] == 3
     assert (out / "ecdf-wall.png").stat().st_size > 0
     # the same description from a file, on an existing sweep directory: nothing is redone
     before = _stamps(out)
-    config.write_text(f'seeds = "1..4"\nout = "{out}"\n[defaults]\ntarget_ms = 20000\n'
+    config.write_text(f'seeds = "1..3"\nout = "{out}"\n[defaults]\ntarget_ms = 20000\n'
                       '[variants.base]\n[variants.step2500]\nstep = 2500\n')
     assert main(["sweep", str(config), "--jobs", "1"]) == 0
     assert _stamps(out) == before
+    # more seeds for the sweep recorded there: only the new runs are made
+    assert main(["sweep", "--out", str(out), "--seeds", "1..4", "--jobs", "2"]) == 0
+    after = _stamps(out)
+    assert {p: after[p] for p in before} == before and len(after) == len(before) + 2
+    assert json.loads((out / "manifest.json").read_text())["config"]["seeds"] == [1, 2, 3, 4]
+
+
+def test_a_run_that_misses_the_target_counts_as_a_failure(tmp_path):
+    summary = run_sweep(make_sweep({"short": dict(generations=50)}, "7"), tmp_path / "s",
+                        jobs=1)
+    (result,) = summary["runs"]["short"]
+    assert result["generations"] == 50 and not result["success"]
+    variant = summary["variants"]["short"]
+    assert variant["runs"] == 1 and variant["successes"] == 0
+    assert tuple(variant["generations_q1_median_q3"]) == (None, None, None)

@@ -42,7 +42,7 @@ def add_arguments(parser):
                         help="sweep directory (default: the file's out, else "
                              "runs/sweep-<time>); one that holds this sweep keeps its finished "
                              "runs and resumes the others; with no CONFIG or --variant, the "
-                             "sweep recorded there goes on")
+                             "sweep recorded there goes on (--seeds: with those seeds)")
     parser.add_argument("--backend", choices=BACKENDS, default="local",
                         help="local: worker processes here; dask: a dask.distributed cluster "
                              "(a LocalCluster, or --address)")
@@ -72,11 +72,10 @@ def _sweep(args):
         defaults.update(parse_options(text, "--set"))
     out = args.out or (Path(data["out"]) if "out" in data else None)
     if not variants:
-        if out is not None and (out / MANIFEST).exists() and not defaults \
-                and args.seeds is None:
-            return sweep_from_manifest(out), out
+        if out is not None and (out / MANIFEST).exists() and not defaults:
+            return sweep_from_manifest(out, args.seeds), out
         raise ValueError("describe the sweep: a CONFIG file or --variant NAME:KEY=VALUE,... "
-                         "(or --out DIR of a sweep to go on with)")
+                         "(or --out DIR of a sweep to go on with, with no --set)")
     seeds = args.seeds if args.seeds is not None else data.get("seeds")
     if seeds is None:
         raise ValueError("give the seeds: --seeds 1..10 (or seeds in the CONFIG file)")
