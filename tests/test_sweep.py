@@ -22,6 +22,7 @@ from host.sweep import (
     result_path,
     run_sweep,
 )
+from host.sweep_runners import run_evolve
 
 ROOT = Path(__file__).resolve().parent.parent
 SEEDS = "1..3"
@@ -238,6 +239,30 @@ def test_the_command_line_describes_sweeps_and_redraws_a_summary(reference, tmp_
     after = _stamps(out)
     assert {p: after[p] for p in before} == before and len(after) == len(before) + 2
     assert json.loads((out / "manifest.json").read_text())["config"]["seeds"] == [1, 2, 3, 4]
+
+
+def test_the_evolve_runner_resumes_a_stopped_run_and_restarts_one_without_a_checkpoint(
+        reference, tmp_path):
+    options = dict(target_ms=20_000)
+    calls = []
+
+    def stop_after_three_chunks():
+        calls.append(1)
+        return len(calls) > 3
+
+    stopped = run_evolve(options, 1, tmp_path / "run", stop_after_three_chunks)
+    assert stopped["interrupted"] and (tmp_path / "run" / "checkpoint.json").exists()
+    assert 0 < stopped["generations"] < 14_000
+    resumed = run_evolve(options, 1, tmp_path / "run", lambda: False)
+    assert not resumed.get("interrupted")
+    expected = json.loads(result_path(reference[0], "base", 1).read_text())
+    assert (resumed["generations"], resumed["best_fitness_ms"]) == \
+        (expected["generations"], expected["best_fitness_ms"])
+    assert run_evolve(options, 1, tmp_path / "run", lambda: True) == resumed   # finished: kept
+    (tmp_path / "run" / "checkpoint.json").unlink()        # as if killed before a checkpoint
+    (tmp_path / "run" / "summary.json").unlink()
+    again = run_evolve(options, 1, tmp_path / "run", lambda: False)
+    assert again["generations"] == expected["generations"]
 
 
 def test_a_run_that_misses_the_target_counts_as_a_failure(tmp_path):

@@ -22,6 +22,7 @@ from host.sweep import (
     sweep_from_manifest,
     write_summary,
 )
+from host.sweep_runners import EVOLVE_OPTIONS
 
 __all__ = ["add_arguments", "run"]
 
@@ -30,11 +31,10 @@ def add_arguments(parser):
     parser.add_argument("config", nargs="?", type=Path, metavar="CONFIG",
                         help="the sweep as a TOML or JSON file (seeds, defaults, variants, out; "
                              "docs/sweeps.md)")
-    parser.add_argument("--variant", action="append", default=[], metavar="NAME:KEY=VALUE,...",
+    parser.add_argument("--variant", action="append", metavar="NAME:KEY=VALUE,...",
                         help="a variant and its run options, e.g. step2500:step=2500 "
-                             "(repeat it; keys: system, controller, vfpga, pulse_ms, step, "
-                             "target_ms, generations, replay, checkpoint_every, runner)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE,...",
+                             f"(repeat it; keys: runner, {', '.join(EVOLVE_OPTIONS)})")
+    parser.add_argument("--set", action="append", metavar="KEY=VALUE,...",
                         help="options of every variant (a variant's own win)")
     parser.add_argument("--seeds", metavar="SEEDS",
                         help="seeds of every variant: 1..100, 1,2,5 or a mix")
@@ -62,13 +62,13 @@ def _sweep(args):
     """The sweep the arguments describe, and its directory."""
     data = load_sweep_file(args.config) if args.config is not None else {}
     variants = {name: dict(options) for name, options in data.get("variants", {}).items()}
-    for text in args.variant:
+    for text in args.variant or ():
         name, options = parse_variant(text)
         if name in variants:
             raise ValueError(f"variant {name!r} is given twice")
         variants[name] = options
     defaults = dict(data.get("defaults", {}))
-    for text in args.set:
+    for text in args.set or ():
         defaults.update(parse_options(text, "--set"))
     out = args.out or (Path(data["out"]) if "out" in data else None)
     if not variants:
