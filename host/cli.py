@@ -37,6 +37,8 @@ COMMANDS = {
     "lut": ("host.commands.lut",
             "evolve lookup-table controllers (pendulum, beam) with the software GA"),
     "plot": ("host.commands.plot", "redraw a run directory's plots; --csv exports its log"),
+    "swga": ("host.commands.swga", "the ch.7 software GA (population, crossover) on a ch.9 "
+                                   "controller chromosome, to compare with the hardware GA"),
     "clean": ("host.commands.clean", "prune the simulator builds under build/ that are no "
                                      "longer needed"),
     "view": ("host.commands.view",

@@ -16,11 +16,13 @@ One generation (population P = 100, even):
    the two opposite corners of a block; the two children are the parents with that block
    swapped. The remaining axes (the beam's speed axis) go whole. P/2 children in all.
 4. **Creeping mutation** of the children only (a survivor is never changed, so the best table
-   is never lost): a mutated gene moves one level up or down (equally likely), clipped to
-   0 ... 10 (so a gene at an end may stay put). Either ``mutants`` children get exactly
-   ``mutant_genes`` distinct genes each (pendulum: 5 children, 10 genes), or every gene of every
-   child mutates with probability ``gene_rate`` (beam: 2 %). The thesis' "5 of the 100
-   offspring" is read as 5 of each generation's new members.
+   is never lost; ``mutation="flip"`` inverts bits instead, for the controller chromosomes of
+   :class:`sim.engine.chromosome_task.ChromosomeTask`): a mutated gene moves one level up or
+   down (equally likely), clipped to 0 ... 10 (so a gene at an end may stay put). Either
+   ``mutants`` children get exactly ``mutant_genes`` distinct genes each (pendulum: 5
+   children, 10 genes), or every gene of every child mutates with probability ``gene_rate``
+   (beam: 2 %). The thesis' "5 of the 100 offspring" is read as 5 of each generation's new
+   members.
 5. The new population is survivors + children, shuffled (so the next tournament pairs random
    members); only the children are evaluated.
 
@@ -54,6 +56,9 @@ class GAConfig:
     mutants: int | None = None
     mutant_genes: int | None = None
     gene_rate: float | None = None
+    #: "creep" (a gene moves one level, the lookup tables) or "flip" (a bit is inverted, the
+    #: controller chromosomes of :class:`sim.engine.chromosome_task.ChromosomeTask`)
+    mutation: str = "creep"
 
     def __post_init__(self):
         if not (isinstance(self.population, int) and self.population >= 4
@@ -63,6 +68,8 @@ class GAConfig:
         if not (isinstance(self.generations, int) and self.generations >= 0):
             raise ValueError(f"generations must be a non-negative integer, "
                              f"got {self.generations!r}")
+        if self.mutation not in ("creep", "flip"):
+            raise ValueError(f"mutation must be 'creep' or 'flip', got {self.mutation!r}")
         if (self.mutant_genes is None) == (self.gene_rate is None):
             raise ValueError("give exactly one of mutant_genes (with mutants) and gene_rate")
         if self.gene_rate is not None and not 0 <= self.gene_rate <= 1:
@@ -86,9 +93,10 @@ PENDULUM_GA = GAConfig(mutants=5, mutant_genes=10)
 BEAM_GA = GAConfig(gene_rate=0.02)
 
 
-def random_population(rng, size, shape):
-    """``size`` random tables of levels 0 ... 10 (uniform), uint8 ``(size, *shape)``."""
-    return rng.integers(0, LEVELS, (size, *shape), dtype=np.uint8)
+def random_population(rng, size, shape, levels=LEVELS):
+    """``size`` random tables of levels 0 ... ``levels`` - 1 (uniform), uint8
+    ``(size, *shape)``."""
+    return rng.integers(0, levels, (size, *shape), dtype=np.uint8)
 
 
 def tournament(scores):
@@ -131,6 +139,8 @@ def mutate_children(children, rng, config):
     which children were touched (a clipped gene may leave one unchanged)."""
     n = len(children)
     touched = np.zeros(n, bool)
+    if config.mutation == "flip":
+        return _flip_children(children, rng, config)
     if config.gene_rate is not None:
         mask = rng.random(children.shape) < config.gene_rate
         signs = rng.integers(0, 2, children.shape, dtype=np.int16) * 2 - 1
@@ -142,6 +152,23 @@ def mutate_children(children, rng, config):
         positions = rng.choice(genes, config.mutant_genes, replace=False)
         signs = rng.integers(0, 2, config.mutant_genes, dtype=np.int16) * 2 - 1
         creep(children[k], positions, signs)
+        touched[k] = config.mutant_genes > 0
+    return touched
+
+
+def _flip_children(children, rng, config):
+    """Bit-flip mutation of 0/1 children (in place): every gene with probability
+    ``gene_rate``, or ``mutant_genes`` distinct genes of ``mutants`` children."""
+    n = len(children)
+    touched = np.zeros(n, bool)
+    if config.gene_rate is not None:
+        mask = rng.random(children.shape) < config.gene_rate
+        children ^= mask.astype(np.uint8)
+        touched[:] = mask.reshape(n, -1).any(axis=1)
+        return touched
+    genes = children[0].size
+    for k in rng.choice(n, config.mutants, replace=False):
+        children[k].reshape(-1)[rng.choice(genes, config.mutant_genes, replace=False)] ^= 1
         touched[k] = config.mutant_genes > 0
     return touched
 
@@ -189,7 +216,8 @@ def evolve(task, config, seed, *, on_generation=None, should_stop=None, resume_f
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
     if resume_from is None:
-        population = random_population(rng, config.population, task.shape)
+        population = random_population(rng, config.population, task.shape,
+                                       getattr(task, "levels", LEVELS))
         per_start = np.asarray(task.evaluate(population), np.int64)
         evaluations = len(population)
         history, wall_before = [], 0.0

@@ -80,7 +80,8 @@ def run_one(task, ga, seed, run_dir=None, *, plots=True, on_generation=None, sho
             else:
                 record.truncate_log(0)
         else:
-            record = RunRecord.create(f"lut-{task.describe()['plant']}",
+            kind = getattr(task, "record_kind", None) or f"lut-{task.describe()['plant']}"
+            record = RunRecord.create(kind,
                                       dict(task=task.describe(), ga=ga.to_dict()), seed=seed,
                                       out=run_dir)
 
