@@ -22,6 +22,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from host import swga
 from host.engines import make_engine
 from host.evolve import create_run, evolve, finished_summary, open_run
 from host.runs import RunRecord
@@ -62,6 +63,7 @@ EVOLVE_OPTIONS = {
     "generations": "stop after this many generations after generation 0 (counts as failed)",
     "replay": "also replay and record the final controller (default false: slow)",
     "checkpoint_every": "checkpoint every N generations (default 100,000)",
+    "plots": "draw each run's evolution.png (default true; false: evohw plot DIR draws it later)",
 }
 
 
@@ -124,8 +126,9 @@ def evolve_spec(options):
     for key in ("generations", "checkpoint_every"):
         if key in options:
             _int_option(options, key)
-    if not isinstance(options.get("replay", False), bool):
-        raise ValueError(f"key 'replay': expected true or false, got {options['replay']!r}")
+    for key in ("replay", "plots"):
+        if not isinstance(options.get(key, False), bool):
+            raise ValueError(f"key {key!r}: expected true or false, got {options[key]!r}")
     return spec
 
 
@@ -154,7 +157,8 @@ def run_evolve(options, seed, run_dir, should_stop):
         record = create_run(spec, seed, engine, generations=generations, replay=replay,
                             out=run_dir)
     summary, _ = evolve(record, spec, seed, engine, generations=generations, replay=replay,
-                        should_stop=should_stop, resume=resume)
+                        should_stop=should_stop, resume=resume,
+                        plots=options.get("plots", True))
     return summary
 
 
@@ -201,3 +205,5 @@ def run_task(runner, options, seed, run_dir, stop_file):
 
 #: The runners (a new one is one more line).
 register_runner("evolve", run_evolve, check=evolve_spec, warm=warm_evolve)
+register_runner("software-ga", swga.sweep_run, check=swga.check_sweep_options,
+                warm=swga.sweep_warm)

@@ -22,7 +22,8 @@ from params.systems import system_spec
 from sim.engine.chromosome_task import ChromosomeTask
 from sim.vfpga.codec import write_chromosome
 
-__all__ = ["software_ga", "run_software_ga", "POPULATION"]
+__all__ = ["software_ga", "run_software_ga", "POPULATION", "SWEEP_OPTIONS", "check_sweep_options",
+           "sweep_run", "sweep_warm"]
 
 #: The ch. 7 population.
 POPULATION = 100
@@ -64,3 +65,39 @@ def run_software_ga(seed, *, controller="reducing", step=None, target_ms=None,
                          comments=[f"software GA, seed {seed}, {best_ms} ms"])
         result["dir"] = str(out)
     return result
+
+
+#: The options of a sweep's "software-ga" runner (:mod:`host.sweep_runners`).
+SWEEP_OPTIONS = ("controller", "step", "target_ms", "population", "gene_rate", "generations")
+
+
+def check_sweep_options(options):
+    """Refuse a "software-ga" variant's options that this runner does not take or that are
+    out of range, naming the key."""
+    unknown = sorted(set(options) - set(SWEEP_OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown key {unknown[0]!r} (the software-ga runner takes: "
+                         f"{', '.join(SWEEP_OPTIONS)})")
+    try:
+        spec = system_spec("ch9", controller=options.get("controller"),
+                           target_ms=options.get("target_ms"))
+        if "step" in options:
+            spec.with_(beam=spec.beam.with_(step=options["step"]))
+        software_ga(ChromosomeTask(spec).shape[0],
+                    population=options.get("population", POPULATION),
+                    gene_rate=options.get("gene_rate"),
+                    generations=options.get("generations", 2000))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"software-ga: {exc}") from None
+
+
+def sweep_run(options, seed, run_dir, should_stop):
+    """The sweep runner: one recorded run (a stopped one in ``run_dir`` goes on)."""
+    return run_software_ga(seed, out=run_dir, should_stop=should_stop, **options)
+
+
+def sweep_warm(options_list):
+    """Compile (or load) the kernels a run uses before the first one is timed."""
+    for options in options_list:
+        run_software_ga(0, generations=0, **{k: v for k, v in options.items()
+                                              if k != "generations"})

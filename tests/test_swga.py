@@ -83,3 +83,18 @@ def test_command_json_and_errors(tmp_path, capsys):
         with pytest.raises(SystemExit):
             main(["swga", "--seed", "1", *argv])
         assert message in capsys.readouterr().err
+
+
+def test_sweep_runner_gives_the_runs_result(tmp_path):
+    from host.sweep import make_sweep, read_results, run_sweep
+    sweep = make_sweep({"sw": dict(runner="software-ga", controller="ram-table",
+                                   generations=4)}, [3, 4])
+    run_sweep(sweep, tmp_path / "sweep", jobs=1)
+    _, results = read_results(tmp_path / "sweep")
+    for seed in (3, 4):
+        direct = run_software_ga(seed, controller="ram-table", generations=4)
+        got = results["sw"][seed]
+        for key in ("generations", "evaluations", "best_fitness_ms", "success"):
+            assert got[key] == direct[key]
+    with pytest.raises(ValueError, match="unknown key 'rate'"):
+        make_sweep({"sw": dict(runner="software-ga", rate=3)}, [1])
