@@ -45,16 +45,18 @@ def open_run(run_dir):
 
 
 def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,
-           should_stop=None, resume=False):
+           should_stop=None, resume=False, plots=True):
     """Run the evolution into ``record`` and draw its plots (``evolution.png`` and, when the
-    final controller was replayed, ``replay.png``). Returns ``(summary, replay rows)``; a run
-    stopped by ``should_stop`` has its summary marked ``interrupted`` (and ``resumable`` when
-    ``resume=True`` can go on from it), with the best chromosome so far written."""
+    final controller was replayed, ``replay.png``; ``plots=False`` leaves them to ``evohw
+    plot``). Returns ``(summary, replay rows)``; a run stopped by ``should_stop`` has its
+    summary marked ``interrupted`` (and ``resumable`` when ``resume=True`` can go on from it),
+    with the best chromosome so far written."""
     summary, rows = engine.run(spec, seed, record, max_generations=generations, replay=replay,
                                on_generation=on_generation, should_stop=should_stop,
                                resume=resume)
     summary["engine"] = engine.name
-    plot_run(record, summary, rows)
+    if plots:
+        plot_run(record, summary, rows)
     record.finish(summary)
     return summary, rows
 

@@ -100,6 +100,7 @@ def test_one_result_file_per_run_a_manifest_and_a_summary(reference):
             assert json.loads((run_dir / "summary.json").read_text())["generations"] \
                 == result["generations"]
             assert result["success"] and result["best_fitness_ms"] == 20_000
+            assert (run_dir / "evolution.png").exists()
     step = json.loads((out / "runs/step2500/seed-1/config.json").read_text())
     assert step["config"]["spec"]["beam"]["step"] == 2500
     manifest = json.loads((out / "manifest.json").read_text())
@@ -266,9 +267,10 @@ def test_the_evolve_runner_resumes_a_stopped_run_and_restarts_one_without_a_chec
 
 
 def test_a_run_that_misses_the_target_counts_as_a_failure(tmp_path):
-    summary = run_sweep(make_sweep({"short": dict(generations=50)}, "7"), tmp_path / "s",
-                        jobs=1)
+    summary = run_sweep(make_sweep({"short": dict(generations=50, plots=False)}, "7"),
+                        tmp_path / "s", jobs=1)
     (result,) = summary["runs"]["short"]
+    assert not (tmp_path / "s" / result["run_dir"] / "evolution.png").exists()
     assert result["generations"] == 50 and not result["success"]
     variant = summary["variants"]["short"]
     assert variant["runs"] == 1 and variant["successes"] == 0
