@@ -174,13 +174,8 @@ def _same_on_every_engine(tmp_path, generations, engines):
 
 
 @pytest.mark.cocotb
-def test_evolve_ram_table_on_every_engine_gives_the_same_summary(tmp_path):
-    _same_on_every_engine(tmp_path, 300, ("fast", "model", "verilator", "rtl"))
-
-
-@pytest.mark.slow
-@pytest.mark.cocotb
 def test_evolve_ram_table_2000_generations_on_every_engine(tmp_path):
-    summaries = _same_on_every_engine(tmp_path, 2000, ("fast", "model", "verilator", "rtl"))
-    assert all(s["best_fitness_ms"] == summaries["fast"]["best_fitness_ms"]
-               for s in summaries.values())
+    """The done-when check: ``evohw evolve --system ch9 --controller ram-table --seed 3
+    --generations 2000 --json --engine E`` gives the same summary for every E (about 60 s, 38 s
+    of it the cocotb run)."""
+    _same_on_every_engine(tmp_path, 2000, ("fast", "model", "verilator", "rtl"))

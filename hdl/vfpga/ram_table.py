@@ -6,9 +6,11 @@ from amaranth.lib.wiring import In, Out
 
 from hdl.layouts import SensorWord
 from params.controllers import RAM_TABLE
-from params.sensors import BEAM_BINS, SPEED_BINS, TABLE_SIZE
+from params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, TABLE_SIZE
 
 __all__ = ["RamTable", "lowest_bin"]
+
+assert BALL_BINS * BEAM_BINS * SPEED_BINS == TABLE_SIZE
 
 
 def lowest_bin(m, field, name):
@@ -66,9 +68,12 @@ class RamTable(wiring.Component):
         ball = lowest_bin(m, self.state.ball, "ball_bin")
         beam = lowest_bin(m, self.state.beam, "beam_bin")
         speed = lowest_bin(m, self.state.speed, "speed_bin")
+        # The address (ball * 10 + beam) * 3 + speed = 30 ball + 3 beam + speed, in shifts and
+        # adds (written as products, Yosys maps them to DSP blocks; the beam maths needs those).
+        assert BEAM_BINS * SPEED_BINS == 30 and SPEED_BINS == 3
         cell = Signal(range(TABLE_SIZE), name="cell")
         m.d.comb += [
-            cell.eq((ball * BEAM_BINS + beam) * SPEED_BINS + speed),
+            cell.eq((ball << 5) - (ball << 1) + (beam << 1) + beam + speed),
             self.motor.eq(self.config.bit_select(cell, 1)),
         ]
         return m
