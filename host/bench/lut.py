@@ -29,6 +29,10 @@ _BEAM_CASES = ((2, 4, dict(spread=12.0)), (11, 8, dict(spread=12.0)),
                (2, 4, dict(spread=6.0)), (11, 8, dict(spread=6.0)),
                (2, 8, dict(start="hardware")))
 _PENDULUM_GENERATIONS = 200
+#: --quick: the two cases every seed solves within a few dozen generations, two seeds, a cap
+#: of 100 generations (a case the thesis' spread leaves unsolved costs the full 500 each).
+_QUICK_CASES = ((2, 4, dict(spread=6.0)), (2, 8, dict(start="hardware")))
+_QUICK_GENERATIONS = 100
 
 
 def _evaluations_per_s(task, population):
@@ -57,8 +61,10 @@ def _throughput(pendulum_best):
     return figures
 
 
-def _beam_figures(seeds, speeds, pulse_ms, **start):
+def _beam_figures(seeds, speeds, pulse_ms, generations=None, **start):
     task, ga = make_task("beam", speeds=speeds, pulse_ms=pulse_ms, **start)
+    if generations is not None:
+        ga = ga.with_(generations=generations)
     runs = [evolve(task, ga, seed) for seed in seeds]
     solved = sum(r["success"] for r in runs)
     wall = [r["wall_s"] if r["success"] else float("inf") for r in runs]
@@ -91,8 +97,9 @@ def _pendulum_figures(generations):
 
 
 def run(quick):
-    seeds = _SEEDS[:3] if quick else _SEEDS
-    pendulum, best = _pendulum_figures(40 if quick else _PENDULUM_GENERATIONS)
-    beam = [f for speeds, pulse_ms, start in _BEAM_CASES
-            for f in _beam_figures(seeds, speeds, pulse_ms, **start)]
+    seeds = _SEEDS[:2] if quick else _SEEDS
+    pendulum, best = _pendulum_figures(15 if quick else _PENDULUM_GENERATIONS)
+    cap = _QUICK_GENERATIONS if quick else None
+    beam = [f for speeds, pulse_ms, start in (_QUICK_CASES if quick else _BEAM_CASES)
+            for f in _beam_figures(seeds, speeds, pulse_ms, generations=cap, **start)]
     return _throughput(best) + beam + pendulum
