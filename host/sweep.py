@@ -597,7 +597,8 @@ def _markdown(out, variants):
              "wall s to success (q1 / median / q3) | options |",
              "|---|---|---|---|---|---|"]
     for name, s in variants.items():
-        options = ", ".join(f"{k}={v}" for k, v in s["options"].items()) or "-"
+        options = ", ".join(f"{k}={v if isinstance(v, str) else json.dumps(v)}"
+                            for k, v in s["options"].items()) or "-"
         if s["runner"] != "evolve":
             options = f"runner={s['runner']}, {options}"
         runs = f"{s['runs']}" + (f" of {s['planned']}" if s["missing"] else "")
