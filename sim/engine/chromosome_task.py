@@ -47,6 +47,7 @@ class ChromosomeTask:
         self.controller = get_controller(spec.arch)
         self.shape = (self.controller.length,)
         self.goal = np.array([spec.target_ms], np.int64)
+        self._known = {}                    # packed table -> fitness (ms)
 
     def describe(self):
         return dict(plant="beam", task="ch9", system=self.spec.name,
@@ -64,10 +65,18 @@ class ChromosomeTask:
         return population                   # the RAM table's chromosome is its table
 
     def evaluate(self, population):
-        """ms balanced from reset, int64 (P, 1)."""
+        """ms balanced from reset, int64 (P, 1). A table met before is not simulated again (a
+        converged population breeds many children with their parents' tables; the fitness is
+        a function of the table), so this counts as an evaluation but costs a lookup."""
         tables = self.tables(population)
-        return np.array([[table_fitness(self.spec.beam, t)] for t in tables],
-                        np.int64).reshape(-1, 1)
+        out = np.empty((len(tables), 1), np.int64)
+        for i, table in enumerate(tables):
+            key = np.packbits(table).tobytes()
+            fitness = self._known.get(key)
+            if fitness is None:
+                fitness = self._known[key] = table_fitness(self.spec.beam, table)
+            out[i, 0] = fitness
+        return out
 
     @staticmethod
     def seconds(score):
