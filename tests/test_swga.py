@@ -98,3 +98,16 @@ def test_sweep_runner_gives_the_runs_result(tmp_path):
             assert got[key] == direct[key]
     with pytest.raises(ValueError, match="unknown key 'rate'"):
         make_sweep({"sw": dict(runner="software-ga", rate=3)}, [1])
+
+
+def test_known_tables_score_as_simulated():
+    """The lookup of tables met before gives what simulating them gives (duplicates included)."""
+    from sim.beam.fast import table_fitness
+    spec = system_spec("ch9")
+    task = ChromosomeTask(spec)
+    rng = np.random.default_rng(11)
+    population = rng.integers(0, 2, (40, 383), dtype=np.uint8)
+    population[20:] = population[:20]
+    first, again = task.evaluate(population), task.evaluate(population[::-1])
+    simulated = [table_fitness(spec.beam, t) for t in task.tables(population)]
+    assert first[:, 0].tolist() == simulated and again[::-1, 0].tolist() == simulated
