@@ -552,9 +552,12 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     _write_json(out / MANIFEST, manifest)
     left = len(todo) - finished
     if stopped and left:
+        again = f"evohw sweep --out {out}" + (f" --backend {backend}" if backend != "local"
+                                              else "") \
+            + (f" --address {address}" if address else "")
         raise SweepInterrupted(
             f"interrupted: {kept + finished} of {sweep.runs} runs finished and kept, the "
-            f"stopped ones checkpointed; continue with: evohw sweep --out {out}")
+            f"stopped ones checkpointed; continue with: {again}")
     if errors:
         raise SweepError(f"{len(errors)} of {sweep.runs} runs failed (the others are kept; the "
                          f"same command runs the failed ones again):\n  " + "\n  ".join(errors))

@@ -5,6 +5,7 @@ processes, bad input named."""
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -151,15 +152,9 @@ def test_ctrl_c_stops_a_real_sweep_with_130_and_the_same_command_finishes_it(ref
     out = tmp_path / "sweep"
     command = [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..6", "--jobs", "2",
                "--set", "target_ms=20000", "--variant", "base", "--out", str(out)]
-    child = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, start_new_session=True)
-    deadline = time.monotonic() + 60
-    while not list((out / "results").glob("*/*.json")) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    os.killpg(child.pid, signal.SIGINT)          # as Ctrl-C: the whole process group
-    stdout, stderr = child.communicate(timeout=60)
-    assert child.returncode == 130, stdout + stderr
-    assert f"continue with: evohw sweep --out {out}" in stdout
+    code, output = _interrupt_when_results_appear(command, out)    # as Ctrl-C at a terminal
+    assert code == 130, output
+    assert f"continue with: evohw sweep --out {out}\n" in output
     kept = _stamps(out)
     assert 1 <= len(kept) < 6
     assert subprocess.run([sys.executable, "-m", "host.cli", "sweep", "--out", str(out)],
@@ -182,6 +177,62 @@ def test_the_dask_backend_gives_the_results_of_local_processes(reference, tmp_pa
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["backend"] == "dask" and manifest["sessions"][0]["workers"] == 2
     assert summary["variants"]["base"]["runs"] == 2
+
+
+def _interrupt_when_results_appear(command, out):
+    """Start ``command`` in its own process group, Ctrl-C it (SIGINT to the group) once a
+    result file exists; returns ``(exit code, stdout + stderr)``."""
+    child = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not list((out / "results").glob("*/*.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(child.pid, signal.SIGINT)
+    output, _ = child.communicate(timeout=120)
+    return child.returncode, output
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_a_dask_sweep_and_a_real_scheduler_finishes_it(reference, tmp_path):
+    pytest.importorskip("distributed", reason="dask.distributed not installed "
+                                              "(pip install -e '.[cluster]')")
+    out = tmp_path / "sweep"
+    code, output = _interrupt_when_results_appear(
+        [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..8", "--jobs", "2",
+         "--set", "target_ms=20000", "--variant", "base", "--out", str(out),
+         "--backend", "dask"], out)
+    assert code == 130, output
+    assert f"continue with: evohw sweep --out {out} --backend dask" in output
+    kept = _stamps(out)
+    assert 1 <= len(kept) < 8
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    scheduler = subprocess.Popen([*dask, "--host", "127.0.0.1", "--port", str(port),
+                                  "--dashboard-address", ":0"], stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                               "--nworkers", "2", "--nthreads", "1"], cwd=ROOT,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        done = subprocess.run([sys.executable, "-m", "host.cli", "sweep", "--out", str(out),
+                               "--backend", "dask", "--address", address], cwd=ROOT,
+                              capture_output=True, text=True, timeout=300)
+    finally:
+        for process in (worker, scheduler):
+            process.terminate()
+            process.wait(timeout=60)
+    assert done.returncode == 0, done.stdout + done.stderr
+    after = _stamps(out)
+    assert {p: after[p] for p in kept} == kept
+    results = _results(out)
+    assert len(results) == 8
+    assert {k: v for k, v in results.items() if k[1] <= 3} == \
+        {k: v for k, v in _results(reference[0]).items() if k[0] == "base"}
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["sessions"][-1]["address"] == address
 
 
 def test_dask_missing_says_how_to_install_it(tmp_path, monkeypatch):
