@@ -113,6 +113,9 @@ def get_architecture(arch):
     """An :class:`Architecture`, given one or its name (``"fixed"``, ``"reducing"``)."""
     if isinstance(arch, Architecture):
         return arch
+    if getattr(arch, "name", arch) == "ram-table":
+        raise ValueError("the RAM-table controller (params.controllers) is not a virtual FPGA: "
+                         "its chromosome is its table (no LEs, circuit or fault sites)")
     try:
         return ARCHITECTURES[arch]
     except (KeyError, TypeError):

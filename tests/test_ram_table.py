@@ -21,6 +21,7 @@ from params.sensors import (
     word_of,
 )
 from params.systems import get_system, system_spec
+from params.vfpga import get_architecture
 from sim.engine import planes
 from sim.vfpga.codec import bits_to_int, format_chromosome, parse_chromosome
 from sim.vfpga.ram_table import (
@@ -62,6 +63,8 @@ def test_the_ram_ch9_system_is_one_570_bit_unit_with_10_bit_positions():
         RAM_CH9.with_(pipelined=True)
     with pytest.raises(ValueError, match="unknown architecture 'lut'"):
         get_controller("lut")
+    with pytest.raises(ValueError, match="RAM-table controller .* is not a virtual FPGA"):
+        get_architecture(RAM_TABLE)                    # evohw vfpga show/export/faults say so
 
 
 def test_a_reachable_word_reads_its_own_cell_bit_i_is_flat_cell_i():
