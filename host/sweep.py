@@ -40,6 +40,7 @@ runner with its ``runner`` field (default ``"evolve"``).
 """
 
 import datetime as _dt
+import fcntl
 import hashlib
 import json
 import os
@@ -49,6 +50,7 @@ import subprocess
 import time
 import tomllib
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -68,6 +70,7 @@ __all__ = ["RUNNERS", "Runner", "register_runner", "Variant", "Sweep", "SweepInt
            "BACKENDS", "MANIFEST", "MAX_SEED"]
 
 MANIFEST = "manifest.json"
+LOCK_FILE = "sweep.lock"
 _FORMAT = "evohw-sweep 1"
 #: Seeds are 0..MAX_SEED (one per non-zero LFSR state), as in every command.
 MAX_SEED = PERIOD - 1
@@ -482,6 +485,32 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     versions, git = provenance()
     session = dict(started=_now(), finished=None, backend=backend, jobs=jobs, address=address,
                    runs=sweep.runs, versions=versions, git=git)
+    out.mkdir(parents=True, exist_ok=True)
+    with _sweep_lock(out):
+        return _run_locked(sweep, out, session, backend=backend, jobs=jobs, address=address,
+                           console=console, should_stop=should_stop, on_result=on_result)
+
+
+@contextmanager
+def _sweep_lock(out):
+    """Hold ``OUT/sweep.lock`` (an flock) while a sweep runs there: a second ``evohw sweep``
+    on the same directory is refused instead of running the same runs twice."""
+    path = out / LOCK_FILE
+    f = open(path, "a")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.close()
+        raise ValueError(f"{out}: another evohw sweep is running in this directory ({path} is "
+                         f"locked); wait for it to end or stop it") from None
+    try:
+        yield
+    finally:
+        f.close()
+
+
+def _run_locked(sweep, out, session, *, backend, jobs, address, console, should_stop,
+                on_result):
     todo = []
 
     def check_results():
@@ -493,7 +522,6 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
                 else:
                     todo.append((variant, seed))
 
-    out.mkdir(parents=True, exist_ok=True)
     manifest = _begin(out, sweep, session, check_results)
     kept = sweep.runs - len(todo)
     stop_file = (out / STOP_FILE).resolve()
@@ -503,7 +531,7 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     if todo:
         warm_items = [(v.runner, v.options) for v in sweep.variants.values()]
         with stop_requests() as stop:
-            pool = _make_pool(backend, jobs, address, warm_items)
+            pool = _make_pool(backend, min(jobs, len(todo)), address, warm_items)
             try:
                 session.update(workers=pool.workers, startup_s=round(pool.startup_s, 2))
                 if hasattr(pool, "cluster_s"):

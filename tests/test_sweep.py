@@ -2,6 +2,7 @@
 real `evohw sweep`), a changed configuration refused, the dask backend equal to local
 processes, bad input named."""
 
+import fcntl
 import json
 import os
 import signal
@@ -129,6 +130,10 @@ def test_a_rerun_keeps_every_finished_run_and_a_changed_config_is_refused(refere
                                          r"5000 now\)"):
         run_sweep(_sweep(changed), out, jobs=2)
     assert _stamps(out) == before
+    with open(out / "sweep.lock", "a") as lock:          # a sweep running there already
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        with pytest.raises(ValueError, match="another evohw sweep is running in this directory"):
+            run_sweep(_sweep(), out, jobs=2)
 
 
 def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(reference, tmp_path):
