@@ -11,8 +11,8 @@ and a list of seeds. Its directory ``OUT`` holds
   when the run finished): the run's summary (generations, evaluations, success,
   best_fitness_ms, wall_s, ...) with its variant, seed and config hash;
 * ``runs/<variant>/seed-<n>/`` - the run's own run directory (:mod:`host.runs`);
-* ``summary.json``, ``summary.md``, ``ecdf-generations.png``, ``ecdf-wall.png`` - statistics
-  per variant over the result files (:func:`write_summary`).
+* ``summary.json``, ``summary.md``, ``ecdf-generations.png``, ``ecdf-evaluations.png``,
+  ``ecdf-wall.png`` - statistics per variant over the result files (:func:`write_summary`).
 
 The same sweep again in the same ``OUT`` keeps every run whose result file exists, resumes
 the stopped ones from their checkpoints and runs the rest; a variant whose options differ from
@@ -625,8 +625,8 @@ def _markdown(out, variants):
 
     lines = [f"# Sweep {out.name}", "",
              "| variant | runs | success | generations to success (q1 / median / q3) | "
-             "wall s to success (q1 / median / q3) | options |",
-             "|---|---|---|---|---|---|"]
+             "evaluations to success | wall s to success | options |",
+             "|---|---|---|---|---|---|---|"]
     for name, s in variants.items():
         options = ", ".join(f"{k}={v if isinstance(v, str) else json.dumps(v)}"
                             for k, v in s["options"].items()) or "-"
@@ -635,14 +635,17 @@ def _markdown(out, variants):
         runs = f"{s['runs']}" + (f" of {s['planned']}" if s["missing"] else "")
         lines.append(f"| {name} | {runs} | {s['successes']}/{s['runs']} | "
                      f"{fmt(s['generations_q1_median_q3'], ',.0f')} | "
+                     f"{fmt(s['evaluations_q1_median_q3'], ',.0f')} | "
                      f"{fmt(s['wall_s_q1_median_q3'], '.2f')} | {options} |")
     return "\n".join(lines) + "\n"
 
 
 def write_summary(out):
     """Statistics per variant over the result files of ``out``: ``summary.json``,
-    ``summary.md`` and the ECDF plots (``ecdf-generations.png``, ``ecdf-wall.png``: the
-    fraction of runs succeeded vs generations and vs wall seconds). Returns the summary."""
+    ``summary.md`` and the ECDF plots (``ecdf-generations.png``, ``ecdf-evaluations.png``,
+    ``ecdf-wall.png``: the fraction of runs succeeded vs generations, vs evaluations - the
+    measure that compares a (1+1) GA with a population GA - and vs wall seconds). Returns the
+    summary."""
     from host.plots.ecdf import plot_ecdf
     out = Path(out)
     manifest, results = read_results(out)
@@ -654,6 +657,7 @@ def write_summary(out):
     _write_json(out / "summary.json", summary)
     (out / "summary.md").write_text(_markdown(out, variants))
     for key, filename, xlabel in (("generations", "ecdf-generations.png", "generations"),
+                                  ("evaluations", "ecdf-evaluations.png", "evaluations"),
                                   ("wall_s", "ecdf-wall.png", "wall time (s)")):
         series = {name: ([r[key] for r in runs if r["success"]], len(runs))
                   for name, runs in summary["runs"].items()}

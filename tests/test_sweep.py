@@ -115,7 +115,8 @@ def test_one_result_file_per_run_a_manifest_and_a_summary(reference):
     assert base["runs"] == base["successes"] == 3
     gens = sorted(r["generations"] for r in summary["runs"]["base"])
     assert base["generations_q1_median_q3"][1] == gens[1]
-    for name in ("summary.json", "summary.md", "ecdf-generations.png", "ecdf-wall.png"):
+    for name in ("summary.json", "summary.md", "ecdf-generations.png", "ecdf-evaluations.png",
+                 "ecdf-wall.png"):
         assert (out / name).stat().st_size > 0
 
 

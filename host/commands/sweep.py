@@ -22,7 +22,7 @@ from host.sweep import (
     sweep_from_manifest,
     write_summary,
 )
-from host.sweep_runners import EVOLVE_OPTIONS
+from host.sweep_runners import EVOLVE_OPTIONS, RUNNERS
 
 __all__ = ["add_arguments", "run"]
 
@@ -33,7 +33,8 @@ def add_arguments(parser):
                              "docs/sweeps.md)")
     parser.add_argument("--variant", action="append", metavar="NAME:KEY=VALUE,...",
                         help="a variant and its run options, e.g. step2500:step=2500 "
-                             f"(repeat it; keys: runner, {', '.join(EVOLVE_OPTIONS)})")
+                             f"(repeat it; keys: runner ({', '.join(RUNNERS)}; default "
+                             f"evolve), and the evolve runner's {', '.join(EVOLVE_OPTIONS)})")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE,...",
                         help="options of every variant (a variant's own win)")
     parser.add_argument("--seeds", metavar="SEEDS",
