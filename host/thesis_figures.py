@@ -116,9 +116,10 @@ def _num(value, digits=0):
 
 
 def table_7_4_markdown(cells):
-    """The comparison as a Markdown table: the thesis' figures beside evohw's. evohw's time is
-    the mean time to 300 s where every run got there, else the mean time to the run's own stop
-    (marked *); the per-generation speed-up compares time per generation on the same basis."""
+    """The comparison as a Markdown table: the thesis' figures beside evohw's. evohw's
+    generations and time to 300 s are means over the runs that got there; where none did, the
+    time is the mean time to the runs' own stop (marked *). The per-generation speed-up compares
+    the time per generation on the same basis."""
     lines = ["| pulse | speeds | thesis: generations to 300 s / mean fitness (ms) / time (s) | "
              "evohw: runs reaching 300 s | generations to 300 s (mean) | solved, evohw's rule "
              "(generations, mean) | best at stop (ms, mean) | population mean at stop (ms) | "
@@ -126,7 +127,7 @@ def table_7_4_markdown(cells):
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         gens, fit, secs = c["thesis"]
-        if c["reached"] == c["runs"]:
+        if c["reached"]:
             wall, per = c["wall_s_mean"], c["generations_mean"]
             time_cell, speedup = f"{wall:,.2f}", f"{secs / wall:,.0f}×"
         else:
