@@ -13,10 +13,16 @@ import argparse
 import statistics
 from pathlib import Path
 
+from host.artefacts.stats import mann_whitney
 from host.plots.ecdf import plot_ecdf
 from host.sweep import read_results
 
-__all__ = ["study_rows", "study_markdown", "write_report", "main"]
+__all__ = ["study_rows", "study_markdown", "comparisons", "write_report", "main"]
+
+#: (label of a, label of b): the questions the study answers, at each STEP
+QUESTIONS = (("fixed, hardware GA", "reducing, hardware GA"),
+             ("ram-table, hardware GA", "reducing, hardware GA"),
+             ("reducing, software GA", "reducing, hardware GA"))
 
 _DEFAULT_STEP = 1250
 
@@ -39,6 +45,9 @@ def study_rows(out):
                          step=variant["options"].get("step", _DEFAULT_STEP),
                          runs=len(runs), planned=len(results[name]), successes=len(done),
                          evaluations=sorted(r["evaluations"] for r in done),
+                         # every run, a failure as never (for the rank test)
+                         evaluations_all=[r["evaluations"] if r["success"] else float("inf")
+                                          for r in runs],
                          generations=sorted(r["generations"] for r in done),
                          wall_s=sorted(r["wall_s"] for r in done),
                          best_ms=[r["best_fitness_ms"] for r in runs]))
@@ -64,6 +73,32 @@ def study_markdown(rows):
     return "\n".join(lines) + "\n"
 
 
+def comparisons(rows):
+    """Mann-Whitney tests of evaluations to success (a failure ranks last) for
+    :data:`QUESTIONS` at each STEP: ``[(step, a, b, test dict, median a / median b)]``."""
+    found = []
+    for step in sorted({r["step"] for r in rows}):
+        by_label = {r["label"]: r for r in rows if r["step"] == step}
+        for a, b in QUESTIONS:
+            if a in by_label and b in by_label:
+                ra, rb = by_label[a], by_label[b]
+                test = mann_whitney(ra["evaluations_all"], rb["evaluations_all"])
+                ratio = (statistics.median(ra["evaluations_all"])
+                         / statistics.median(rb["evaluations_all"]))
+                found.append((step, a, b, test, ratio))
+    return found
+
+
+def comparisons_markdown(found):
+    lines = ["| STEP | a | b | median evaluations a / b | P(a needs more than b) | p |",
+             "|---|---|---|---|---|---|"]
+    for step, a, b, test, ratio in found:
+        # the Monte Carlo test's floor: no permutation as extreme as the observed one
+        p = "< 2e-5" if test["p"] < 2e-5 else f"{test['p']:.2g}"
+        lines.append(f"| {step:,} | {a} | {b} | {ratio:.2f} | {test['effect']:.2f} | {p} |")
+    return "\n".join(lines) + "\n"
+
+
 def write_report(out, docs):
     """ECDF plots (evaluations, wall time; one per STEP) and ``study.md`` into ``docs``;
     returns the paths written."""
@@ -80,7 +115,7 @@ def write_report(out, docs):
             paths.append(plot_ecdf(docs / f"ecdf-{stem}-step{step}.png", series, xlabel=xlabel,
                                    title=f"ch.9 task to 300 s, STEP {step:,}"))
     table = docs / "study.md"
-    table.write_text(study_markdown(rows))
+    table.write_text(study_markdown(rows) + "\n" + comparisons_markdown(comparisons(rows)))
     paths.append(table)
     return paths
 
