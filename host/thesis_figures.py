@@ -18,6 +18,8 @@ import statistics
 import sys
 import time
 
+import numpy as np
+
 from host.lut.run import make_task, run_one
 from host.runs import RunRecord
 from params.systems import SYSTEMS
@@ -57,6 +59,9 @@ def _summarise(speeds, pulse_ms, runs, generations_cap):
                 wall_s_mean=mean("wall_s", reached),
                 final_best_s_mean=mean("final_best_s", runs),
                 final_wall_s_mean=mean("final_wall_s", runs),
+                cpu_s_mean=mean("cpu_s", reached) if all("cpu_s" in r for r in runs) else None,
+                final_cpu_s_mean=(mean("final_cpu_s", runs)
+                                  if all("final_cpu_s" in r for r in runs) else None),
                 evohw_solved=sum(r["evohw_success"] for r in runs),
                 evohw_generations_mean=mean("final_generation", solved),
                 evohw_wall_s_mean=mean("final_wall_s", solved),
@@ -67,18 +72,27 @@ def lut_cell(speeds, pulse_ms, runs, seed=1, generations=500):
     """Table 7-4's figures of one cell from ``runs`` GA runs (seeds ``seed`` ... ``seed + runs
     - 1``, at most ``generations`` bred generations each; evohw's own stop rule, every
     catchable start held, ends a run as ``evohw lut`` does). Returns a dict: ``reached`` (runs
-    whose best reached 300 s), ``generations_mean`` and ``wall_s_mean`` (over those runs, at the
-    first generation at 300 s), ``best_s_mean`` and ``mean_s_mean`` (best and population-mean
-    fitness at that generation, or at the run's end when it never got there, over all runs),
-    ``final_best_s_mean``, ``evohw_solved`` (runs solved under evohw's rule) with
-    ``evohw_generations_mean`` and ``evohw_wall_s_mean`` over those runs, ``per_run``."""
+    whose best reached 300 s), ``generations_mean``, ``wall_s_mean`` and ``cpu_s_mean`` (over
+    those runs, at the first generation at 300 s; CPU time is what the tables compare, since
+    wall time depends on what else the machine runs), ``best_s_mean`` and ``mean_s_mean``
+    (best and population-mean fitness at that generation, or at the run's end when it never
+    got there, over all runs), ``final_best_s_mean``, ``evohw_solved`` (runs solved under
+    evohw's rule) with ``evohw_generations_mean`` and ``evohw_wall_s_mean`` over those runs,
+    ``per_run``."""
     task, ga = make_task("beam", speeds=speeds, pulse_ms=pulse_ms)
     ga = ga.with_(generations=generations)
+    task.evaluate(np.zeros((1, *task.shape), np.uint8))      # load the compiled kernels first
     rows = []
     for k in range(runs):
+        t0 = time.process_time()
         summary = run_one(task, ga, seed + k, None, plots=False)
-        rows.append(dict(read_history(summary["history"]), seed=seed + k,
-                         evohw_success=summary["success"]))
+        cpu = time.process_time() - t0
+        row = dict(read_history(summary["history"]), seed=seed + k,
+                   evohw_success=summary["success"], final_cpu_s=cpu)
+        # CPU time to the thesis' stop: the run's CPU time in the share of its wall time.
+        share = row["wall_s"] / row["final_wall_s"] if row["final_wall_s"] > 0 else 1.0
+        row["cpu_s"] = cpu * min(share, 1.0)
+        rows.append(row)
     return _summarise(speeds, pulse_ms, rows, generations)
 
 
@@ -118,21 +132,23 @@ def _num(value, digits=0):
 def table_7_4_markdown(cells):
     """The comparison as a Markdown table: the thesis' figures beside evohw's. evohw's
     generations and time to 300 s are means over the runs that got there; where none did, the
-    time is the mean time to the runs' own stop (marked *). The per-generation speed-up compares
-    the time per generation on the same basis."""
+    time is the mean time to the runs' own stop (marked *). evohw's time is CPU time where it
+    was measured (:func:`lut_cell`), else wall time (:func:`lut_cell_from_runs`). The
+    per-generation speed-up compares the time per generation on the same basis."""
     lines = ["| pulse | speeds | thesis: generations to 300 s / mean fitness (ms) / time (s) | "
              "evohw: runs reaching 300 s | generations to 300 s (mean) | solved, evohw's rule "
              "(generations, mean) | best at stop (ms, mean) | population mean at stop (ms) | "
-             "time (s, mean) | speed-up in time | speed-up per generation |",
+             "time (CPU s, mean) | speed-up in time | speed-up per generation |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         gens, fit, secs = c["thesis"]
+        cpu = c.get("cpu_s_mean") is not None or c.get("final_cpu_s_mean") is not None
         if c["reached"]:
-            wall, per = c["wall_s_mean"], c["generations_mean"]
+            wall, per = c["cpu_s_mean" if cpu else "wall_s_mean"], c["generations_mean"]
             time_cell, speedup = f"{wall:,.2f}", f"{secs / wall:,.0f}×"
         else:
             rows = c["per_run"]
-            wall = c["final_wall_s_mean"]
+            wall = c["final_cpu_s_mean" if cpu else "final_wall_s_mean"]
             per = statistics.fmean(r["final_generation"] for r in rows)
             time_cell, speedup = f"{wall:,.2f}*", "–"
         per_gen = "–" if not per else f"{(secs / gens) / (wall / per):,.0f}×"

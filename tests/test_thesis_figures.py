@@ -32,9 +32,10 @@ def test_table_7_4_has_its_eight_cells():
 
 
 def _without_times(cell):
-    drop = {"wall_s", "final_wall_s"}
-    return dict({k: v for k, v in cell.items() if "wall" not in k and k != "per_run"},
-                per_run=[{k: v for k, v in r.items() if k not in drop} for r in cell["per_run"]])
+    def timed(key):
+        return "wall" in key or "cpu" in key
+    return dict({k: v for k, v in cell.items() if not timed(k) and k != "per_run"},
+                per_run=[{k: v for k, v in r.items() if not timed(k)} for r in cell["per_run"]])
 
 
 def test_the_library_and_evohw_lut_give_the_same_runs(tmp_path, capsys):
