@@ -109,6 +109,7 @@ class Finding:
     reconstruction: str
     unmoving_ms: int            # the beam held still (motor 1): ms to the right end-stop
     wrong_way_ms: int           # the beam driven the wrong way (motor 0): ms to the left one
+    random_median_ms: float     # median fitness of random fixed-layer chromosomes
     random_share: float         # random fixed-layer chromosomes that reach the target
     table_share: float          # uniformly random tables that do
     cells_median: float         # cells a random solver's run visits (median)
@@ -130,21 +131,22 @@ def analyse(pulse_ms, reconstruction="default", *, samples=4000, seeds=range(1, 
     return Finding(spec.name, reconstruction,
                    table_fitness(spec.beam, np.ones(TABLE_SIZE, np.uint8)),
                    table_fitness(spec.beam, np.zeros(TABLE_SIZE, np.uint8)),
-                   share, table_share,
+                   float(np.median(fitness)), share, table_share,
                    statistics.median(v[0] for v in visits) if visits else float("nan"),
                    min((v[1] for v in visits), default=0),
                    generations_to_success(spec, seeds))
 
 
 def markdown(findings):
-    lines = ["| system | reconstruction | unmoving beam | wrong way | random circuits solving | "
-             "random tables solving | 1 / share | GA generations, median (range) | cells "
-             "visited (cycle min) |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| system | reconstruction | unmoving beam | wrong way | random circuits: median "
+             "fitness | solving | random tables solving | 1 / share | GA generations, median "
+             "(range) | cells visited (cycle min) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for f in findings:
         g = f.generations
         inv = f"{1 / f.random_share:,.0f}" if f.random_share else "-"
         lines.append(f"| {f.system} | {f.reconstruction} | {f.unmoving_ms:,} ms | "
-                     f"{f.wrong_way_ms:,} ms | {f.random_share:.2%} | {f.table_share:.2%} | "
+                     f"{f.wrong_way_ms:,} ms | {f.random_median_ms:,.0f} ms | "
+                     f"{f.random_share:.2%} | {f.table_share:.2%} | "
                      f"{inv} | {statistics.median(g):,.0f} ({min(g):,}-{max(g):,}) | "
                      f"{f.cells_median:.0f} ({f.cells_cycle_min}) |")
     return "\n".join(lines)
