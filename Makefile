@@ -26,7 +26,7 @@ test: $(STAMP)
 # the chromosome back serially, checks it and replays the final run state by state.
 # `make sim SYSTEM=ch8` runs the ch.8 software-simulation system instead.
 SYSTEM ?= ch9
-SEED   ?= 1
+SEED   ?= 7
 ENGINE ?= verilator
 sim: $(STAMP)
 	$(VENV)/bin/evohw evolve --system $(SYSTEM) --engine $(ENGINE) --seed $(SEED) \
