@@ -14,6 +14,7 @@ import numpy as np
 from params.controllers import get_controller, is_vfpga
 from params.sensors import TABLE_SIZE
 from sim.beam.fast import table_fitness
+from sim.lut.beam import BeamTask
 from sim.vfpga.fast import equivalent_tables
 
 __all__ = ["ChromosomeTask"]
@@ -78,10 +79,6 @@ class ChromosomeTask:
             out[i, 0] = fitness
         return out
 
-    @staticmethod
-    def seconds(score):
-        return np.asarray(score) / 1000.0
-
-    @staticmethod
-    def start_seconds(per_start):
-        return np.asarray(per_start) / 1000.0
+    # scores are ms, as the beam's lookup-table task's
+    seconds = staticmethod(BeamTask.seconds)
+    start_seconds = staticmethod(BeamTask.start_seconds)
