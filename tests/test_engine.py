@@ -44,9 +44,10 @@ def test_engine_log_equals_the_clear_model(spec, seeds, generations):
 
 
 def test_a_whole_ch9_evolution_equals_the_clear_model():
-    engine = FastEngine(CH9, 1)
+    # seed 7, make sim's: 3,174 generations to 300 s (seed 1 takes 47,438 since the re-fit)
+    engine = FastEngine(CH9, 7)
     engine.run()
-    program, _ = _model(CH9, 1, None, replay=False)
+    program, _ = _model(CH9, 7, None, replay=False)
     assert engine.success and program.success
     assert comparable(engine.log) == comparable(program.log)
 
