@@ -1,10 +1,8 @@
 """Fixed-layer virtual FPGA: 32 inputs, 4 x 16 two-input LEs, XOR-reduced to the motor bit."""
 
 from amaranth.hdl import Array, Cat, Module, Mux, Signal
-from amaranth.lib import wiring
-from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
+from hdl.vfpga.controller import Controller
 from params.vfpga import FIXED
 
 __all__ = ["FixedLayerVFPGA", "fixed_network"]
@@ -61,7 +59,7 @@ def fixed_network(m, state, config, *, stuck0=None, stuck1=None):
     return prev.xor()
 
 
-class FixedLayerVFPGA(wiring.Component):
+class FixedLayerVFPGA(Controller):
     """The fixed-layer virtual FPGA of thesis ch. 8 (docs/vfpga.md, Fixed layer), combinational.
 
     Each LE picks A and B with two multiplexers from the layer before (layer 1: the 32 sensor
@@ -83,21 +81,7 @@ class FixedLayerVFPGA(wiring.Component):
     """
 
     def __init__(self):
-        super().__init__({
-            "state":  In(SensorWord),
-            "config": In(FIXED.length),
-            "motor":  Out(1),
-        })
-
-    @property
-    def latency(self):
-        """Clocks from ``state``/``config`` to ``motor``: 0 (combinational)."""
-        return 0
-
-    @property
-    def arch(self):
-        """The chromosome layout (:data:`params.vfpga.FIXED`)."""
-        return FIXED
+        super().__init__(FIXED)                 # combinational: latency 0
 
     def elaborate(self, platform):
         m = Module()

@@ -1,10 +1,9 @@
 """Fixed-layer virtual FPGA with fault-mask ports: stuck-at-0/1 on any LE output."""
 
 from amaranth.hdl import Module
-from amaranth.lib import wiring
-from amaranth.lib.wiring import In, Out
+from amaranth.lib.wiring import In
 
-from hdl.layouts import SensorWord
+from hdl.vfpga.controller import Controller
 from hdl.vfpga.fixed import fixed_network
 from params.vfpga import FIXED
 
@@ -14,7 +13,7 @@ __all__ = ["FaultyFixedLayerVFPGA"]
 SITES = sum(layer.les for layer in FIXED.layers) * FIXED.group_bits
 
 
-class FaultyFixedLayerVFPGA(wiring.Component):
+class FaultyFixedLayerVFPGA(Controller):
     """:class:`hdl.vfpga.fixed.FixedLayerVFPGA` with two fault-mask ports (docs/artefacts.md,
     Fault injection), combinational. With both masks 0 it is the fixed-layer vFPGA.
 
@@ -36,23 +35,7 @@ class FaultyFixedLayerVFPGA(wiring.Component):
     """
 
     def __init__(self):
-        super().__init__({
-            "state":  In(SensorWord),
-            "config": In(FIXED.length),
-            "stuck0": In(SITES),
-            "stuck1": In(SITES),
-            "motor":  Out(1),
-        })
-
-    @property
-    def latency(self):
-        """Clocks from any input to ``motor``: 0 (combinational)."""
-        return 0
-
-    @property
-    def arch(self):
-        """The chromosome layout (:data:`params.vfpga.FIXED`)."""
-        return FIXED
+        super().__init__(FIXED, {"stuck0": In(SITES), "stuck1": In(SITES)})    # combinational
 
     def elaborate(self, platform):
         m = Module()

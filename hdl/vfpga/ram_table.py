@@ -1,10 +1,8 @@
 """The RAM-table controller: one motor bit per reachable sensor state, looked up, combinational."""
 
 from amaranth.hdl import Module, Mux, Signal
-from amaranth.lib import wiring
-from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
+from hdl.vfpga.controller import Controller
 from params.controllers import RAM_TABLE
 from params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, TABLE_SIZE
 
@@ -24,7 +22,7 @@ def lowest_bin(m, field, name):
     return index
 
 
-class RamTable(wiring.Component):
+class RamTable(Controller):
     """The RAM-table controller (docs/systems.md, RAM-table controller): its 570-bit
     configuration is the table itself, bit ``i`` the motor bit of flat cell ``i``
     (:func:`params.sensors.flat_index`, ``(ball * 10 + beam) * 3 + speed``). Combinational: each
@@ -47,21 +45,7 @@ class RamTable(wiring.Component):
     """
 
     def __init__(self):
-        super().__init__({
-            "state":  In(SensorWord),
-            "config": In(RAM_TABLE.length),
-            "motor":  Out(1),
-        })
-
-    @property
-    def latency(self):
-        """Clocks from ``state``/``config`` to ``motor``: 0 (combinational)."""
-        return 0
-
-    @property
-    def arch(self):
-        """The chromosome layout (:data:`params.controllers.RAM_TABLE`)."""
-        return RAM_TABLE
+        super().__init__(RAM_TABLE)             # combinational: latency 0
 
     def elaborate(self, platform):
         m = Module()

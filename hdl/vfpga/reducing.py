@@ -1,10 +1,9 @@
 """Reducing-layer virtual FPGA: 16-8-4-2-1 LEs on 3-bit groups, combinational or pipelined."""
 
 from amaranth.hdl import Array, Cat, Module, Signal
-from amaranth.lib import wiring
-from amaranth.lib.wiring import In, Out
+from amaranth.lib.wiring import Out
 
-from hdl.layouts import SensorWord
+from hdl.vfpga.controller import Controller
 from params.vfpga import MOTOR_BIT, REDUCING
 
 __all__ = ["ReducingLayerVFPGA", "reducing_network"]
@@ -73,7 +72,7 @@ def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=N
     return prev[0]
 
 
-class ReducingLayerVFPGA(wiring.Component):
+class ReducingLayerVFPGA(Controller):
     """The reducing-layer virtual FPGA of thesis ch. 9 (docs/vfpga.md, Reducing layer).
 
     Layer 1: 16 LEs, each three 5-bit multiplexers choosing three of the 32 sensor inputs as
@@ -114,12 +113,7 @@ class ReducingLayerVFPGA(wiring.Component):
         if not isinstance(pipelined, bool):
             raise TypeError(f"pipelined must be a bool, not {pipelined!r}")
         self._pipelined = pipelined
-        super().__init__({
-            "state":  In(SensorWord),
-            "config": In(REDUCING.length),
-            "out":    Out(REDUCING.group_bits),
-            "motor":  Out(1),
-        })
+        super().__init__(REDUCING, {"out": Out(REDUCING.group_bits)})
 
     @property
     def pipelined(self):
@@ -129,11 +123,6 @@ class ReducingLayerVFPGA(wiring.Component):
     def latency(self):
         """Clocks from ``state`` to ``out``: 5 when pipelined (one register per layer), else 0."""
         return len(REDUCING.layers) if self._pipelined else 0
-
-    @property
-    def arch(self):
-        """The chromosome layout (:data:`params.vfpga.REDUCING`)."""
-        return REDUCING
 
     def elaborate(self, platform):
         m = Module()

@@ -1,10 +1,9 @@
 """Reducing-layer virtual FPGA with fault-mask ports: stuck-at-0/1 on any LE output bit."""
 
 from amaranth.hdl import Module
-from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
+from hdl.vfpga.controller import Controller
 from hdl.vfpga.reducing import reducing_network
 from params.vfpga import MOTOR_BIT, REDUCING
 
@@ -14,7 +13,7 @@ __all__ = ["FaultyReducingLayerVFPGA"]
 SITES = sum(layer.les for layer in REDUCING.layers) * REDUCING.group_bits
 
 
-class FaultyReducingLayerVFPGA(wiring.Component):
+class FaultyReducingLayerVFPGA(Controller):
     """The combinational :class:`hdl.vfpga.reducing.ReducingLayerVFPGA` with two fault-mask
     ports (docs/artefacts.md, Fault injection). With both masks 0 it is the reducing-layer
     vFPGA.
@@ -39,24 +38,8 @@ class FaultyReducingLayerVFPGA(wiring.Component):
     """
 
     def __init__(self):
-        super().__init__({
-            "state":  In(SensorWord),
-            "config": In(REDUCING.length),
-            "stuck0": In(SITES),
-            "stuck1": In(SITES),
-            "out":    Out(REDUCING.group_bits),
-            "motor":  Out(1),
-        })
-
-    @property
-    def latency(self):
-        """Clocks from any input to ``out``: 0 (combinational)."""
-        return 0
-
-    @property
-    def arch(self):
-        """The chromosome layout (:data:`params.vfpga.REDUCING`)."""
-        return REDUCING
+        super().__init__(REDUCING, {"stuck0": In(SITES), "stuck1": In(SITES),
+                                    "out": Out(REDUCING.group_bits)})           # combinational
 
     def elaborate(self, platform):
         m = Module()
