@@ -8,24 +8,15 @@ intermediate files each) and those unused for 14 days; ``--unused-days 0`` remov
 from pathlib import Path
 
 from hdl.export import BUILD_DIR
+from host.commands.options import number_in
 from sim.toolchain.builds import cached_builds, remove_builds, stale_builds
 
 __all__ = ["add_arguments", "run"]
 
 
-def _days(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        import argparse
-        raise argparse.ArgumentTypeError(f"expected a number of days >= 0, got {text!r}")
-    return value
-
-
 def add_arguments(parser):
-    parser.add_argument("--unused-days", type=_days, default=14, metavar="D",
+    parser.add_argument("--unused-days", type=number_in(0, what="a number of days"), default=14,
+                        metavar="D",
                         help="also remove builds not used for D days (0: every build; "
                              "default 14)")
     parser.add_argument("--build-dir", type=Path, default=BUILD_DIR, metavar="DIR",

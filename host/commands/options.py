@@ -5,7 +5,7 @@ from pathlib import Path
 
 from params.ga import PERIOD
 
-__all__ = ["positive", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json"]
+__all__ = ["positive", "number_in", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json"]
 
 #: Seeds are 0..MAX_SEED: the LFSR has PERIOD non-zero states, one per seed, so no two seeds
 #: in the range start the same run (and every command takes the same range).
@@ -24,6 +24,21 @@ def positive(text):
 
 
 positive.__name__ = "positive integer"        # argparse names the type in its error
+
+
+def number_in(lo, hi=float("inf"), *, lo_open=False, what="a number"):
+    """argparse type: a float in [lo, hi] (``lo_open``: in (lo, hi])."""
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        if value is None or not (lo < value if lo_open else lo <= value) or value > hi:
+            bounds = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]" if hi != float("inf") \
+                else f"{'>' if lo_open else '>='} {lo:g}"
+            raise argparse.ArgumentTypeError(f"expected {what} {bounds}, got {text!r}")
+        return value
+    return parse
 
 
 def seed(text):

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 
 from rich.console import Console
 
-from host.commands.options import add_json, add_run_dir, positive, seed
+from host.commands.options import add_json, add_run_dir, number_in, positive, seed
 from host.interrupts import INTERRUPTED_EXIT, stop_requests
 from host.progress import EvolutionProgress
 from host.runs import DEFAULT_RUNS_DIR
@@ -17,17 +17,6 @@ from params.beam import STEPS
 from params.systems import CH9_CONTROLLERS, system_spec
 
 __all__ = ["add_arguments", "run"]
-
-
-def _rate(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not 0 < value <= 1:
-        import argparse
-        raise argparse.ArgumentTypeError(f"expected a probability in (0, 1], got {text!r}")
-    return value
 
 
 def _population(text):
@@ -48,7 +37,8 @@ def add_arguments(parser):
                         help="target (and cap) in ms (default 300,000)")
     parser.add_argument("--population", type=_population, default=POPULATION, metavar="P",
                         help=f"population size, a multiple of 4 (default {POPULATION})")
-    parser.add_argument("--gene-rate", type=_rate, metavar="R",
+    parser.add_argument("--gene-rate", type=number_in(0, 1, lo_open=True, what="a probability"),
+                        metavar="R",
                         help="probability that a child's bit flips (default 1/L: one bit a "
                              "child on average)")
     parser.add_argument("--generations", type=positive, default=2000, metavar="G",
