@@ -6,14 +6,20 @@
 
 Every run is recorded in a run directory exactly as ``evohw evolve`` records it, so ``evohw
 view``, ``evohw plot`` and ``--resume`` work on it too.
+
+Everything evohw has is importable under this one name: :mod:`evohw.params` (the parameters of
+the hardware), :mod:`evohw.hdl` (the gateware), :mod:`evohw.sim` (the bit-exact models and the
+simulator glue) and :mod:`evohw.host` (the control program, engines, runs, sweeps, viewer, CLI).
+Importing ``evohw`` itself loads none of them: the functions below import what they use.
 """
 
 from pathlib import Path
 
-from host.engines import ENGINES, make_engine
-from host.evolve import create_run, evolve as _evolve, finished_summary, open_run
-from host.runs import RunRecord
-from params.systems import system_spec
+# In the repository the four layers are top-level folders beside this one (an installed wheel
+# has them inside this package): a source checkout on sys.path then imports as a wheel does.
+_CHECKOUT = Path(__file__).resolve().parent.parent
+if (_CHECKOUT / "pyproject.toml").is_file() and (_CHECKOUT / "params" / "paths.py").is_file():
+    __path__.append(str(_CHECKOUT))
 
 __all__ = ["evolve", "resume", "load_run", "ENGINES"]
 
@@ -35,6 +41,10 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     ``sim``/``port`` for board).
 
     Returns ``(summary dict, run directory Path)``."""
+    from evohw.host.engines.recorded_run import create_run, evolve as _evolve
+    from evohw.host.engines.registry import make_engine
+    from evohw.params.systems import system_spec
+
     spec = system_spec(system, pipelined=vfpga == "pipelined", pulse_ms=pulse_ms,
                        target_ms=target_ms, controller=controller)
     runner = make_engine(engine, **engine_options)
@@ -47,6 +57,8 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
 def resume(run_dir, *, on_generation=None, should_stop=None):
     """Continue an interrupted run (model or fast engine) to its end; a finished run's summary
     is returned as it is. Returns ``(summary, run directory Path)``."""
+    from evohw.host.engines.recorded_run import evolve as _evolve, finished_summary, open_run
+
     done = finished_summary(run_dir)
     if done is not None:
         return done, Path(run_dir).resolve()
@@ -57,6 +69,16 @@ def resume(run_dir, *, on_generation=None, should_stop=None):
 
 
 def load_run(run_dir):
-    """A run directory's records (:class:`host.runs.RunRecord`: ``config``, ``summary()``,
-    ``read_log()``, ``read_log_columns()``, and :func:`host.runs.read_replay`)."""
+    """A run directory's records (:class:`evohw.host.records.record.RunRecord`: ``config``, ``summary()``,
+    ``read_log()``, ``read_log_columns()``, and :func:`evohw.host.records.record.read_replay`)."""
+    from evohw.host.records.record import RunRecord
+
     return RunRecord.open(run_dir)
+
+
+def __getattr__(name):
+    # ENGINES is the engine registry's, looked up when asked for (it loads the host's engines).
+    if name == "ENGINES":
+        from evohw.host.engines.registry import ENGINES
+        return ENGINES
+    raise AttributeError(f"module 'evohw' has no attribute {name!r}")

@@ -7,20 +7,20 @@ import json
 from dataclasses import dataclass
 from typing import Callable
 
-from hdl.beam.simulator import BeamSimulator
-from hdl.board.core import BoardCore
-from hdl.board.sim_top import SimulatedBoard
-from hdl.systems.ch8 import SoftwareSimulationSystem
-from hdl.systems.ch9 import HardwareSimulationSystem
-from hdl.vfpga.external import ExternalController
-from hdl.vfpga.fixed import FixedLayerVFPGA
-from hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
-from hdl.vfpga.ram_table import RamTable
-from hdl.vfpga.reducing import ReducingLayerVFPGA
-from hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
-from params.beam import BeamParams
-from params.board import BoardSpec
-from params.systems import SystemSpec, get_system
+from evohw.hdl.beam.simulator import BeamSimulator
+from evohw.hdl.board.core import BoardCore
+from evohw.hdl.board.sim_top import SimulatedBoard
+from evohw.hdl.systems.software_simulation import SoftwareSimulationSystem
+from evohw.hdl.systems.hardware_simulation import HardwareSimulationSystem
+from evohw.hdl.vfpga.external import ExternalController
+from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
+from evohw.hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
+from evohw.hdl.vfpga.ram_table import RamTable
+from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
+from evohw.hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
+from evohw.params.beam import BeamParams
+from evohw.params.board import BoardSpec
+from evohw.params.systems import SystemSpec, get_system
 
 __all__ = ["Design", "DESIGNS", "get_design", "system_design", "ExternalModule",
            "EXTERNAL_CONTROLLER"]

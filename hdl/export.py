@@ -4,12 +4,12 @@ from pathlib import Path
 
 from amaranth.back import verilog
 
+from evohw.params.paths import BUILD_DIR
+
 __all__ = ["TIMESCALE", "BUILD_DIR", "write_verilog"]
 
 #: The `timescale line written at the top of every generated file (and given to the simulators).
 TIMESCALE = ("1ns", "1ps")
-#: Generated files go below here; never committed.
-BUILD_DIR = Path(__file__).resolve().parent.parent / "build"
 
 
 def write_verilog(component, name, path):

@@ -1,8 +1,8 @@
-"""The sensor word as an ``amaranth.lib.data`` layout, built from :mod:`params.sensors`."""
+"""The sensor word as an ``amaranth.lib.data`` layout, built from :mod:`evohw.params.sensors`."""
 
 from amaranth.lib import data
 
-from params.sensors import FIELDS, SENSOR_BITS
+from evohw.params.sensors import FIELDS, SENSOR_BITS
 
 __all__ = ["SensorWord"]
 

@@ -1,6 +1,6 @@
 """The `evohw` command line.
 
-Each command is a module of :mod:`host.commands` with ``add_arguments(parser)`` and
+Each command is a module of :mod:`evohw.host.commands` with ``add_arguments(parser)`` and
 ``run(args)``. Only the module of the command being run is imported (by name, from
 :data:`COMMANDS`), so ``evohw --help`` answers at once and a command loads only the libraries it
 needs (numba, Amaranth, cocotb and matplotlib each take a large fraction of a second).
@@ -14,34 +14,34 @@ __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: command -> (module, one-line help)
 COMMANDS = {
-    "freeroll": ("host.commands.freeroll",
+    "freeroll": ("evohw.host.commands.freeroll",
                  "the discretised free roll from reset, like thesis Table 9-3"),
-    "evolve": ("host.commands.evolve", "evolve a controller on one of the thesis' systems"),
-    "board": ("host.commands.board",
+    "evolve": ("evohw.host.commands.evolve", "evolve a controller on one of the thesis' systems"),
+    "board": ("evohw.host.commands.board",
               "evolve on a board (or the simulated one) that runs the control program in "
               "gateware"),
-    "experiment": ("host.commands.experiment",
+    "experiment": ("evohw.host.commands.experiment",
                    "many seeded runs of a thesis experiment on the fast engine, with statistics "
                    "and plots"),
-    "sweep": ("host.commands.sweep",
+    "sweep": ("evohw.host.commands.sweep",
               "a grid of variants x seeds, one recorded run each, resumable, on local processes "
               "or a dask cluster"),
-    "verilog": ("host.commands.verilog",
+    "verilog": ("evohw.host.commands.verilog",
                 "write the systems' Verilog for a real FPGA under build/verilog/"),
-    "vfpga": ("host.commands.vfpga",
+    "vfpga": ("evohw.host.commands.vfpga",
               "virtual-FPGA chromosome files: inspect, export as Verilog, fault analysis"),
-    "synth": ("host.commands.synth", "Yosys synth_ecp5 of the designs, cell counts"),
-    "bitstream": ("host.commands.bitstream",
+    "synth": ("evohw.host.commands.synth", "Yosys synth_ecp5 of the designs, cell counts"),
+    "bitstream": ("evohw.host.commands.bitstream",
                   "the board's bitstream for a ULX3S, with utilisation and timing"),
-    "bench": ("host.commands.bench", "measured speed figures of models, simulators and engines"),
-    "lut": ("host.commands.lut",
+    "bench": ("evohw.host.commands.bench", "measured speed figures of models, simulators and engines"),
+    "lut": ("evohw.host.commands.lut",
             "evolve lookup-table controllers (pendulum, beam) with the software GA"),
-    "plot": ("host.commands.plot", "redraw a run directory's plots; --csv exports its log"),
-    "swga": ("host.commands.swga", "the ch.7 software GA (population, crossover) on a ch.9 "
+    "plot": ("evohw.host.commands.plot", "redraw a run directory's plots; --csv exports its log"),
+    "swga": ("evohw.host.commands.swga", "the ch.7 software GA (population, crossover) on a ch.9 "
                                    "controller chromosome, to compare with the hardware GA"),
-    "clean": ("host.commands.clean", "prune the simulator builds under build/ that are no "
+    "clean": ("evohw.host.commands.clean", "prune the simulator builds under build/ that are no "
                                      "longer needed"),
-    "view": ("host.commands.view",
+    "view": ("evohw.host.commands.view",
              "a run directory as a local web page (live while it runs), HTML file or GIF"),
 }
 

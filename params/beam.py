@@ -4,13 +4,13 @@ Everything a beam simulation needs that is not state lives here, once: the fixed
 thesis' integer equations (docs/beam.md, Integer model), the sensor discretisation (Sensors), the
 motor's pulse periods (Pulse periods) and the values calibrated to the thesis' Tables 9-3 (free
 roll) and 9-4 (motor driven; Calibration). The calibrated numbers are produced by
-``python -m sim.beam.calibrate`` and committed below; ``tests/test_calibration.py`` checks that
+``python -m evohw.sim.beam.calibrate`` and committed below; ``tests/test_calibration.py`` checks that
 the script still reproduces them.
 """
 
 from dataclasses import asdict, dataclass, field, replace
 
-from params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS
+from evohw.params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS
 
 __all__ = [
     "EQ", "PULSE_STEP", "STEPS", "step_for_pulse", "BeamParams", "CALIBRATED_START_X",
@@ -58,7 +58,7 @@ def step_for_pulse(pulse_ms, choices=tuple(PULSE_STEP)):
     return PULSE_STEP[pulse_ms]
 
 
-# --- Calibrated to thesis Tables 9-3 and 9-4 by `python -m sim.beam.calibrate` (do not edit by
+# --- Calibrated to thesis Tables 9-3 and 9-4 by `python -m evohw.sim.beam.calibrate` (do not edit by
 # hand; docs/beam.md, Calibration) ----------------------------------------------------------------
 CALIBRATED_START_X = -191_520
 CALIBRATED_BALL_EDGES = (

@@ -9,7 +9,7 @@ counted) by the receiver, which then looks for the next header.
 
 from dataclasses import dataclass
 
-from params.systems import get_system
+from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS", "command",
            "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS", "FINISHED_REPLAYABLE",

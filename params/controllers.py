@@ -1,12 +1,12 @@
 """The controllers a system's GA can evolve, by name: the two virtual FPGAs
-(:mod:`params.vfpga`) and the RAM table, a lookup table with one motor bit per reachable
+(:mod:`evohw.params.vfpga`) and the RAM table, a lookup table with one motor bit per reachable
 sensor state (docs/systems.md, RAM-table controller).
 
 Every controller is a configuration of ``length`` bits, evolved by the GA unit(s) and kept in
-chromosome files as ``parts`` parts of ``part_bits`` bits (:mod:`sim.vfpga.codec`).
+chromosome files as ``parts`` parts of ``part_bits`` bits (:mod:`evohw.sim.vfpga.codec`).
 
 RAM table: 570 bits, bit ``i`` is the motor bit of table cell ``i``, the flat index
-:func:`params.sensors.flat_index` of ``[ball, beam, speed]``. A sensor word is looked up by
+:func:`evohw.params.sensors.flat_index` of ``[ball, beam, speed]``. A sensor word is looked up by
 decoding each field to a bin with a priority rule: the bin of the field's *lowest* set bit, bin
 0 if the field has no bit set (:func:`field_bin`). For the 570 reachable (one-hot) words this is
 exactly the table; every other word reads the cell its lowest set bits name.
@@ -14,8 +14,8 @@ exactly the table; every other word reads the cell its lowest set bits name.
 
 from dataclasses import dataclass
 
-from params.sensors import FIELDS, TABLE_SIZE
-from params.vfpga import ARCHITECTURES
+from evohw.params.sensors import FIELDS, TABLE_SIZE
+from evohw.params.vfpga import ARCHITECTURES
 
 __all__ = ["RamTableLayout", "RAM_TABLE", "CONTROLLERS", "get_controller", "is_vfpga",
            "field_bin"]
@@ -38,7 +38,7 @@ class RamTableLayout:
 #: The RAM-table controller: 570 configuration bits.
 RAM_TABLE = RamTableLayout()
 
-#: name -> controller layout (a :class:`params.vfpga.Architecture` or :data:`RAM_TABLE`).
+#: name -> controller layout (a :class:`evohw.params.vfpga.Architecture` or :data:`RAM_TABLE`).
 CONTROLLERS = {**ARCHITECTURES, RAM_TABLE.name: RAM_TABLE}
 
 

@@ -3,7 +3,7 @@
 
 Sensor word, LSB first: ball bins in bits 0-18 (bit k = ball bin k), speed bins in bits 19-21,
 beam bins in bits 22-31. Each field is one-hot. The gateware's ``amaranth.lib.data`` layout
-(:data:`hdl.layouts.SensorWord`) is built from :data:`FIELDS`.
+(:data:`evohw.hdl.layouts.SensorWord`) is built from :data:`FIELDS`.
 
 A controller that sees only the sensor word is fully described by its answer to the
 19 x 10 x 3 = 570 words in which each field has exactly one bit set: its *equivalent lookup

@@ -8,22 +8,22 @@
   simulation, start state and rate schedule: the thesis' open question of fixed vs reducing
   layer; combinational, a step every clock.
 * ``ram-ch9`` — the RAM-table controller (one motor bit per reachable sensor state, 570 bits:
-  :mod:`params.controllers`) on the ch.9 simulation, evolved by one 570-bit GA unit with 10-bit
+  :mod:`evohw.params.controllers`) on the ch.9 simulation, evolved by one 570-bit GA unit with 10-bit
   positions; combinational, a step every clock (the thesis' future work).
 * ``ch8-1ms``, ``ch8-2ms`` — software simulation (thesis ch. 8): four GA units (176
   configuration bits + 2 rate bits each, 10-bit positions, the rate evolves) + fixed-layer
   vFPGA; the control program runs the beam simulation and writes the state word; target 500 s;
   a motor pulse every 1 ms (STEP 10,000 per ms) or every 2 ms (STEP 5,000 per ms).
 
-docs/systems.md describes them; the ch.9 rate schedule is :func:`params.ga.ch9_rate`.
+docs/systems.md describes them; the ch.9 rate schedule is :func:`evohw.params.ga.ch9_rate`.
 """
 
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from params.beam import BeamParams, step_for_pulse
-from params.controllers import CONTROLLERS, get_controller
+from evohw.params.beam import BeamParams, step_for_pulse
+from evohw.params.controllers import CONTROLLERS, get_controller
 
 __all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "ch8_system", "get_system",
            "system_spec"]
@@ -41,7 +41,7 @@ class SystemSpec:
     name : str
     arch : str
         The controller: a virtual-FPGA architecture ("reducing" or "fixed",
-        :mod:`params.vfpga`) or the RAM table ("ram-table", :mod:`params.controllers`).
+        :mod:`evohw.params.vfpga`) or the RAM table ("ram-table", :mod:`evohw.params.controllers`).
     units : int
         GA units; unit k holds the configuration bits of part k of the architecture.
     unit_length : int
@@ -92,7 +92,7 @@ class SystemSpec:
     @property
     def controller_latency(self):
         """Clocks from a new state word to the vFPGA's motor bit (the pipelined reducing layer
-        registers each of its 5 layers; ``hdl.systems.ch9`` checks this against the HDL)."""
+        registers each of its 5 layers; ``evohw.hdl.systems.hardware_simulation`` checks this against the HDL)."""
         return 5 if self.pipelined else 0
 
     @property

@@ -9,7 +9,7 @@ bit :data:`MOTOR_BIT` (the MSB) of the 3-bit output.
 
 from dataclasses import dataclass
 
-from params.sensors import SENSOR_BITS
+from evohw.params.sensors import SENSOR_BITS
 
 __all__ = ["LayerSpec", "Architecture", "FIXED", "REDUCING", "ARCHITECTURES",
            "FIXED_L1_FUNCTIONS", "FIXED_FUNCTIONS", "REDUCING_FUNCTIONS", "MOTOR_BIT",
@@ -114,7 +114,7 @@ def get_architecture(arch):
     if isinstance(arch, Architecture):
         return arch
     if getattr(arch, "name", arch) == "ram-table":
-        raise ValueError("the RAM-table controller (params.controllers) is not a virtual FPGA: "
+        raise ValueError("the RAM-table controller (evohw.params.controllers) is not a virtual FPGA: "
                          "its chromosome is its table (no LEs, circuit or fault sites)")
     try:
         return ARCHITECTURES[arch]

@@ -9,11 +9,11 @@ import time
 
 import numpy as np
 
-from params.systems import SYSTEMS
-from params.vfpga import get_architecture
-from sim.beam.fast import table_fitness, table_trace
-from sim.engine.evolution import FastEngine
-from sim.vfpga.fast import equivalent_table
+from evohw.params.systems import SYSTEMS
+from evohw.params.vfpga import get_architecture
+from evohw.sim.beam.fast import table_fitness, table_trace
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.vfpga.fast import equivalent_table
 
 __all__ = ["warm_kernels", "main"]
 
@@ -23,7 +23,7 @@ def warm_kernels():
     table's fitness); returns the seconds it took."""
     t0 = time.perf_counter()
     for spec in SYSTEMS.values():
-        FastEngine(spec, 0).run(2)
+        CompiledEvolution(spec, 0).run(2)
     spec = SYSTEMS["ch9"]
     table_fitness(spec.beam, np.zeros((19, 10, 3), np.uint8))
     table_trace(spec.beam, np.zeros((19, 10, 3), np.uint8))

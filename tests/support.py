@@ -7,12 +7,12 @@ import functools
 import numpy as np
 import pytest
 
-from params.sensors import TABLE_SHAPE
-from params.systems import get_system
-from params.vfpga import FIXED, REDUCING
-from sim.engine.evolution import FastEngine
-from sim.toolchain.simulators import have_simulator
-from sim.vfpga.codec import LogicElement, encode
+from evohw.params.sensors import TABLE_SHAPE
+from evohw.params.systems import get_system
+from evohw.params.vfpga import FIXED, REDUCING
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.toolchain.simulators import have_simulator
+from evohw.sim.vfpga.codec import LogicElement, encode
 
 
 def simulator_params():
@@ -27,7 +27,7 @@ def simulator_params():
     ]
 
 
-# Sensor-word bit positions, written out (the layout of hdl.layouts.SensorWord).
+# Sensor-word bit positions, written out (the layout of evohw.hdl.layouts.SensorWord).
 BALL0, SPEED0, BEAM0 = 0, 19, 22
 #: The seeded chromosomes of every tier (the cocotb bench checks the same ones).
 SEEDS = range(200)
@@ -132,7 +132,7 @@ def evolved_chromosome(arch):
     """``(spec, bits)`` of the evolved controller of :data:`EVOLVED` for ``arch`` (cached)."""
     system, seed = EVOLVED[arch]
     spec = get_system(system)
-    engine = FastEngine(spec, seed)
+    engine = CompiledEvolution(spec, seed)
     engine.run()
     assert engine.success, f"{system} seed {seed} no longer reaches the target"
     return spec, spec.vfpga_config(engine.parent)

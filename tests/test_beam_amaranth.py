@@ -6,14 +6,14 @@ import pytest
 from amaranth.hdl import Const
 from amaranth.sim import Simulator
 
-from hdl.beam.clock_speed import ClockSpeedUnit
-from hdl.beam.completion import CompletionUnit
-from hdl.beam.math_unit import BeamMath
-from hdl.beam.sensor_encoder import SensorEncoder
-from hdl.beam.simulator import BeamSimulator
-from params.beam import STEPS, BeamParams
-from sim.beam.model import BeamState, sensor_word
-from sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
+from evohw.hdl.beam.clock_speed import ClockSpeedUnit
+from evohw.hdl.beam.completion import CompletionUnit
+from evohw.hdl.beam.math_unit import BeamMath
+from evohw.hdl.beam.sensor_encoder import SensorEncoder
+from evohw.hdl.beam.simulator import BeamSimulator
+from evohw.params.beam import STEPS, BeamParams
+from evohw.sim.beam.model import BeamState, sensor_word
+from evohw.sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
 
 
 def _simulate(dut, bench):

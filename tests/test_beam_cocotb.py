@@ -2,9 +2,9 @@
 
 import pytest
 
-from hdl.designs import DESIGNS
-from params.beam import STEPS, BeamParams
-from sim.toolchain.cocotb_runner import run_bench
+from evohw.hdl.designs import DESIGNS
+from evohw.params.beam import STEPS, BeamParams
+from evohw.sim.toolchain.cocotb_runner import run_bench
 from tests.support import simulator_params
 
 # >= 20 seeded vector sets of >= 2,000 clocks for every STEP value (the vectors reset after each
@@ -14,7 +14,7 @@ CYCLES = 2000
 
 
 def _run(simulator, params, seeds, cycles, testcase=None):
-    run_bench(DESIGNS["beam_simulator"], params, bench_module="sim.benches.beam_bench",
+    run_bench(DESIGNS["beam_simulator"], params, bench_module="tests.testbenches.beam",
               simulator=simulator, testcase=testcase,
               config=dict(params=params.to_dict(), seeds=seeds, cycles=cycles))
 

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 from amaranth.hdl import Shape
 
-from hdl.layouts import SensorWord
-from params.beam import EQ, STEPS, BeamParams, reachable_bounds
-from params.sensors import field_span
-from params.thesis import TABLE_9_3
-from sim.beam.fast import BeamBatch
-from sim.beam.model import (
+from evohw.hdl.layouts import SensorWord
+from evohw.params.beam import EQ, STEPS, BeamParams, reachable_bounds
+from evohw.params.sensors import field_span
+from evohw.params.thesis import TABLE_9_3
+from evohw.sim.beam.fast import BeamBatch
+from evohw.sim.beam.model import (
     BeamModel,
     BeamState,
     bin_index,
@@ -20,7 +20,7 @@ from sim.beam.model import (
     sensor_word,
     wrap_s32,
 )
-from sim.beam.vectors import balancing_motor, beam_vectors
+from evohw.sim.beam.vectors import balancing_motor, beam_vectors
 
 WIDE = dict(stop_left=-1_000_000, stop_right=1_000_000)   # no end-stop in the way
 
@@ -220,7 +220,7 @@ def test_params_round_trip_through_a_dict():
 
 
 def test_sensor_table_order_matches_the_sensor_word():
-    from params.sensors import TABLE_SHAPE, flat_index, reachable_words
+    from evohw.params.sensors import TABLE_SHAPE, flat_index, reachable_words
     words = reachable_words()
     assert len(set(words.tolist())) == len(words) == 570
     for ball, beam, speed in [(0, 0, 0), (18, 9, 2), (4, 7, 1)]:
@@ -230,8 +230,8 @@ def test_sensor_table_order_matches_the_sensor_word():
 
 @pytest.mark.parametrize("seed", range(6))
 def test_table_fitness_equals_stepping_the_clear_model(seed):
-    from params.sensors import TABLE_SHAPE
-    from sim.beam.fast import table_fitness
+    from evohw.params.sensors import TABLE_SHAPE
+    from evohw.sim.beam.fast import table_fitness
     rng = np.random.default_rng(seed)
     # Random tables fall off fast; a table biased towards balancing (motor = 1 on the left,
     # 0 on the right, with random noise) runs longer.
@@ -248,7 +248,7 @@ def test_table_fitness_equals_stepping_the_clear_model(seed):
 
 
 def test_the_hand_made_linear_table_reaches_the_cap():
-    from sim.beam.fast import table_fitness
-    from sim.beam.reference import linear_table
+    from evohw.sim.beam.fast import table_fitness
+    from evohw.sim.beam.reference import linear_table
     assert table_fitness(BeamParams(), linear_table()) == 300_000
     assert table_fitness(BeamParams(), 1 - linear_table()) < 1_000      # the inverse falls off

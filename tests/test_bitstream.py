@@ -10,7 +10,7 @@ import pytest
 
 @pytest.mark.slow
 def test_evohw_bitstream_builds_the_ulx3s_85f_with_timing_met():
-    proc = subprocess.run([sys.executable, "-m", "host.cli", "bitstream", "--device", "85F",
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--device", "85F",
                            "--json"], capture_output=True, text=True, timeout=3600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.strip().splitlines()[-1])

@@ -1,16 +1,16 @@
 """amaranth.sim tier of the board's serial blocks: the UART at several divisors (with framing
-errors injected) and the packet receiver against its model, the parser of sim.board.packets."""
+errors injected) and the packet receiver against its model, the parser of evohw.sim.board.packets."""
 
 import numpy as np
 import pytest
 from amaranth.hdl import Module
 from amaranth.sim import Simulator
 
-from hdl.board.packet_rx import PacketReceiver
-from hdl.board.uart_rx import UARTReceiver
-from hdl.board.uart_tx import UARTTransmitter
-from params.board import HEADER, command
-from sim.board.packets import command_parser, encode
+from evohw.hdl.board.packet_rx import PacketReceiver
+from evohw.hdl.board.uart_rx import UARTReceiver
+from evohw.hdl.board.uart_tx import UARTTransmitter
+from evohw.params.board import HEADER, command
+from evohw.sim.board.packets import command_parser, encode
 
 
 def _run(dut, bench, timeout_cycles=200_000):

@@ -7,15 +7,15 @@ import json
 
 import pytest
 
-from hdl.designs import DESIGNS
-from host.access.model import ModelAccess
-from host.control.program import ControlProgram, comparable
-from host.evolution import replay_rows
-from params.board import BoardSpec
-from params.ga import state_from_seed
-from sim.beam.model import decode_sensor_word
-from sim.toolchain.cocotb_runner import run_bench
-from sim.vfpga.codec import int_to_bits
+from evohw.hdl.designs import DESIGNS
+from evohw.host.access.model import ModelAccess
+from evohw.host.control.program import ControlProgram, comparable
+from evohw.host.engines.program_run import replay_rows
+from evohw.params.board import BoardSpec
+from evohw.params.ga import state_from_seed
+from evohw.sim.beam.model import decode_sensor_word
+from evohw.sim.toolchain.cocotb_runner import run_bench
+from evohw.sim.vfpga.codec import int_to_bits
 
 pytestmark = pytest.mark.cocotb
 SPEC = BoardSpec().system_spec()
@@ -32,7 +32,7 @@ def _model(max_generations, target_ms=None):
 def _bench(tmp_path, testcase, spec=None, **config):
     spec = BoardSpec() if spec is None else spec
     out = tmp_path / f"{testcase}.json"
-    run_bench(DESIGNS["board_core"], spec, bench_module="sim.benches.board_bench",
+    run_bench(DESIGNS["board_core"], spec, bench_module="tests.testbenches.board",
               testcase=testcase,
               config=dict(out=str(out), divisor=spec.divisor, timeout=spec.timeout,
                           seed_state=state_from_seed(SEED), **config))

@@ -4,9 +4,9 @@ tables, the link over pyserial's loop://, and a seeded fuzz of the parser."""
 import numpy as np
 import pytest
 
-from host.board.link import BoardLink, BoardTimeout
-from params.board import COMMANDS, END, HEADER, MAX_DATA, REPORTS, board_divisor, command, report
-from sim.board.packets import (
+from evohw.host.board.link import BoardLink, BoardTimeout
+from evohw.params.board import COMMANDS, END, HEADER, MAX_DATA, REPORTS, board_divisor, command, report
+from evohw.sim.board.packets import (
     PacketParser,
     command_parser,
     decode_fields,

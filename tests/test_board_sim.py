@@ -9,15 +9,15 @@ import sys
 
 import pytest
 
-from host.access.model import ModelAccess
-from host.board.link import BoardLink
-from host.board.program import run_on_board
-from host.control.program import ControlProgram, comparable
-from host.evolution import replay_rows
-from host.runs import RunRecord, read_replay
-from params.board import BoardSpec
-from sim.engine.evolution import FastEngine
-from sim.toolchain.uart_bridge import build_bridge, start_bridge
+from evohw.host.access.model import ModelAccess
+from evohw.host.board.link import BoardLink
+from evohw.host.board.program import run_on_board
+from evohw.host.control.program import ControlProgram, comparable
+from evohw.host.engines.program_run import replay_rows
+from evohw.host.records.record import RunRecord, read_replay
+from evohw.params.board import BoardSpec
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
 
 pytestmark = pytest.mark.cocotb
 SPEC = BoardSpec().system_spec()
@@ -52,12 +52,12 @@ def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed
 
 def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-m", "host.cli", "board", "--sim", "--seed", "1",
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed", "1",
                            "--target-ms", "5000", "--report-every", "10", "--json",
                            "--out", str(out)], capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
-    engine = FastEngine(SPEC, 1, target_ms=5000)
+    engine = CompiledEvolution(SPEC, 1, target_ms=5000)
     engine.run()
     assert summary["generations"] == engine.generation
     assert summary["best_fitness_ms"] == engine.best and summary["success"]

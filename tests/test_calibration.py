@@ -3,9 +3,9 @@ and 9-4."""
 
 import pytest
 
-from params.beam import BeamParams
-from params.thesis import TABLE_9_3, TABLE_9_4
-from sim.beam.calibrate import (
+from evohw.params.beam import BeamParams
+from evohw.params.thesis import TABLE_9_3, TABLE_9_4
+from evohw.sim.beam.calibrate import (
     calibrate,
     main,
     residual_table,
@@ -13,7 +13,7 @@ from sim.beam.calibrate import (
     table_9_4_rows,
     trace_events,
 )
-from sim.beam.model import BeamModel
+from evohw.sim.beam.model import BeamModel
 
 
 def test_the_fit_reproduces_the_committed_constants():

@@ -1,19 +1,19 @@
-"""The evidence behind the ch.8 generation-count comparison (host.ch8_analysis): each figure
+"""The evidence behind the ch.8 generation-count comparison (evohw.host.studies.ch8_generations): each figure
 is checked against an independent model or the lockstep-tested fast engine."""
 
 import numpy as np
 import pytest
 
-from host.ch8_analysis import (
+from evohw.host.studies.ch8_generations import (
     RECONSTRUCTIONS,
     THESIS_TRAVEL,
     reconstruct,
     solver_share,
     start_x_for_roll,
 )
-from params.systems import system_spec
-from sim.beam.model import BeamModel
-from sim.engine.evolution import FastEngine
+from evohw.params.systems import system_spec
+from evohw.sim.beam.model import BeamModel
+from evohw.sim.engine.compiled import CompiledEvolution
 
 
 def _roll_ms(beam):
@@ -37,7 +37,7 @@ def test_solver_share_scores_as_the_engine_does():
     spec = system_spec("ch8", pulse_ms=1)
     chromosomes, expected = [], []
     for seed in range(1, 41):
-        engine = FastEngine(spec, seed)
+        engine = CompiledEvolution(spec, seed)
         engine.run(0)
         chromosomes.append(spec.vfpga_config(engine.parent))
         expected.append(engine.log[0]["fitness"])

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from params.sensors import input_name
-from params.vfpga import FIXED, REDUCING, get_architecture
-from sim.vfpga.codec import (
+from evohw.params.sensors import input_name
+from evohw.params.vfpga import FIXED, REDUCING, get_architecture
+from evohw.sim.vfpga.codec import (
     LogicElement,
     as_chromosome,
     bits_to_int,

@@ -6,9 +6,9 @@ import time
 
 import pytest
 
-from host.cli import main
-from sim.toolchain.builds import cached_builds, stale_builds
-from sim.toolchain.cocotb_runner import STAMP
+from evohw.host.cli import main
+from evohw.sim.toolchain.builds import cached_builds, stale_builds
+from evohw.sim.toolchain.cocotb_runner import STAMP
 
 
 def _make(root, cache, name, *, size, days_ago, stamp=False, obj=False):

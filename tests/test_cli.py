@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from host.cli import main
-from params.thesis import TABLE_9_3
+from evohw.host.cli import main
+from evohw.params.thesis import TABLE_9_3
 
 
 def test_freeroll_json_reproduces_table_9_3_within_15_ms(capsys):
@@ -41,7 +41,7 @@ def test_freeroll_plot_writes_a_png(tmp_path, capsys):
     ([], "the following arguments are required: COMMAND"),
 ])
 def test_bad_command_lines_exit_non_zero_with_a_clear_message(argv, needle):
-    proc = subprocess.run([sys.executable, "-m", "host.cli", *argv], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", *argv], capture_output=True,
                           text=True)
     assert proc.returncode == 2
     assert needle in proc.stderr

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from params.beam import BeamParams
-from sim.beam.continuous import K_B, K_X, A, accel, free_roll
-from sim.beam.model import BeamModel
+from evohw.params.beam import BeamParams
+from evohw.sim.beam.continuous import K_B, K_X, A, accel, free_roll
+from evohw.sim.beam.model import BeamModel
 
 
 def test_small_angle_form_is_the_sensor_unit_equation():

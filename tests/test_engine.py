@@ -8,15 +8,15 @@ import json
 import numpy as np
 import pytest
 
-from host.access.model import ModelAccess
-from host.control.program import comparable
-from host.evolution import replay_rows, run_evolution, run_fast
-from host.runs import LOG, CheckpointError, RunRecord
-from params.ga import ch9_rate
-from params.systems import get_system
-from sim.engine import planes
-from sim.engine.evolution import CH9_THRESHOLDS, FastEngine
-from sim.vfpga.fast import equivalent_table
+from evohw.host.access.model import ModelAccess
+from evohw.host.control.program import comparable
+from evohw.host.engines.program_run import replay_rows, run_evolution, run_fast
+from evohw.host.records.record import LOG, CheckpointError, RunRecord
+from evohw.params.ga import ch9_rate
+from evohw.params.systems import get_system
+from evohw.sim.engine import planes
+from evohw.sim.engine.compiled import CH9_THRESHOLDS, CompiledEvolution
+from evohw.sim.vfpga.fast import equivalent_table
 
 CH9 = get_system("ch9")
 FIXED_CH9 = get_system("fixed-ch9")
@@ -36,7 +36,7 @@ def _model(spec, seed, generations, replay=True):
 ], ids=["ch9", "ch8-1ms", "ch8-2ms", "fixed-ch9"])
 def test_engine_log_equals_the_clear_model(spec, seeds, generations):
     for seed in seeds:
-        engine = FastEngine(spec, seed)
+        engine = CompiledEvolution(spec, seed)
         engine.run(generations)
         program, _ = _model(spec, seed, generations)
         assert comparable(engine.log) == comparable(program.log), f"{spec.name} seed {seed}"
@@ -45,7 +45,7 @@ def test_engine_log_equals_the_clear_model(spec, seeds, generations):
 
 def test_a_whole_ch9_evolution_equals_the_clear_model():
     # seed 7, make sim's: 3,174 generations to 300 s (seed 1 takes 47,438 since the re-fit)
-    engine = FastEngine(CH9, 7)
+    engine = CompiledEvolution(CH9, 7)
     engine.run()
     program, _ = _model(CH9, 7, None, replay=False)
     assert engine.success and program.success
@@ -54,7 +54,7 @@ def test_a_whole_ch9_evolution_equals_the_clear_model():
 
 def test_the_engine_replay_is_the_control_programs():
     spec = CH9.with_(beam=CH9.beam.with_(max_fitness=5_000))
-    engine = FastEngine(spec, 2)
+    engine = CompiledEvolution(spec, 2)
     engine.run()
     program, rows = _model(spec, 2, None)
     assert engine.success and len(rows) == 5_001
@@ -63,9 +63,9 @@ def test_the_engine_replay_is_the_control_programs():
 
 @pytest.mark.parametrize("neutral,resume", [(True, False), (False, True), (False, False)])
 def test_the_shortcuts_change_nothing_but_the_work(neutral, resume):
-    fast = FastEngine(CH9, 7)
+    fast = CompiledEvolution(CH9, 7)
     fast.run(3000)
-    plain = FastEngine(CH9, 7, neutral=neutral, resume=resume)
+    plain = CompiledEvolution(CH9, 7, neutral=neutral, resume=resume)
     plain.run(3000)
     assert comparable(plain.log) == comparable(fast.log)
     assert plain.stats.steps_simulated > fast.stats.steps_simulated
@@ -93,9 +93,9 @@ def test_bit_sliced_tables_equal_the_equivalent_table(arch):
 
 def test_target_must_fit_the_cap():
     with pytest.raises(ValueError, match="target_ms must be in 1..300000"):
-        FastEngine(CH9, 1, target_ms=300_001)
+        CompiledEvolution(CH9, 1, target_ms=300_001)
     with pytest.raises(TypeError, match="spec must be a SystemSpec"):
-        FastEngine("ch9", 1)
+        CompiledEvolution("ch9", 1)
 
 
 # --- checkpoint and resume ------------------------------------------------------------------

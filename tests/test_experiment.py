@@ -7,9 +7,9 @@ import sys
 
 import pytest
 
-from host.cli import main
-from host.experiment import quartiles, run_experiment
-from host.runs import LOG, REPLAY, RunRecord
+from evohw.host.cli import main
+from evohw.host.studies.experiment import quartiles, run_experiment
+from evohw.host.records.record import LOG, REPLAY, RunRecord
 
 
 def test_quartiles_of_small_samples():
@@ -87,7 +87,7 @@ def test_generations_mean_mutate_and_evaluate_generations_after_generation_0(
     (["experiment", "ch9", "--runs", "0"], "--runs must be at least 1"),
 ])
 def test_bad_options_are_named(argv, needle):
-    proc = subprocess.run([sys.executable, "-m", "host.cli", *argv], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", *argv], capture_output=True,
                           text=True)
     assert proc.returncode != 0
     assert needle in proc.stderr

@@ -12,18 +12,18 @@ from pathlib import Path
 
 import pytest
 
-from host.artefacts.export import ExportFailed, export_chromosome
-from host.cli import main
-from sim.toolchain.formal import (
+from evohw.host.artefacts.export import ExportFailed, export_chromosome
+from evohw.host.cli import main
+from evohw.sim.toolchain.formal import (
     check_module_name,
     export_controller,
     prove_equivalent,
     prove_table,
 )
-from sim.toolchain.simulators import have_simulator, setup_verilator
-from sim.toolchain.synth import yosys_command
-from sim.vfpga.codec import write_chromosome
-from sim.vfpga.fast import equivalent_table, motors
+from evohw.sim.toolchain.simulators import have_simulator, setup_verilator
+from evohw.sim.toolchain.synth import yosys_command
+from evohw.sim.vfpga.codec import write_chromosome
+from evohw.sim.vfpga.fast import equivalent_table, motors
 from tests.support import evolved_chromosome
 
 pytestmark = pytest.mark.skipif(
@@ -178,7 +178,7 @@ def test_a_failed_proof_stops_the_export(tmp_path, monkeypatch):
         table[0, 0, 0] ^= 1
         return real(arch, bits, path, name, table=table, **kw)
 
-    monkeypatch.setattr("host.artefacts.export.prove_table", wrong_table)
+    monkeypatch.setattr("evohw.host.artefacts.export.prove_table", wrong_table)
     with pytest.raises(ExportFailed, match=r"ctl.v: proof failed: .*counterexample sensor word "
                                            r"0x00480001"):
         export_chromosome(chrom, tmp_path / "ctl.v", ecp5=False)

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from hdl.designs import EXTERNAL_CONTROLLER, ExternalModule
-from sim.toolchain.cocotb_runner import BenchFailed, run_bench
-from sim.toolchain.formal import export_controller
-from sim.toolchain.simulators import have_simulator
+from evohw.hdl.designs import EXTERNAL_CONTROLLER, ExternalModule
+from evohw.sim.toolchain.cocotb_runner import BenchFailed, run_bench
+from evohw.sim.toolchain.formal import export_controller
+from evohw.sim.toolchain.simulators import have_simulator
 from tests.support import evolved_chromosome, simulator_params
 
 pytestmark = pytest.mark.skipif(
@@ -40,7 +40,7 @@ def _run(simulator, arch, bits, path, name, tmp_path):
     out = tmp_path / "checked.json"
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
     run_bench(EXTERNAL_CONTROLLER, ExternalModule(name, digest), sources=[path],
-              bench_module="sim.benches.vfpga_export_bench", simulator=simulator,
+              bench_module="tests.testbenches.vfpga_export", simulator=simulator,
               config=dict(arch=arch, bits="".join(map(str, bits.tolist())), seed=13,
                           n_random=N_RANDOM, out=str(out)))
     assert json.loads(out.read_text()) == {"vectors": 570 + N_RANDOM, "reachable": 570}

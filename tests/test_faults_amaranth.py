@@ -8,17 +8,17 @@ import pytest
 from amaranth.hdl import Module
 from amaranth.sim import Simulator
 
-from hdl.vfpga.configured import ConfiguredVFPGA
-from hdl.vfpga.fixed import FixedLayerVFPGA
-from hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
-from hdl.vfpga.reducing import ReducingLayerVFPGA
-from hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
-from params.vfpga import FIXED, REDUCING
-from sim.vfpga.codec import bits_to_int
-from sim.vfpga.fast import motors, outputs
-from sim.vfpga.faults import random_fault_vectors
-from sim.vfpga.model import random_vectors
-from sim.vfpga.sites import fault_sites
+from evohw.hdl.vfpga.configured import ConfiguredVFPGA
+from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
+from evohw.hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
+from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
+from evohw.hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
+from evohw.params.vfpga import FIXED, REDUCING
+from evohw.sim.vfpga.codec import bits_to_int
+from evohw.sim.vfpga.fast import motors, outputs
+from evohw.sim.vfpga.faults import random_fault_vectors
+from evohw.sim.vfpga.model import random_vectors
+from evohw.sim.vfpga.sites import fault_sites
 from tests.support import evolved_chromosome
 
 SEEDS = range(2000, 2006)       # 6 chromosomes x random masks x (570 + 40 words) per design

@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from host.artefacts.faults import fault_analysis, system_for
-from host.artefacts.study import run_study
-from host.cli import main
-from sim.vfpga.codec import write_chromosome
-from sim.vfpga.faults import analyse_faults
+from evohw.host.artefacts.faults import fault_analysis, system_for
+from evohw.host.studies.robustness import run_study
+from evohw.host.cli import main
+from evohw.sim.vfpga.codec import write_chromosome
+from evohw.sim.vfpga.faults import analyse_faults
 from tests.support import evolved_chromosome
 
 

@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from hdl.designs import DESIGNS
-from sim.toolchain.cocotb_runner import run_bench
+from evohw.hdl.designs import DESIGNS
+from evohw.sim.toolchain.cocotb_runner import run_bench
 from tests.support import simulator_params
 
 #: design -> architecture
@@ -21,7 +21,7 @@ N_RANDOM = {"verilator": 300, "icarus": 50}
 def test_fault_injection_rtl_matches_model(simulator, design, tmp_path):
     out = tmp_path / "checked.json"
     seeds = list(SEEDS[simulator])
-    run_bench(DESIGNS[design], bench_module="sim.benches.vfpga_faults_bench",
+    run_bench(DESIGNS[design], bench_module="tests.testbenches.vfpga_faults",
               simulator=simulator, config=dict(arch=FAULT_DESIGNS[design], seeds=seeds,
                                                n_random=N_RANDOM[simulator], out=str(out)))
     checked = json.loads(out.read_text())

@@ -7,17 +7,17 @@ import asyncio
 import numpy as np
 import pytest
 
-from host.access.model import ModelAccess
-from host.control.program import comparable
-from host.evolution import run_evolution
-from params.ga import ch9_rate, state_from_seed
-from params.systems import get_system
-from sim.beam.fast import table_fitness
-from sim.engine.evolution import FastEngine, FaultInjection
-from sim.ga.lfsr import LFSRModel
-from sim.ga.unit import GAUnitModel
-from sim.vfpga.fast import equivalent_table
-from sim.vfpga.faults import faulty_table, single_faults
+from evohw.host.access.model import ModelAccess
+from evohw.host.control.program import comparable
+from evohw.host.engines.program_run import run_evolution
+from evohw.params.ga import ch9_rate, state_from_seed
+from evohw.params.systems import get_system
+from evohw.sim.beam.fast import table_fitness
+from evohw.sim.engine.compiled import CompiledEvolution, FaultInjection
+from evohw.sim.ga.lfsr import LFSRModel
+from evohw.sim.ga.unit import GAUnitModel
+from evohw.sim.vfpga.fast import equivalent_table
+from evohw.sim.vfpga.faults import faulty_table, single_faults
 
 CH9, FIXED_CH9 = get_system("ch9"), get_system("fixed-ch9")
 _M64 = (1 << 64) - 1
@@ -72,7 +72,7 @@ def _reference(spec, seed, generations, classes=("stuck0", "stuck1", "flip"), pe
 @pytest.mark.parametrize("spec,seed,generations", [(CH9, 3, 5000), (FIXED_CH9, 2, 2000)],
                          ids=["ch9 (a whole run to 300 s)", "fixed-ch9"])
 def test_the_engine_under_faults_is_the_clear_reference(spec, seed, generations):
-    engine = FastEngine(spec, seed, faults=FaultInjection())
+    engine = CompiledEvolution(spec, seed, faults=FaultInjection())
     engine.run(generations)
     got = [(e["generation"], e["fitness"], e["accepted"], e["best"]) for e in engine.log]
     expected, parent = _reference(spec, seed, generations)
@@ -89,7 +89,7 @@ def test_the_engine_under_faults_is_the_clear_reference(spec, seed, generations)
 
 @pytest.mark.parametrize("classes,per_evaluation", [(("flip",), 1), (("stuck0", "stuck1"), 3)])
 def test_fault_classes_and_several_faults_per_evaluation(classes, per_evaluation):
-    engine = FastEngine(CH9, 5, faults=FaultInjection(classes, per_evaluation))
+    engine = CompiledEvolution(CH9, 5, faults=FaultInjection(classes, per_evaluation))
     engine.run(1500)
     expected, _ = _reference(CH9, 5, 1500, classes=classes, per_evaluation=per_evaluation)
     assert [(e["generation"], e["fitness"], e["accepted"], e["best"])
@@ -101,21 +101,21 @@ def test_under_faults_the_run_is_deterministic_and_the_shortcuts_exact(spec, see
     runs = []
     for flags in ({}, {}, dict(neutral=False), dict(resume=False),
                   dict(neutral=False, resume=False)):
-        engine = FastEngine(spec, seed, faults=FaultInjection(), **flags)
+        engine = CompiledEvolution(spec, seed, faults=FaultInjection(), **flags)
         engine.run(4000)
         runs.append((comparable(engine.log), engine.parent.copy(), engine.stats))
     for n, (log, parent, _) in enumerate(runs[1:], start=1):
         assert log == runs[0][0], f"{spec.name} seed {seed}: run {n} differs"
         np.testing.assert_array_equal(parent, runs[0][1])
     assert runs[2][2].steps_simulated > runs[0][2].steps_simulated
-    plain = FastEngine(spec, seed)
+    plain = CompiledEvolution(spec, seed)
     plain.run(4000)
     assert comparable(plain.log) != runs[0][0]      # the faults do change the evolution
 
 
 def test_without_faults_the_engine_is_unchanged():
     """faults=None is the plain engine, which still equals the control program on the model."""
-    engine = FastEngine(CH9, 1, faults=None)
+    engine = CompiledEvolution(CH9, 1, faults=None)
     engine.run(500)
     program, _, _ = asyncio.run(run_evolution(ModelAccess(CH9), CH9, seed=1, max_generations=500,
                                               replay=False))
@@ -125,24 +125,24 @@ def test_without_faults_the_engine_is_unchanged():
 
 
 def test_a_resumed_run_under_faults_goes_on_exactly():
-    whole = FastEngine(CH9, 6, faults=FaultInjection(per_evaluation=2))
+    whole = CompiledEvolution(CH9, 6, faults=FaultInjection(per_evaluation=2))
     whole.run(3000)
-    first = FastEngine(CH9, 6, faults=FaultInjection(per_evaluation=2))
+    first = CompiledEvolution(CH9, 6, faults=FaultInjection(per_evaluation=2))
     first.run(1200)
     state = first.state_dict()
     assert state["faults"] == {"classes": ["stuck0", "stuck1", "flip"], "per_evaluation": 2}
-    resumed = FastEngine.from_state_dict(state, first.log)
+    resumed = CompiledEvolution.from_state_dict(state, first.log)
     resumed.run(3000)
     assert comparable(resumed.log) == comparable(whole.log)
     np.testing.assert_array_equal(resumed.parent, whole.parent)
     bad = dict(state, parent_fault_free=state["parent_fault_free"] + 1)
     with pytest.raises(ValueError, match="checkpoint parent evaluates to"):
-        FastEngine.from_state_dict(bad, first.log)
+        CompiledEvolution.from_state_dict(bad, first.log)
 
 
 def test_fault_option_parameters():
     with pytest.raises(TypeError, match="faults must be a FaultInjection or None"):
-        FastEngine(CH9, 1, faults="all")
+        CompiledEvolution(CH9, 1, faults="all")
     with pytest.raises(ValueError, match="fault classes must be some of"):
         FaultInjection(("bridging",))
     assert FaultInjection("flip,stuck1").classes == ("stuck1", "flip")

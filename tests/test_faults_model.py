@@ -5,13 +5,13 @@ analysis."""
 import numpy as np
 import pytest
 
-from params.beam import BeamParams
-from params.sensors import reachable_words
-from params.vfpga import FIXED, REDUCING
-from sim.beam.fast import table_fitness
-from sim.engine import planes
-from sim.vfpga.fast import equivalent_table, outputs
-from sim.vfpga.faults import (
+from evohw.params.beam import BeamParams
+from evohw.params.sensors import reachable_words
+from evohw.params.vfpga import FIXED, REDUCING
+from evohw.sim.beam.fast import table_fitness
+from evohw.sim.engine import planes
+from evohw.sim.vfpga.fast import equivalent_table, outputs
+from evohw.sim.vfpga.faults import (
     Fault,
     analyse_faults,
     apply_fault,
@@ -22,8 +22,8 @@ from sim.vfpga.faults import (
     random_fault_vectors,
     single_faults,
 )
-from sim.vfpga.model import evaluate, evaluate_words, layer_values
-from sim.vfpga.sites import as_mask, fault_sites, mask_of, site_le, site_name
+from evohw.sim.vfpga.model import evaluate, evaluate_words, layer_values
+from evohw.sim.vfpga.sites import as_mask, fault_sites, mask_of, site_le, site_name
 from tests.support import BEAM0, HAND_BUILT, evolved_chromosome
 
 ARCHS = [FIXED, REDUCING]

@@ -6,12 +6,12 @@ import pytest
 from amaranth.hdl import Elaboratable, Module
 from amaranth.sim import Simulator
 
-from hdl.ga.lfsr import LFSR
-from hdl.ga.unit import GAUnit
-from params.ga import LFSR_WIDTH as WIDTH
-from params.ga import MASK, PERIOD, mutation_probability, rate_from_bits, state_from_seed
-from sim.ga.lfsr import LFSRModel, step
-from sim.ga.unit import GAUnitModel
+from evohw.hdl.ga.lfsr import LFSR
+from evohw.hdl.ga.unit import GAUnit
+from evohw.params.ga import LFSR_WIDTH as WIDTH
+from evohw.params.ga import MASK, PERIOD, mutation_probability, rate_from_bits, state_from_seed
+from evohw.sim.ga.lfsr import LFSRModel, step
+from evohw.sim.ga.unit import GAUnitModel
 
 # --- LFSR -------------------------------------------------------------------------------------
 

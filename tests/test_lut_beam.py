@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from params.beam import BeamParams
-from params.sensors import flat_index
-from sim.beam.continuous import K_X
-from sim.beam.fast import table_fitness
-from sim.beam.model import BeamModel, BeamState, next_state, sensor_fields
-from sim.beam.reference import linear_table
-from sim.lut.beam import (
+from evohw.params.beam import BeamParams
+from evohw.params.sensors import flat_index
+from evohw.sim.beam.continuous import K_X
+from evohw.sim.beam.fast import table_fitness
+from evohw.sim.beam.model import BeamModel, BeamState, next_state, sensor_fields
+from evohw.sim.beam.reference import linear_table
+from evohw.sim.lut.beam import (
     RUN_MS,
     BeamTask,
     compare_tables,
@@ -24,7 +24,7 @@ from sim.lut.beam import (
     start_positions,
     trace,
 )
-from sim.lut.tables import bit_moves, level_moves
+from evohw.sim.lut.tables import bit_moves, level_moves
 
 P = BeamParams()
 SEED = 20240611
@@ -172,8 +172,8 @@ def test_the_hardware_start_task_is_the_ch9_fitness():
 
 @pytest.mark.parametrize("arch", ["fixed", "reducing"])
 def test_virtual_fpga_equivalent_tables_plug_straight_in(arch):
-    from params.vfpga import get_architecture
-    from sim.vfpga.fast import equivalent_tables
+    from evohw.params.vfpga import get_architecture
+    from evohw.sim.vfpga.fast import equivalent_tables
     rng = np.random.default_rng(SEED + 6)
     chromosomes = rng.integers(0, 2, (4, get_architecture(arch).length))
     tables = equivalent_tables(arch, chromosomes)

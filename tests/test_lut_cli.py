@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from host.cli import main
-from host.runs import RunRecord
+from evohw.host.cli import main
+from evohw.host.records.record import RunRecord
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

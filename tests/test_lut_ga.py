@@ -5,7 +5,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from host.lut.ga import (
+from evohw.host.swga.ga import (
     BEAM_GA,
     PENDULUM_GA,
     GAConfig,
@@ -18,8 +18,8 @@ from host.lut.ga import (
     random_population,
     tournament,
 )
-from sim.lut.beam import BeamTask
-from sim.lut.pendulum import PendulumTask
+from evohw.sim.lut.beam import BeamTask
+from evohw.sim.lut.pendulum import PendulumTask
 
 SEED = 11
 

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from sim.lut.pendulum import PendulumTask, fitness_steps, start_angles_deg, trace
-from sim.lut.tables import pendulum_axes_deg, pendulum_cell
-from sim.pendulum import PendulumParams, rk4_step, run_state_feedback
+from evohw.sim.lut.pendulum import PendulumTask, fitness_steps, start_angles_deg, trace
+from evohw.sim.lut.tables import pendulum_axes_deg, pendulum_cell
+from evohw.sim.pendulum import PendulumParams, rk4_step, run_state_feedback
 
 P = PendulumParams()
 SEED = 7

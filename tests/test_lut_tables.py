@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.lut.tables import (
+from evohw.sim.lut.tables import (
     bit_moves,
     command,
     level_fraction,

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.pendulum import (
+from evohw.sim.pendulum import (
     PendulumParams,
     derivatives,
     energy,

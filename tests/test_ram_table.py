@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from amaranth.sim import Simulator
 
-from hdl.designs import system_design
-from hdl.systems.ch9 import HardwareSimulationSystem
-from hdl.vfpga.ram_table import RamTable
-from params.controllers import RAM_TABLE, field_bin, get_controller
-from params.sensors import (
+from evohw.hdl.designs import system_design
+from evohw.hdl.systems.hardware_simulation import HardwareSimulationSystem
+from evohw.hdl.vfpga.ram_table import RamTable
+from evohw.params.controllers import RAM_TABLE, field_bin, get_controller
+from evohw.params.sensors import (
     BALL_BINS,
     BEAM_BINS,
     SPEED_BINS,
@@ -20,11 +20,11 @@ from params.sensors import (
     reachable_words,
     word_of,
 )
-from params.systems import get_system, system_spec
-from params.vfpga import get_architecture
-from sim.engine import planes
-from sim.vfpga.codec import bits_to_int, format_chromosome, parse_chromosome
-from sim.vfpga.ram_table import (
+from evohw.params.systems import get_system, system_spec
+from evohw.params.vfpga import get_architecture
+from evohw.sim.engine import planes
+from evohw.sim.vfpga.codec import bits_to_int, format_chromosome, parse_chromosome
+from evohw.sim.vfpga.ram_table import (
     cell_of_word,
     cells_of_words,
     controller_table,

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from hdl.designs import DESIGNS
-from sim.toolchain.cocotb_runner import run_bench
+from evohw.hdl.designs import DESIGNS
+from evohw.sim.toolchain.cocotb_runner import run_bench
 from tests.support import N_RANDOM, SEEDS, simulator_params
 
 
@@ -15,7 +15,7 @@ from tests.support import N_RANDOM, SEEDS, simulator_params
 def test_rtl_matches_model(simulator, tmp_path):
     seeds, n = (SEEDS, N_RANDOM) if simulator == "verilator" else (SEEDS[:50], 100)
     out = tmp_path / "checked.json"
-    run_bench(DESIGNS["ram_table"], bench_module="sim.benches.ram_table_bench",
+    run_bench(DESIGNS["ram_table"], bench_module="tests.testbenches.ram_table",
               simulator=simulator, config=dict(seeds=list(seeds), n_unreachable=n, out=str(out)))
     assert json.loads(out.read_text()) == {"tables": len(seeds),
                                            "vectors": len(seeds) * (570 + n)}

@@ -13,18 +13,18 @@ import numpy as np
 import pytest
 
 import evohw
-from host.access.model import ModelAccess
-from host.access.verilator import VerilatedAccess
-from host.cli import main
-from host.commands.evolve import check_options
-from host.control.program import comparable
-from host.engines import RtlEngine
-from host.evolution import replay_rows, run_evolution, run_fast
-from host.runs import RunRecord, read_replay
-from host.view.page import load_run
-from params.systems import get_system
-from sim.engine.evolution import FastEngine, FaultInjection
-from sim.vfpga.codec import read_chromosome
+from evohw.host.access.model import ModelAccess
+from evohw.host.access.verilator import VerilatedAccess
+from evohw.host.cli import main
+from evohw.host.commands.evolve import check_options
+from evohw.host.control.program import comparable
+from evohw.host.engines.registry import RtlEngine
+from evohw.host.engines.program_run import replay_rows, run_evolution, run_fast
+from evohw.host.records.record import RunRecord, read_replay
+from evohw.host.view.page import load_run
+from evohw.params.systems import get_system
+from evohw.sim.engine.compiled import CompiledEvolution, FaultInjection
+from evohw.sim.vfpga.codec import read_chromosome
 
 RAM_CH9 = get_system("ram-ch9")
 FIXED_CH9 = get_system("fixed-ch9")
@@ -40,7 +40,7 @@ def _model(spec, seed, generations, replay=True):
 
 @pytest.mark.parametrize("seed,generations", [(3, None), (4, 800), (5, 800)])
 def test_the_fast_engine_equals_the_model(seed, generations):
-    engine = FastEngine(RAM_CH9, seed)
+    engine = CompiledEvolution(RAM_CH9, seed)
     engine.run(generations)
     program, _, rows = _model(RAM_CH9, seed, generations)
     assert comparable(engine.log) == comparable(program.log), f"ram-ch9 seed {seed}"
@@ -53,7 +53,7 @@ def test_the_fast_engine_equals_the_model(seed, generations):
 def test_the_shortcuts_change_nothing_on_the_ram_table():
     logs = []
     for neutral, resume in [(True, True), (False, False)]:
-        engine = FastEngine(RAM_CH9, 6, neutral=neutral, resume=resume)
+        engine = CompiledEvolution(RAM_CH9, 6, neutral=neutral, resume=resume)
         engine.run(600)
         logs.append(comparable(engine.log))
     assert logs[0] == logs[1]
@@ -61,7 +61,7 @@ def test_the_shortcuts_change_nothing_on_the_ram_table():
 
 def test_evolving_under_faults_is_refused_for_the_ram_table():
     with pytest.raises(ValueError, match="ram-table controller has no fault sites"):
-        FastEngine(RAM_CH9, 1, faults=FaultInjection())
+        CompiledEvolution(RAM_CH9, 1, faults=FaultInjection())
 
 
 # --- lockstep on the RTL -------------------------------------------------------------------------
@@ -75,7 +75,7 @@ def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generatio
     hw, summary, hw_rows = asyncio.run(run_evolution(VerilatedAccess(spec), spec, seed=seed,
                                                      max_generations=generations))
     model, _, model_rows = _model(spec, seed, generations)
-    engine = FastEngine(spec, seed)
+    engine = CompiledEvolution(spec, seed)
     engine.run(generations)
     assert comparable(hw.log) == comparable(model.log) == comparable(engine.log), f"seed {seed}"
     assert hw_rows == model_rows
@@ -152,7 +152,7 @@ def test_controller_options_are_checked_by_name():
 
 def _evolve_cli(tmp_path, engine, generations, controller="ram-table", seed=3):
     out = subprocess.run(
-        [sys.executable, "-m", "host.cli", "evolve", "--system", "ch9", "--controller",
+        [sys.executable, "-m", "evohw.host.cli", "evolve", "--system", "ch9", "--controller",
          controller, "--seed", str(seed), "--generations", str(generations), "--json",
          "--engine", engine, "--out", str(tmp_path / engine)],
         cwd=ROOT, capture_output=True, text=True, timeout=1800)

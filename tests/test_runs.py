@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from host.runs import LOG, REPLAY, RunFileError, RunRecord, read_replay
+from evohw.host.records.record import LOG, REPLAY, RunFileError, RunRecord, read_replay
 
 
 def test_a_run_records_config_seed_versions_and_log(tmp_path):
@@ -100,7 +100,7 @@ def test_truncate_log_keeps_a_prefix(tmp_path):
 
 
 def test_column_chunks_round_trip_every_kind_in_the_narrowest_type():
-    from host.columns import _decode, encode_chunk
+    from evohw.host.records.columns import _decode, encode_chunk
     rng = np.random.default_rng(7)
     n = 5000
     columns = dict(generation=np.arange(n), fitness=rng.integers(0, 300_000, n),

@@ -12,20 +12,20 @@ import time
 import numpy as np
 import pytest
 
-from hdl.export import BUILD_DIR
-from host.cli import main
-from host.control.program import comparable
-from host.engines import make_engine
-from host.evolution import run_fast
-from host.evolve import create_run, open_run
-from host.runs import RunFileError, RunRecord, read_replay
-from params.systems import system_spec
+from evohw.hdl.export import BUILD_DIR
+from evohw.host.cli import main
+from evohw.host.control.program import comparable
+from evohw.host.engines.registry import make_engine
+from evohw.host.engines.program_run import run_fast
+from evohw.host.engines.recorded_run import create_run, open_run
+from evohw.host.records.record import RunFileError, RunRecord, read_replay
+from evohw.params.systems import system_spec
 
 CH9 = system_spec("ch9")
 
 
 def _start(*argv):
-    return subprocess.Popen([sys.executable, "-m", "host.cli", "evolve", *argv],
+    return subprocess.Popen([sys.executable, "-m", "evohw.host.cli", "evolve", *argv],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
@@ -110,10 +110,10 @@ def test_sigint_after_the_fast_engines_evolution_is_not_swallowed(tmp_path):
 
 
 def test_the_replay_is_the_clear_models_run_state_by_state():
-    from host.control.lines import Observation
-    from host.evolution import replay_rows
-    from sim.beam.model import BeamModel
-    from sim.vfpga.fast import equivalent_table
+    from evohw.host.control.lines import Observation
+    from evohw.host.engines.program_run import replay_rows
+    from evohw.sim.beam.model import BeamModel
+    from evohw.sim.vfpga.fast import equivalent_table
     rng = np.random.default_rng(11)
     engine, _, _ = run_fast(CH9, 3, replay=False)
     candidates = [[engine.parent[0]]] + [[rng.integers(0, 2, CH9.unit_length).astype(np.uint8)]
@@ -191,7 +191,7 @@ def test_runs_on_engines_that_cannot_load_a_ga_state_are_refused_at_resume(tmp_p
     (["--seed", "4294967295"], "seeds are integers 0..4294967294"),
 ])
 def test_options_that_do_not_apply_are_named(argv, needle):
-    proc = subprocess.run([sys.executable, "-m", "host.cli", "evolve", *argv],
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "evolve", *argv],
                           capture_output=True, text=True)
     assert proc.returncode != 0
     assert needle in proc.stderr
@@ -207,7 +207,7 @@ def test_options_that_do_not_apply_are_named(argv, needle):
     (["experiment", "ch9", "--seed-base", "-3"], "argument --seed-base: seeds are integers"),
 ])
 def test_seeds_have_one_range_in_every_command(argv, needle):
-    proc = subprocess.run([sys.executable, "-m", "host.cli", *argv], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", *argv], capture_output=True,
                           text=True)
     assert proc.returncode != 0
     assert needle in proc.stderr
@@ -215,7 +215,7 @@ def test_seeds_have_one_range_in_every_command(argv, needle):
 
 def test_a_missing_simulator_is_named_before_any_run_directory_is_made(tmp_path, monkeypatch,
                                                                       capsys):
-    import host.commands.evolve as command
+    import evohw.host.commands.evolve as command
     monkeypatch.setattr(command, "have_simulator", lambda name: False)
     out = tmp_path / "run"
     assert main(["evolve", "--engine", "rtl", "--simulator", "icarus", "--seed", "1",
@@ -225,7 +225,7 @@ def test_a_missing_simulator_is_named_before_any_run_directory_is_made(tmp_path,
 
 
 def test_the_progress_is_plain_lines_without_a_terminal(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "host.cli", "evolve", "--engine", "model",
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "evolve", "--engine", "model",
                            "--seed", "2", "--generations", "30", "--no-replay",
                            "--out", str(tmp_path / "run")],
                           capture_output=True, text=True, env={**os.environ, "COLUMNS": "60"})
@@ -237,7 +237,7 @@ def test_the_progress_is_plain_lines_without_a_terminal(tmp_path):
 
 def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp_path):
     out = tmp_path / "exp"
-    argv = [sys.executable, "-m", "host.cli", "experiment", "ch9", "--runs", "10",
+    argv = [sys.executable, "-m", "evohw.host.cli", "experiment", "ch9", "--runs", "10",
             "--out", str(out)]
     process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True)
@@ -266,9 +266,9 @@ def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp
 
 
 def test_sigint_stops_lut_with_its_best_table_and_the_same_command_resumes_exactly(tmp_path):
-    from host.lut.run import make_task, run_one
+    from evohw.host.swga.lut_runs import make_task, run_one
     out = tmp_path / "set"
-    argv = [sys.executable, "-m", "host.cli", "lut", "--plant", "beam", "--seed", "1",
+    argv = [sys.executable, "-m", "evohw.host.cli", "lut", "--plant", "beam", "--seed", "1",
             "--speeds", "5", "--pulse-ms", "8", "--generations", "120", "--no-plots",
             "--out", str(out)]
     process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -309,7 +309,7 @@ def test_evohw_plot_redraws_a_runs_plots_and_exports_its_log(tmp_path, capsys):
 
 
 def test_a_two_valued_table_gets_a_two_colour_bar():
-    from host.plots.lut import _discrete
+    from evohw.host.plots.lut import _discrete
     cmap, norm, levels = _discrete(np.array([-1.0, 1.0]))
     assert cmap.N == 2 and list(levels) == [-1.0, 1.0]
     assert norm(-1.0) != norm(1.0)
@@ -347,6 +347,6 @@ def test_vfpga_show_names_a_binary_file_and_a_chromosome_of_the_other_architectu
 
 
 def test_vfpga_random_takes_the_same_seed_range():
-    proc = subprocess.run([sys.executable, "-m", "host.cli", "vfpga", "random", "fixed", "-o",
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "vfpga", "random", "fixed", "-o",
                            "/dev/null", "--seed", "-1"], capture_output=True, text=True)
     assert proc.returncode != 0 and "seeds are integers 0..4294967294, got -1" in proc.stderr

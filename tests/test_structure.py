@@ -1,26 +1,34 @@
-"""The house's structure: dependencies point one way (host -> sim -> hdl -> params), there are
-no import circles, the compiled models load without Amaranth, and nothing cites a path outside
-the repository."""
+"""The house's structure: everything is importable under the one name ``evohw``, dependencies
+point one way (host -> sim -> hdl -> params), there are no import circles, the compiled models
+load without Amaranth, and nothing cites a path outside the repository."""
 
 import ast
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PACKAGES = ("params", "hdl", "sim", "host", "evohw")
-#: A package may import only packages of a lower or equal rank.
+#: The folders of the repository that install as subpackages of evohw (folder -> package).
+LAYERS = {"params": "evohw.params", "hdl": "evohw.hdl", "sim": "evohw.sim",
+          "host": "evohw.host"}
+PACKAGES = (*LAYERS, "evohw")
+#: A layer may import only layers of a lower or equal rank (evohw's own API is the top).
 RANK = {"params": 0, "hdl": 1, "sim": 2, "host": 3, "evohw": 4}
 #: The models: sim subpackages that must not import the gateware (or Amaranth).
-MODELS = ("sim.beam", "sim.vfpga", "sim.ga", "sim.lut", "sim.engine", "sim.pendulum")
+MODELS = ("evohw.sim.beam", "evohw.sim.vfpga", "evohw.sim.ga", "evohw.sim.lut",
+          "evohw.sim.engine", "evohw.sim.pendulum")
 
 
 def _module_name(path):
+    """The import name of a file of the repository (``host/cli.py`` -> ``evohw.host.cli``)."""
     parts = list(path.relative_to(ROOT).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts.pop()
+    if parts[0] in LAYERS:
+        parts.insert(0, "evohw")
     return ".".join(parts)
 
 
@@ -53,7 +61,12 @@ def _graph():
 
 
 def _top(name):
-    return name.split(".")[0]
+    """The layer a module belongs to (``evohw.sim.beam.fast`` -> ``sim``; evohw's own modules
+    -> ``evohw``; anything else -> its top-level name)."""
+    parts = name.split(".")
+    if parts[0] == "evohw":
+        return parts[1] if len(parts) > 1 and parts[1] in LAYERS else "evohw"
+    return parts[0]
 
 
 def _upward(graph):
@@ -117,17 +130,20 @@ def test_there_are_no_import_circles():
 
 
 def test_the_checks_find_an_upward_import_and_a_circle():
-    graph = {"hdl.a": {"sim.b"}, "sim.b": {"hdl.a", "params.c"}, "params.c": set()}
-    assert _upward(graph) == ["hdl.a -> sim.b"]
-    assert _circles(graph) == [["hdl.a", "sim.b"]]
-    assert _imports("host.x", ROOT / "host" / "cli.py") >= {"argparse", "importlib", "sys"}
+    graph = {"evohw.hdl.a": {"evohw.sim.b"}, "evohw.sim.b": {"evohw.hdl.a", "evohw.params.c"},
+             "evohw.params.c": set()}
+    assert _upward(graph) == ["evohw.hdl.a -> evohw.sim.b"]
+    assert _circles(graph) == [["evohw.hdl.a", "evohw.sim.b"]]
+    assert _imports("evohw.host.x", ROOT / "host" / "cli.py") >= {"argparse", "importlib", "sys"}
 
 
 def test_the_compiled_models_load_without_amaranth():
     code = ("import sys\n"
-            "import sim.beam.fast, sim.vfpga.fast, sim.engine.evolution, sim.lut.beam\n"
-            "import sim.lut.pendulum, sim.ga.unit, sim.beam.model, params.systems\n"
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('amaranth', 'hdl'))\n"
+            "import evohw.sim.beam.fast, evohw.sim.vfpga.fast, evohw.sim.engine.compiled\n"
+            "import evohw.sim.lut.beam, evohw.sim.lut.pendulum, evohw.sim.ga.unit\n"
+            "import evohw.sim.beam.model, evohw.params.systems\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'amaranth'\n"
+            "             or m.startswith('evohw.hdl'))\n"
             "print(','.join(bad))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, check=True).stdout.strip()
@@ -135,7 +151,7 @@ def test_the_compiled_models_load_without_amaranth():
 
 
 def test_every_command_module_is_listed_and_loads_its_arguments():
-    from host.cli import COMMANDS, build_parser
+    from evohw.host.cli import COMMANDS, build_parser
     listed = {module for module, _ in COMMANDS.values()}
     present = {_module_name(p) for p in (ROOT / "host" / "commands").glob("*.py")
                if p.stem not in ("__init__", "options")}
@@ -151,3 +167,28 @@ def test_nothing_cites_a_path_outside_the_repository(pattern):
     hits = [f"{p.relative_to(ROOT)}:{n}" for p in files
             for n, line in enumerate(p.read_text().splitlines(), 1) if pattern in line]
     assert not hits, f"{pattern!r} cited in: {', '.join(hits)}"
+
+
+def test_one_import_name_and_the_wheel_lists_every_package():
+    """Every package folder is installed under evohw (pyproject's list matches the tree), and no
+    module of the house imports a layer by its bare folder name (``import sim``)."""
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert config["package-dir"] == {"evohw": "evohw", **{v: k for k, v in LAYERS.items()}}
+    folders = {_module_name(p.parent / "__init__.py")
+               for pkg in PACKAGES for p in (ROOT / pkg).rglob("__init__.py")}
+    assert set(config["packages"]) == folders
+    bare = sorted(f"{name} imports {i}" for name, path in _modules().items()
+                  for i in _imports(name, path) if i.split(".")[0] in LAYERS)
+    assert not bare, "imports by a bare top-level name:\n" + "\n".join(bare)
+    tests = sorted(f"{p.relative_to(ROOT)} imports {i}" for p in (ROOT / "tests").rglob("*.py")
+                   for i in _imports("tests.x", p) if i.split(".")[0] in LAYERS)
+    assert not tests, "tests import a bare top-level name:\n" + "\n".join(tests)
+
+
+def test_test_only_tools_are_not_runtime_dependencies():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    runtime = {d.split(">")[0].split("[")[0].split("=")[0].strip()
+               for d in project["dependencies"]}
+    assert not runtime & {"pytest", "pytest-xdist", "cocotbext-uart"}
+    assert {"pytest", "pytest-xdist"} <= {d.split(">")[0] for d in
+                                          project["optional-dependencies"]["test"]}

@@ -1,10 +1,10 @@
-"""The study's report (host.study): its table and plots are made from the sweep's results."""
+"""The study's report (evohw.host.studies.open_questions): its table and plots are made from the sweep's results."""
 
 import json
 import statistics
 
-from host.study import study_rows, write_report
-from host.sweep import make_sweep, run_sweep
+from evohw.host.studies.open_questions import study_rows, write_report
+from evohw.host.sweeps.sweep import make_sweep, run_sweep
 
 
 def test_report_of_a_small_study(tmp_path):

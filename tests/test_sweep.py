@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from host.cli import main
-from host.sweep import (
+from evohw.host.cli import main
+from evohw.host.sweeps.sweep import (
     SweepInterrupted,
     load_sweep_file,
     make_sweep,
@@ -24,7 +24,7 @@ from host.sweep import (
     result_path,
     run_sweep,
 )
-from host.sweep_runners import run_evolve
+from evohw.host.sweeps.runners import run_evolve
 
 ROOT = Path(__file__).resolve().parent.parent
 SEEDS = "1..3"
@@ -156,14 +156,14 @@ def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(reference, t
 def test_ctrl_c_stops_a_real_sweep_with_130_and_the_same_command_finishes_it(reference,
                                                                             tmp_path):
     out = tmp_path / "sweep"
-    command = [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..6", "--jobs", "2",
+    command = [sys.executable, "-m", "evohw.host.cli", "sweep", "--seeds", "1..6", "--jobs", "2",
                "--set", "target_ms=20000", "--variant", "base", "--out", str(out)]
     code, output = _interrupt_when_results_appear(command, out)    # as Ctrl-C at a terminal
     assert code == 130, output
     assert f"continue with: evohw sweep --out {out}\n" in output
     kept = _stamps(out)
     assert 1 <= len(kept) < 6
-    assert subprocess.run([sys.executable, "-m", "host.cli", "sweep", "--out", str(out)],
+    assert subprocess.run([sys.executable, "-m", "evohw.host.cli", "sweep", "--out", str(out)],
                           cwd=ROOT, capture_output=True, text=True).returncode == 0
     after = _stamps(out)
     assert {p: after[p] for p in kept} == kept
@@ -204,7 +204,7 @@ def test_ctrl_c_stops_a_dask_sweep_and_a_real_scheduler_finishes_it(reference, t
                                               "(pip install -e '.[cluster]')")
     out = tmp_path / "sweep"
     code, output = _interrupt_when_results_appear(
-        [sys.executable, "-m", "host.cli", "sweep", "--seeds", "1..8", "--jobs", "2",
+        [sys.executable, "-m", "evohw.host.cli", "sweep", "--seeds", "1..8", "--jobs", "2",
          "--set", "target_ms=20000", "--variant", "base", "--out", str(out),
          "--backend", "dask"], out)
     assert code == 130, output
@@ -223,7 +223,7 @@ def test_ctrl_c_stops_a_dask_sweep_and_a_real_scheduler_finishes_it(reference, t
                                "--nworkers", "2", "--nthreads", "1"], cwd=ROOT,
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        done = subprocess.run([sys.executable, "-m", "host.cli", "sweep", "--out", str(out),
+        done = subprocess.run([sys.executable, "-m", "evohw.host.cli", "sweep", "--out", str(out),
                                "--backend", "dask", "--address", address], cwd=ROOT,
                               capture_output=True, text=True, timeout=300)
     finally:
@@ -243,7 +243,7 @@ def test_ctrl_c_stops_a_dask_sweep_and_a_real_scheduler_finishes_it(reference, t
 
 def test_dask_missing_says_how_to_install_it(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
-    monkeypatch.delitem(sys.modules, "host.sweep_dask", raising=False)
+    monkeypatch.delitem(sys.modules, "evohw.host.sweeps.dask_backend", raising=False)
     with pytest.raises(ValueError, match=r"pip install -e '\.\[cluster\]'"):
         run_sweep(_sweep(seeds="1"), tmp_path / "sweep", backend="dask", jobs=1)
 

@@ -6,12 +6,12 @@ import json
 import numpy as np
 import pytest
 
-from host.cli import main
-from host.lut.ga import GAConfig, mutate_children
-from host.swga import run_software_ga, software_ga
-from params.systems import system_spec
-from sim.engine.chromosome_task import ChromosomeTask
-from sim.engine.evolution import FastEngine
+from evohw.host.cli import main
+from evohw.host.swga.ga import GAConfig, mutate_children
+from evohw.host.swga.chromosome import run_software_ga, software_ga
+from evohw.params.systems import system_spec
+from evohw.sim.engine.chromosome_task import ChromosomeTask
+from evohw.sim.engine.compiled import CompiledEvolution
 
 
 @pytest.mark.parametrize("controller", ["reducing", "fixed", "ram-table"])
@@ -20,7 +20,7 @@ def test_task_fitness_is_the_engines(controller, seed):
     """Generation 0 of the (lockstep-tested) fast engine: its random parent scores the same."""
     spec = system_spec("ch9", controller=controller)
     task = ChromosomeTask(spec)
-    engine = FastEngine(spec, seed)
+    engine = CompiledEvolution(spec, seed)
     engine.run(0)
     fitness = task.evaluate(engine.parent.reshape(1, -1)[:, :task.shape[0]])
     assert fitness.shape == (1, 1) and fitness[0, 0] == engine.log[0]["fitness"]
@@ -86,7 +86,7 @@ def test_command_json_and_errors(tmp_path, capsys):
 
 
 def test_sweep_runner_gives_the_runs_result(tmp_path):
-    from host.sweep import make_sweep, read_results, run_sweep
+    from evohw.host.sweeps.sweep import make_sweep, read_results, run_sweep
     sweep = make_sweep({"sw": dict(runner="software-ga", controller="ram-table",
                                    generations=4)}, [3, 4])
     run_sweep(sweep, tmp_path / "sweep", jobs=1)
@@ -102,7 +102,7 @@ def test_sweep_runner_gives_the_runs_result(tmp_path):
 
 def test_known_tables_score_as_simulated():
     """The lookup of tables met before gives what simulating them gives (duplicates included)."""
-    from sim.beam.fast import table_fitness
+    from evohw.sim.beam.fast import table_fitness
     spec = system_spec("ch9")
     task = ChromosomeTask(spec)
     rng = np.random.default_rng(11)

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from host.access.model import ModelAccess
-from host.access.verilator import VerilatedAccess
-from host.control.program import ControlProgram, ReadbackMismatch, comparable
-from host.engines import RtlEngine
-from host.evolution import run_evolution
-from host.runs import RunRecord, read_replay
-from params.ga import ch9_rate
-from params.systems import get_system
+from evohw.host.access.model import ModelAccess
+from evohw.host.access.verilator import VerilatedAccess
+from evohw.host.control.program import ControlProgram, ReadbackMismatch, comparable
+from evohw.host.engines.registry import RtlEngine
+from evohw.host.engines.program_run import run_evolution
+from evohw.host.records.record import RunRecord, read_replay
+from evohw.params.ga import ch9_rate
+from evohw.params.systems import get_system
 from tests.support import simulator_params
 
 CH9_COMB = get_system("ch9").with_(pipelined=False)
@@ -61,7 +61,7 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
     summary = record.summary()
     assert summary["readback_ok"] and summary["best_fitness_ms"] == program.best
     # The chromosome file holds the read-back configuration, which is the model's parent.
-    from sim.vfpga.codec import read_chromosome
+    from evohw.sim.vfpga.codec import read_chromosome
     _, bits = read_chromosome(record.path("best.chrom"))
     assert np.array_equal(bits, spec.vfpga_config([u.parent for u in program.shadow]))
     if rows is not None:                        # the last offspring was accepted: replayed
@@ -160,7 +160,7 @@ def test_evolve_on_rtl_from_the_repo_root_with_the_default_run_directory():
     root = Path(__file__).resolve().parent.parent
     summaries = {}
     for engine in ("rtl", "model"):
-        proc = subprocess.run([sys.executable, "-m", "host.cli", "evolve", "--engine", engine,
+        proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "evolve", "--engine", engine,
                                "--seed", "7", "--generations", "150", "--json"],
                               cwd=root, capture_output=True, text=True, timeout=900)
         assert proc.returncode == 0, proc.stderr[-3000:]

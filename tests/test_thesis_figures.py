@@ -1,15 +1,15 @@
-"""host.thesis_figures: the thesis' stop rule read from a run's log, and the same figures from
+"""evohw.host.studies.thesis_figures: the thesis' stop rule read from a run's log, and the same figures from
 the library and from `evohw lut` run directories."""
 
-from host.cli import main
-from host.thesis_figures import (
+from evohw.host.cli import main
+from evohw.host.studies.thesis_figures import (
     ch9_generations,
     lut_cell,
     lut_cell_from_runs,
     read_history,
     table_7_4_markdown,
 )
-from params.thesis import TABLE_7_4
+from evohw.params.thesis import TABLE_7_4
 
 
 def _entry(generation, best_s, mean_s=1.0, wall_s=0.0):

@@ -7,13 +7,13 @@ import pytest
 from amaranth.hdl import Module
 from amaranth.sim import Simulator
 
-from hdl.vfpga.fixed import FixedLayerVFPGA
-from hdl.vfpga.reducing import ReducingLayerVFPGA
-from params.sensors import reachable_words
-from params.vfpga import FIXED, REDUCING
-from sim.vfpga.codec import bits_to_int
-from sim.vfpga.fast import outputs
-from sim.vfpga.model import random_vectors
+from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
+from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
+from evohw.params.sensors import reachable_words
+from evohw.params.vfpga import FIXED, REDUCING
+from evohw.sim.vfpga.codec import bits_to_int
+from evohw.sim.vfpga.fast import outputs
+from evohw.sim.vfpga.model import random_vectors
 from tests.support import HAND_BUILT, function_code_chromosome
 
 SEEDS = range(1000, 1010)      # 10 chromosomes x (570 reachable + 100 random words) per design

@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from host.cli import main
-from params.vfpga import FIXED, REDUCING
-from sim.vfpga.analysis import active_cone, describe, format_table
-from sim.vfpga.codec import random_chromosome, read_chromosome, write_chromosome
-from sim.vfpga.fast import equivalent_table, motors, outputs
+from evohw.host.cli import main
+from evohw.params.vfpga import FIXED, REDUCING
+from evohw.sim.vfpga.analysis import active_cone, describe, format_table
+from evohw.sim.vfpga.codec import random_chromosome, read_chromosome, write_chromosome
+from evohw.sim.vfpga.fast import equivalent_table, motors, outputs
 from tests.support import HAND_BUILT, function_code_chromosome
 
 HAND = {name: (arch, bits) for name, arch, bits, _, _ in HAND_BUILT}

@@ -6,8 +6,8 @@ import json
 import pytest
 from amaranth.hdl import Fragment
 
-from hdl.designs import DESIGNS as REGISTRY
-from sim.toolchain.cocotb_runner import run_bench
+from evohw.hdl.designs import DESIGNS as REGISTRY
+from evohw.sim.toolchain.cocotb_runner import run_bench
 from tests.support import N_RANDOM, SEEDS, simulator_params
 
 #: design -> architecture
@@ -26,7 +26,7 @@ def _run(simulator, design, seeds, n_random, tmp_path):
     dut = REGISTRY[design].build()
     Fragment.get(dut, None)               # elaborated: only its latency is wanted here
     latency = dut.latency
-    run_bench(REGISTRY[design], bench_module="sim.benches.vfpga_bench", simulator=simulator,
+    run_bench(REGISTRY[design], bench_module="tests.testbenches.vfpga", simulator=simulator,
               config=dict(arch=DESIGNS[design], latency=latency, seeds=list(seeds),
                           n_random=n_random, out=str(out)))
     checked = json.loads(out.read_text())

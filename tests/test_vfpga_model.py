@@ -4,11 +4,11 @@ fast (numba) engine equal to the clear model on the seeded vectors of every tier
 import numpy as np
 import pytest
 
-from params.sensors import BALL_BINS, TABLE_SHAPE, reachable_words, word_of
-from params.vfpga import FIXED, REDUCING
-from sim.vfpga.codec import random_chromosome
-from sim.vfpga.fast import equivalent_table, equivalent_tables, motors, outputs
-from sim.vfpga.model import evaluate, evaluate_words, layer_values, motor, random_vectors
+from evohw.params.sensors import BALL_BINS, TABLE_SHAPE, reachable_words, word_of
+from evohw.params.vfpga import FIXED, REDUCING
+from evohw.sim.vfpga.codec import random_chromosome
+from evohw.sim.vfpga.fast import equivalent_table, equivalent_tables, motors, outputs
+from evohw.sim.vfpga.model import evaluate, evaluate_words, layer_values, motor, random_vectors
 from tests.support import (
     CELL_BALL,
     CELL_BEAM,

@@ -25,27 +25,27 @@ import pytest
 from PIL import Image
 from rich.console import Console
 
-from host.cli import main
-from host.engines import make_engine
-from host.evolve import create_run, evolve
-from host.experiment import run_experiment
-from host.runs import LOG, REPLAY, RunRecord, read_replay
-from host.view.browser import find_chromium
-from host.view.curve import bucket_starts, fitness_curve, step_indices
-from host.view.encode import decode_array, encode_array
-from host.view.gif import write_gif
-from host.view.html import write_html
-from host.view.live import start_live_server
-from host.view.live_beam import LIVE_BEAM, LiveBeamReader, LiveBeamWriter
-from host.view.page import load_run, page_data
-from params.systems import get_system
-from sim.beam.continuous import K_B, K_X
-from sim.lut.beam import BeamTask
-from sim.lut.pendulum import PendulumTask
-from sim.lut.pendulum import trace as pendulum_trace
-from sim.vfpga.analysis import active_cone
-from sim.vfpga.codec import read_chromosome
-from sim.vfpga.fast import equivalent_table
+from evohw.host.cli import main
+from evohw.host.engines.registry import make_engine
+from evohw.host.engines.recorded_run import create_run, evolve
+from evohw.host.studies.experiment import run_experiment
+from evohw.host.records.record import LOG, REPLAY, RunRecord, read_replay
+from evohw.host.view.browser import find_chromium
+from evohw.host.view.curve import bucket_starts, fitness_curve, step_indices
+from evohw.host.view.encode import decode_array, encode_array
+from evohw.host.view.gif import write_gif
+from evohw.host.view.html import write_html
+from evohw.host.view.live import start_live_server
+from evohw.host.view.live_beam import LIVE_BEAM, LiveBeamReader, LiveBeamWriter
+from evohw.host.view.page import load_run, page_data
+from evohw.params.systems import get_system
+from evohw.sim.beam.continuous import K_B, K_X
+from evohw.sim.lut.beam import BeamTask
+from evohw.sim.lut.pendulum import PendulumTask
+from evohw.sim.lut.pendulum import trace as pendulum_trace
+from evohw.sim.vfpga.analysis import active_cone
+from evohw.sim.vfpga.codec import read_chromosome
+from evohw.sim.vfpga.fast import equivalent_table
 
 TARGET_MS = 3000
 ROOT = Path(__file__).resolve().parent.parent
@@ -77,7 +77,7 @@ def _copy(runs, name, tmp_path):
 
 
 def _steps(values):
-    """Independent of host.view.curve: the entries where the best changes, first and last."""
+    """Independent of evohw.host.view.curve: the entries where the best changes, first and last."""
     values = list(values)
     keep = [0] + [i for i in range(1, len(values)) if values[i] != values[i - 1]]
     if keep[-1] != len(values) - 1:
@@ -399,7 +399,7 @@ BEST_RGB = (31, 111, 235)
 
 @pytest.fixture(scope="module")
 def browser():
-    from host.view.browser import chromium_page
+    from evohw.host.view.browser import chromium_page
     with chromium_page() as page:
         yield page.context
 
@@ -671,7 +671,7 @@ def test_a_live_run_updates_its_page(tmp_path, page):
 
 def _serving(argv, stream_name):
     """Start an evohw command; return (process, URL) once it prints the page's URL."""
-    process = subprocess.Popen([sys.executable, "-m", "host.cli", *argv], stdout=subprocess.PIPE,
+    process = subprocess.Popen([sys.executable, "-m", "evohw.host.cli", *argv], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, cwd=ROOT)
     stream = getattr(process, stream_name)
     for line in stream:

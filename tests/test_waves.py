@@ -6,9 +6,9 @@ The check is differential: every fitness the log records for a generation in the
 
 import pytest
 
-from host.cli import main
-from host.runs import WAVES, RunRecord
-from sim.toolchain.simulators import have_simulator
+from evohw.host.cli import main
+from evohw.host.records.record import WAVES, RunRecord
+from evohw.sim.toolchain.simulators import have_simulator
 
 pytestmark = pytest.mark.skipif(not have_simulator("verilator"), reason="Verilator not installed")
 

@@ -4,19 +4,19 @@ from amaranth.hdl import Module, Mux, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from params.beam import EQ, BeamParams
+from evohw.params.beam import EQ, BeamParams
 
 __all__ = ["BeamMath"]
 
 
 class BeamMath(wiring.Component):
     """The integer ball-beam equations in hardware: five multipliers by constants, shifts, no
-    dividers. Bit-exact with :func:`sim.beam.model.next_state`.
+    dividers. Bit-exact with :func:`evohw.sim.beam.model.next_state`.
 
     All three registers update together from the current state on a clock where ``en`` is high.
     Products are formed at their full width (Amaranth widens arithmetic), so no intermediate can
     wrap; only the 32-bit registers truncate, which the reachable range never exercises
-    (:func:`params.beam.reachable_bounds`).
+    (:func:`evohw.params.beam.reachable_bounds`).
 
     Parameters
     ----------

@@ -4,8 +4,8 @@ from amaranth.hdl import Cat, Module, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
-from params.beam import BeamParams
+from evohw.hdl.layouts import SensorWord
+from evohw.params.beam import BeamParams
 
 __all__ = ["SensorEncoder"]
 
@@ -13,7 +13,7 @@ __all__ = ["SensorEncoder"]
 class SensorEncoder(wiring.Component):
     """Comparators against the bin edges, giving a thermometer code per field that is turned into
     one-hot: bin k is set when the value is >= edge k-1 and < edge k. Bit-exact with
-    :func:`sim.beam.model.sensor_word`. Combinational.
+    :func:`evohw.sim.beam.model.sensor_word`. Combinational.
 
     Parameters
     ----------

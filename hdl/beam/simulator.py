@@ -4,19 +4,19 @@ from amaranth.hdl import Module, Signal, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.beam.clock_speed import ClockSpeedUnit
-from hdl.beam.completion import CompletionUnit
-from hdl.beam.fitness_counter import FitnessCounter
-from hdl.beam.math_unit import BeamMath
-from hdl.beam.sensor_encoder import SensorEncoder
-from hdl.layouts import SensorWord
-from params.beam import BeamParams
+from evohw.hdl.beam.clock_speed import ClockSpeedUnit
+from evohw.hdl.beam.completion import CompletionUnit
+from evohw.hdl.beam.fitness_counter import FitnessCounter
+from evohw.hdl.beam.math_unit import BeamMath
+from evohw.hdl.beam.sensor_encoder import SensorEncoder
+from evohw.hdl.layouts import SensorWord
+from evohw.params.beam import BeamParams
 
 __all__ = ["BeamSimulator"]
 
 
 class BeamSimulator(wiring.Component):
-    """Thesis Fig. 9-6 in one block. Bit-exact with :class:`sim.beam.model.BeamModel`.
+    """Thesis Fig. 9-6 in one block. Bit-exact with :class:`evohw.sim.beam.model.BeamModel`.
 
     A simulation step is taken on each clock-speed tick while not ``done``; the fitness counts the
     steps taken; once ``done`` the state freezes until ``reset``. The motor bit sampled on a tick
@@ -26,7 +26,7 @@ class BeamSimulator(wiring.Component):
     ----------
     params : BeamParams
     period : int
-        System clocks per step in fast mode (see :class:`hdl.beam.clock_speed.ClockSpeedUnit`).
+        System clocks per step in fast mode (see :class:`evohw.hdl.beam.clock_speed.ClockSpeedUnit`).
 
     Members
     -------

@@ -5,10 +5,10 @@ from amaranth.lib import stream, wiring
 from amaranth.lib.fifo import SyncFIFO
 from amaranth.lib.wiring import In, Out
 
-from hdl.board.packet_rx import COMMAND_DATA
-from hdl.board.packet_tx import REPORT_DATA
-from hdl.systems.signature import hardware_simulation_signature
-from params.board import (
+from evohw.hdl.board.packet_rx import COMMAND_DATA
+from evohw.hdl.board.packet_tx import REPORT_DATA
+from evohw.hdl.systems.signature import hardware_simulation_signature
+from evohw.params.board import (
     COMMANDS,
     FINISHED_REPLAYABLE,
     FINISHED_SUCCESS,
@@ -16,8 +16,8 @@ from params.board import (
     command,
     report,
 )
-from params.ga import MAX_POINTS, RATE_THRESHOLDS_MS
-from params.systems import SystemSpec
+from evohw.params.ga import MAX_POINTS, RATE_THRESHOLDS_MS
+from evohw.params.systems import SystemSpec
 
 __all__ = ["ControlUnit", "pack"]
 
@@ -32,7 +32,7 @@ def _sized(value, width):
 
 
 def pack(layout, values):
-    """The data bytes of a report (a :class:`params.board.Field` layout), little-endian, from
+    """The data bytes of a report (a :class:`evohw.params.board.Field` layout), little-endian, from
     ``values`` (field name -> Amaranth value), as one value: byte k in bits [8k, 8k + 8)."""
     return Cat(_sized(values[f.name], 8 * f.size) for f in layout)
 
@@ -65,13 +65,13 @@ QUEUE_DEPTH = 8
 class ControlUnit(wiring.Component):
     """The control program of the ch.9 system (docs/systems.md, Control program), in gateware.
 
-    Per generation: mutate (rate from the best fitness, :func:`params.ga.ch9_rate`), simulation
+    Per generation: mutate (rate from the best fitness, :func:`evohw.params.ga.ch9_rate`), simulation
     reset, wait for done, read the fitness, replace if it is >= the best, report, until the
     target, the generation limit or a stop. Generation 0 evaluates the random parent of the GA
     reset. For the same seed it issues the same GA commands in the same order as the Python
-    control program (:class:`host.control.program.ControlProgram`), so both write the same
+    control program (:class:`evohw.host.control.program.ControlProgram`), so both write the same
     per-generation log. Between generations (and while idle or paused) it serves the host's
-    commands (:mod:`params.board`, docs/board.md): the fitness, the chromosome by the serial
+    commands (:mod:`evohw.params.board`, docs/board.md): the fitness, the chromosome by the serial
     read-back, the vFPGA's inputs and outputs, the comms test, and the single-step replay with
     a beam-state packet per step ("graphics on": at once when idle, after the evolution when it
     arrives during one). Queries wait in a queue and each is answered, in order; a query that
@@ -80,7 +80,7 @@ class ControlUnit(wiring.Component):
 
     Parameters
     ----------
-    spec : params.systems.SystemSpec
+    spec : evohw.params.systems.SystemSpec
         The system it drives: hardware simulation, one GA unit (its controller latency sets
         how long it lets the controller settle).
 
@@ -89,10 +89,10 @@ class ControlUnit(wiring.Component):
     system : In(hardware_simulation_signature())
         The system's control and status lines (connect to the system component).
     packet, code, length, data : In
-        A command from :class:`hdl.board.packet_rx.PacketReceiver`.
+        A command from :class:`evohw.hdl.board.packet_rx.PacketReceiver`.
     tx_start, tx_code, tx_length : Out; tx_data : Out(stream.Signature(8));
     tx_index, tx_busy : In
-        A report to :class:`hdl.board.packet_tx.PacketTransmitter`.
+        A report to :class:`evohw.hdl.board.packet_tx.PacketTransmitter`.
     framing_errors, bad_packets : In(16)
         The receiver's error counters (sent in the comms-test reply).
     overflow : Out(1)

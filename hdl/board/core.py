@@ -5,13 +5,13 @@ from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.board.control_unit import ControlUnit
-from hdl.board.packet_rx import PacketReceiver
-from hdl.board.packet_tx import PacketTransmitter
-from hdl.board.uart_rx import UARTReceiver
-from hdl.board.uart_tx import UARTTransmitter
-from hdl.systems.ch9 import HardwareSimulationSystem
-from params.board import BoardSpec
+from evohw.hdl.board.control_unit import ControlUnit
+from evohw.hdl.board.packet_rx import PacketReceiver
+from evohw.hdl.board.packet_tx import PacketTransmitter
+from evohw.hdl.board.uart_rx import UARTReceiver
+from evohw.hdl.board.uart_tx import UARTTransmitter
+from evohw.hdl.systems.hardware_simulation import HardwareSimulationSystem
+from evohw.params.board import BoardSpec
 
 __all__ = ["BoardCore", "LEDS"]
 
@@ -26,7 +26,7 @@ class BoardCore(wiring.Component):
 
     Parameters
     ----------
-    spec : params.board.BoardSpec
+    spec : evohw.params.board.BoardSpec
 
     Members
     -------

@@ -4,7 +4,7 @@ from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import stream, wiring
 from amaranth.lib.wiring import In, Out
 
-from params.board import COMMANDS, END, HEADER
+from evohw.params.board import COMMANDS, END, HEADER
 
 __all__ = ["PacketReceiver", "COMMAND_DATA"]
 
@@ -13,8 +13,8 @@ COMMAND_DATA = max(max(c.lengths) for c in COMMANDS)
 
 
 class PacketReceiver(wiring.Component):
-    """Frames of :mod:`params.board` out of received bytes, with the rules of
-    :class:`sim.board.packets.PacketParser` (its bit-exact model).
+    """Frames of :mod:`evohw.params.board` out of received bytes, with the rules of
+    :class:`evohw.sim.board.packets.PacketParser` (its bit-exact model).
 
     Outside a packet every byte but a header is ignored. After a header come the data length
     (more than :data:`COMMAND_DATA`: discarded), the instruction (unknown, or a length it does

@@ -4,7 +4,7 @@ from amaranth.hdl import Module, Signal
 from amaranth.lib import stream, wiring
 from amaranth.lib.wiring import In, Out
 
-from params.board import END, HEADER, REPORTS
+from evohw.params.board import END, HEADER, REPORTS
 
 __all__ = ["PacketTransmitter", "REPORT_DATA"]
 
@@ -13,7 +13,7 @@ REPORT_DATA = max(max(c.lengths) for c in REPORTS)
 
 
 class PacketTransmitter(wiring.Component):
-    """Sends ``HEADER, length, code, data..., END`` (:mod:`params.board`), the data bytes taken
+    """Sends ``HEADER, length, code, data..., END`` (:mod:`evohw.params.board`), the data bytes taken
     one by one from ``data`` as the line can carry them (so no report is held in a wide
     register: the control unit produces each byte when it is wanted).
 

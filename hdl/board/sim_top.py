@@ -4,14 +4,14 @@ from amaranth.hdl import ClockDomain, ClockSignal, Module, ResetSignal, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.board.core import LEDS, BoardCore
-from params.board import BoardSpec
+from evohw.hdl.board.core import LEDS, BoardCore
+from evohw.params.board import BoardSpec
 
 __all__ = ["SimulatedBoard"]
 
 
 class SimulatedBoard(wiring.Component):
-    """:class:`hdl.board.core.BoardCore` with its ``sync`` domain made here: clocked by ``clk``,
+    """:class:`evohw.hdl.board.core.BoardCore` with its ``sync`` domain made here: clocked by ``clk``,
     reset for the first clocks by a power-on counter, as a real board's configuration resets
     it. Without a reset input every register's reset path is internal, so a Verilated model
     re-evaluates it once per clock instead of on every change of an input (a third fewer
@@ -19,7 +19,7 @@ class SimulatedBoard(wiring.Component):
 
     Parameters
     ----------
-    spec : params.board.BoardSpec
+    spec : evohw.params.board.BoardSpec
 
     Members
     -------

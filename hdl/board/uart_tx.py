@@ -4,7 +4,7 @@ from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import stream, wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.board.uart_rx import check_divisor
+from evohw.hdl.board.uart_rx import check_divisor
 
 __all__ = ["UARTTransmitter"]
 

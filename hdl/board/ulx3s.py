@@ -6,8 +6,8 @@ from amaranth.hdl import ClockDomain, Elaboratable, Module
 from amaranth.lib import io
 from amaranth.lib.cdc import ResetSynchronizer
 
-from hdl.board.core import LEDS, BoardCore
-from params.board import BoardSpec, real_board
+from evohw.hdl.board.core import LEDS, BoardCore
+from evohw.params.board import BoardSpec, real_board
 
 __all__ = ["ULX3STop", "DEVICES", "platform_class"]
 
@@ -26,17 +26,17 @@ def platform_class(device="85F"):
 
 
 class ULX3STop(Elaboratable):
-    """:class:`hdl.board.core.BoardCore` on the ULX3S.
+    """:class:`evohw.hdl.board.core.BoardCore` on the ULX3S.
 
     The ``sync`` domain runs from the 25 MHz oscillator; button F1 (``button_fire`` 0) resets
     it (through a reset synchroniser, so its release is synchronous). The UART is the FTDI
-    chip's (``uart`` 0, 8N1 at the spec's divisor); LED k shows :data:`hdl.board.core.LEDS`
+    chip's (``uart`` 0, 8N1 at the spec's divisor); LED k shows :data:`evohw.hdl.board.core.LEDS`
     [k].
 
     Parameters
     ----------
-    spec : params.board.BoardSpec
-        Default: :func:`params.board.real_board` (115,200 baud).
+    spec : evohw.params.board.BoardSpec
+        Default: :func:`evohw.params.board.real_board` (115,200 baud).
     """
 
     def __init__(self, spec=None):

@@ -4,14 +4,14 @@ from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from params.ga import LFSR_WIDTH as WIDTH
-from params.ga import MASK
+from evohw.params.ga import LFSR_WIDTH as WIDTH
+from evohw.params.ga import MASK
 
 __all__ = ["LFSR"]
 
 
 class LFSR(wiring.Component):
-    """Maximal-length LFSR, bit-exact with :class:`sim.ga.lfsr.LFSRModel`.
+    """Maximal-length LFSR, bit-exact with :class:`evohw.sim.ga.lfsr.LFSRModel`.
 
     ``bits`` always shows the next ``draw`` random bits (the outputs of the next ``draw`` LFSR
     steps, first bit in the LSB); a clock with ``take`` high consumes them, advancing the

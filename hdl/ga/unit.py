@@ -4,13 +4,13 @@ from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from params.ga import MAX_POINTS, check_unit
+from evohw.params.ga import MAX_POINTS, check_unit
 
 __all__ = ["GAUnit", "system_ga_lines"]
 
 
 class GAUnit(wiring.Component):
-    """Mutation-only GA unit, bit-exact with :class:`sim.ga.unit.GAUnitModel`.
+    """Mutation-only GA unit, bit-exact with :class:`evohw.sim.ga.unit.GAUnitModel`.
 
     Commands are control lines acted on at their rising edge (a pulse of any length is one
     command; a command that arrives while ``busy`` is ignored):
@@ -25,7 +25,7 @@ class GAUnit(wiring.Component):
     * serial read-back: ``ser_data`` is parent bit ``index``; ``ser_reset`` (level) sets the index
       to 0 and each rising edge of ``ser_clk`` advances it (bit 0 is read first).
 
-    Random bits come from an :class:`hdl.ga.lfsr.LFSR` (``rand``, consumed on clocks with ``take``),
+    Random bits come from an :class:`evohw.hdl.ga.lfsr.LFSR` (``rand``, consumed on clocks with ``take``),
     so that several units can share one generator.
 
     Parameters

@@ -1,7 +1,7 @@
 """The ports of the two kinds of system, as ``wiring.Signature``: what the control program sees.
 
 The system components are built on these signatures, and the host's control-line protocol
-(:mod:`host.control.lines`) reads its lines from them, so the list of lines exists once. A system
+(:mod:`evohw.host.control.lines`) reads its lines from them, so the list of lines exists once. A system
 spec without a gateware top level (the fixed layer on the ch.9 task) still has a signature: the
 one its kind of system would have, which the bit-exact model backend presents.
 """
@@ -10,9 +10,9 @@ from amaranth.hdl import signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.ga.unit import system_ga_lines
-from hdl.layouts import SensorWord
-from params.systems import SystemSpec
+from evohw.hdl.ga.unit import system_ga_lines
+from evohw.hdl.layouts import SensorWord
+from evohw.params.systems import SystemSpec
 
 __all__ = ["hardware_simulation_signature", "software_simulation_signature",
            "system_signature"]

@@ -4,35 +4,35 @@ from amaranth.hdl import Const, Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
-from hdl.vfpga.fixed import fixed_network
-from hdl.vfpga.reducing import reducing_network
-from params.vfpga import FIXED, MOTOR_BIT, get_architecture
+from evohw.hdl.layouts import SensorWord
+from evohw.hdl.vfpga.fixed import fixed_network
+from evohw.hdl.vfpga.reducing import reducing_network
+from evohw.params.vfpga import FIXED, MOTOR_BIT, get_architecture
 
 __all__ = ["ConfiguredVFPGA"]
 
 
 class ConfiguredVFPGA(wiring.Component):
     """The vFPGA of ``arch`` with its ``config`` port tied to a constant chromosome
-    (docs/artefacts.md, Export): the same LE network as :class:`~hdl.vfpga.fixed.
-    FixedLayerVFPGA` / :class:`~hdl.vfpga.reducing.ReducingLayerVFPGA` (combinational), built
+    (docs/artefacts.md, Export): the same LE network as :class:`~evohw.hdl.vfpga.fixed.
+    FixedLayerVFPGA` / :class:`~evohw.hdl.vfpga.reducing.ReducingLayerVFPGA` (combinational), built
     by the same function, so that Yosys can fold the multiplexers and functions of the
     configuration away and keep only the evolved circuit.
 
     Parameters
     ----------
-    arch : params.vfpga.Architecture or str
+    arch : evohw.params.vfpga.Architecture or str
         ``"fixed"`` or ``"reducing"``.
     config : int
         The value of the generic design's ``config`` port: bit ``i`` is chromosome bit ``i``
-        (:func:`sim.vfpga.codec.bits_to_int`).
+        (:func:`evohw.sim.vfpga.codec.bits_to_int`).
 
     Members
     -------
     state : In(SensorWord)
         The 32-bit sensor word.
     motor : Out(1)
-        Motor direction (the reducing layer's output bit :data:`params.vfpga.MOTOR_BIT`).
+        Motor direction (the reducing layer's output bit :data:`evohw.params.vfpga.MOTOR_BIT`).
 
     Raises
     ------
@@ -57,7 +57,7 @@ class ConfiguredVFPGA(wiring.Component):
 
     @property
     def arch(self):
-        """The architecture (:mod:`params.vfpga`)."""
+        """The architecture (:mod:`evohw.params.vfpga`)."""
         return self._arch
 
     @property

@@ -4,7 +4,7 @@ configuration (the chromosome) in, the motor bit out, and the layout of that con
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
+from evohw.hdl.layouts import SensorWord
 
 __all__ = ["Controller"]
 
@@ -14,7 +14,7 @@ class Controller(wiring.Component):
 
     Parameters
     ----------
-    arch : a layout of :mod:`params.controllers`
+    arch : a layout of :mod:`evohw.params.controllers`
         Its ``length`` is the configuration's width.
     members : dict, optional
         Further ports, placed between ``config`` and ``motor`` (fault masks, the reducing

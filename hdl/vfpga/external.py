@@ -4,7 +4,7 @@ from amaranth.hdl import Instance, Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from hdl.layouts import SensorWord
+from evohw.hdl.layouts import SensorWord
 
 __all__ = ["ExternalController"]
 

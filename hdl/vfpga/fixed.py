@@ -2,8 +2,8 @@
 
 from amaranth.hdl import Array, Cat, Module, Mux, Signal
 
-from hdl.vfpga.controller import Controller
-from params.vfpga import FIXED
+from evohw.hdl.vfpga.controller import Controller
+from evohw.params.vfpga import FIXED
 
 __all__ = ["FixedLayerVFPGA", "fixed_network"]
 
@@ -66,9 +66,9 @@ class FixedLayerVFPGA(Controller):
     inputs, 5-bit selections; layers 2-4: the 16 outputs of the previous layer, 4-bit
     selections). Layer-1 function bit: 0 A, 1 NOT B. Layers 2-4 function code:
     000 A, 001 NOT A, 010 B, 011 NOT B, 100 AND, 101 OR, 110 NAND, 111 NOR. The motor bit is the
-    XOR of the 16 layer-4 outputs. Configuration bit order: :mod:`params.vfpga` (config bit i
+    XOR of the 16 layer-4 outputs. Configuration bit order: :mod:`evohw.params.vfpga` (config bit i
     is chromosome bit i). The configuration arrives in parallel, driven by the GA. Bit-exact
-    with :func:`sim.vfpga.model.evaluate` for ``"fixed"``.
+    with :func:`evohw.sim.vfpga.model.evaluate` for ``"fixed"``.
 
     Members
     -------

@@ -3,9 +3,9 @@
 from amaranth.hdl import Module
 from amaranth.lib.wiring import In
 
-from hdl.vfpga.controller import Controller
-from hdl.vfpga.fixed import fixed_network
-from params.vfpga import FIXED
+from evohw.hdl.vfpga.controller import Controller
+from evohw.hdl.vfpga.fixed import fixed_network
+from evohw.params.vfpga import FIXED
 
 __all__ = ["FaultyFixedLayerVFPGA"]
 
@@ -14,13 +14,13 @@ SITES = sum(layer.les for layer in FIXED.layers) * FIXED.group_bits
 
 
 class FaultyFixedLayerVFPGA(Controller):
-    """:class:`hdl.vfpga.fixed.FixedLayerVFPGA` with two fault-mask ports (docs/artefacts.md,
+    """:class:`evohw.hdl.vfpga.fixed.FixedLayerVFPGA` with two fault-mask ports (docs/artefacts.md,
     Fault injection), combinational. With both masks 0 it is the fixed-layer vFPGA.
 
     Mask bit ``16 (layer - 1) + j`` belongs to LE ``j`` of a layer (layer 1 first): a 1 in
     ``stuck0`` holds that LE's output at 0, a 1 in ``stuck1`` at 1 (``stuck1`` wins when both
     are set); the layers after it see the faulty value. Bit-exact with
-    :func:`sim.vfpga.model.evaluate` given the same masks.
+    :func:`evohw.sim.vfpga.model.evaluate` given the same masks.
 
     Members
     -------

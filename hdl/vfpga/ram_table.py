@@ -2,9 +2,9 @@
 
 from amaranth.hdl import Module, Mux, Signal
 
-from hdl.vfpga.controller import Controller
-from params.controllers import RAM_TABLE
-from params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, TABLE_SIZE
+from evohw.hdl.vfpga.controller import Controller
+from evohw.params.controllers import RAM_TABLE
+from evohw.params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, TABLE_SIZE
 
 __all__ = ["RamTable", "lowest_bin"]
 
@@ -13,7 +13,7 @@ assert BALL_BINS * BEAM_BINS * SPEED_BINS == TABLE_SIZE
 
 def lowest_bin(m, field, name):
     """Add a priority encoder to ``m``: the index of ``field``'s lowest set bit, 0 if none is set
-    (:func:`params.controllers.field_bin`). Returns the index signal."""
+    (:func:`evohw.params.controllers.field_bin`). Returns the index signal."""
     index = Signal(range(len(field)), name=name)
     value = 0
     for k in reversed(range(len(field))):          # bit 0 decided last: it wins
@@ -25,11 +25,11 @@ def lowest_bin(m, field, name):
 class RamTable(Controller):
     """The RAM-table controller (docs/systems.md, RAM-table controller): its 570-bit
     configuration is the table itself, bit ``i`` the motor bit of flat cell ``i``
-    (:func:`params.sensors.flat_index`, ``(ball * 10 + beam) * 3 + speed``). Combinational: each
+    (:func:`evohw.params.sensors.flat_index`, ``(ball * 10 + beam) * 3 + speed``). Combinational: each
     sensor field goes through a priority encoder (its lowest set bit; 0 if none), the three
     bins make the cell address, and the address selects one configuration bit. For the 570
     reachable (one-hot) words the answer is exactly the table. Bit-exact with
-    :func:`sim.vfpga.ram_table.motors`.
+    :func:`evohw.sim.vfpga.ram_table.motors`.
 
     The table lives where the GA unit keeps its offspring (registers); the block is the read
     port of a 570 x 1 memory whose contents arrive in parallel.

@@ -3,15 +3,15 @@
 from amaranth.hdl import Array, Cat, Module, Signal
 from amaranth.lib.wiring import Out
 
-from hdl.vfpga.controller import Controller
-from params.vfpga import MOTOR_BIT, REDUCING
+from evohw.hdl.vfpga.controller import Controller
+from evohw.params.vfpga import MOTOR_BIT, REDUCING
 
 __all__ = ["ReducingLayerVFPGA", "reducing_network"]
 
 
 def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=None):
     """Add the reducing-layer LE network to module ``m``; returns the 3-bit output group (layer
-    5's LE; the motor direction is its bit :data:`params.vfpga.MOTOR_BIT`).
+    5's LE; the motor direction is its bit :data:`evohw.params.vfpga.MOTOR_BIT`).
 
     Shared by :class:`ReducingLayerVFPGA`, its fault-injection variant and the specialised
     controller, so that they cannot drift apart.
@@ -80,8 +80,8 @@ class ReducingLayerVFPGA(Controller):
     two multiplexers choose groups A and B of the layer before and a 3-bit code picks the
     function: 000 A, 001 NOT A, 010 A+B (3-bit sum, carry dropped), 011 AND, 100 OR, 101 NAND,
     110 NOR, 111 XOR. ``out`` is layer 5's group; the motor direction is its MSB
-    (bit :data:`params.vfpga.MOTOR_BIT` = 2). Configuration bit order: :mod:`params.vfpga`.
-    Bit-exact with :func:`sim.vfpga.model.evaluate` for ``"reducing"``.
+    (bit :data:`evohw.params.vfpga.MOTOR_BIT` = 2). Configuration bit order: :mod:`evohw.params.vfpga`.
+    Bit-exact with :func:`evohw.sim.vfpga.model.evaluate` for ``"reducing"``.
 
     Parameters
     ----------

@@ -3,9 +3,9 @@
 from amaranth.hdl import Module
 from amaranth.lib.wiring import In, Out
 
-from hdl.vfpga.controller import Controller
-from hdl.vfpga.reducing import reducing_network
-from params.vfpga import MOTOR_BIT, REDUCING
+from evohw.hdl.vfpga.controller import Controller
+from evohw.hdl.vfpga.reducing import reducing_network
+from evohw.params.vfpga import MOTOR_BIT, REDUCING
 
 __all__ = ["FaultyReducingLayerVFPGA"]
 
@@ -14,14 +14,14 @@ SITES = sum(layer.les for layer in REDUCING.layers) * REDUCING.group_bits
 
 
 class FaultyReducingLayerVFPGA(Controller):
-    """The combinational :class:`hdl.vfpga.reducing.ReducingLayerVFPGA` with two fault-mask
+    """The combinational :class:`evohw.hdl.vfpga.reducing.ReducingLayerVFPGA` with two fault-mask
     ports (docs/artefacts.md, Fault injection). With both masks 0 it is the reducing-layer
     vFPGA.
 
     The LEs are counted layer by layer from layer 1's LE 0 (``r`` = 0 ... 30); mask bit
     ``3 r + k`` belongs to bit ``k`` of LE ``r``'s 3-bit group: a 1 in ``stuck0`` holds that
     bit at 0, a 1 in ``stuck1`` at 1 (``stuck1`` wins when both are set); the layers after it
-    see the faulty group. Bit-exact with :func:`sim.vfpga.model.evaluate` given the same masks.
+    see the faulty group. Bit-exact with :func:`evohw.sim.vfpga.model.evaluate` given the same masks.
 
     Members
     -------

@@ -3,7 +3,7 @@
 A backend only moves bits: it sets an input port, reads a port (unsigned, as on the wire),
 lets clocks pass and waits until an output shows a value. Everything the control program means
 by those bits (pulses, the rate encoding, the read-back unit, signed observation ports) is
-written once, in :class:`host.control.lines.SystemLines`. Glasgow's ``access`` backends are the
+written once, in :class:`evohw.host.control.lines.SystemLines`. Glasgow's ``access`` backends are the
 model for this split.
 """
 
@@ -18,7 +18,7 @@ class Access(abc.ABC):
     Members
     -------
     signature : amaranth.lib.wiring.Signature
-        The system's ports (:func:`hdl.systems.signature.system_signature`).
+        The system's ports (:func:`evohw.hdl.systems.signature.system_signature`).
     cycles : int or None
         Clocks simulated so far (``None``: a backend without clocks).
     """

@@ -12,9 +12,9 @@ from amaranth.lib import wiring
 from cocotb.simtime import get_sim_time
 from cocotb.triggers import FallingEdge, RisingEdge
 
-from hdl.systems.signature import system_signature
-from host.access.base import Access
-from sim.benches.tb import TB, uint
+from evohw.hdl.systems.signature import system_signature
+from evohw.host.access.base import Access
+from evohw.sim.testbenches.tb import TB, uint
 
 __all__ = ["CocotbAccess"]
 
@@ -27,7 +27,7 @@ class CocotbAccess(Access):
     Parameters
     ----------
     dut : cocotb handle of the system toplevel
-    spec : params.systems.SystemSpec
+    spec : evohw.params.systems.SystemSpec
     """
 
     def __init__(self, dut, spec):

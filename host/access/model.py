@@ -5,19 +5,19 @@ no simulated time (the model counts no clocks). A simulation reset at full speed
 evaluation at once, so the wait for ``done`` returns at once. The controller is the vFPGA's
 equivalent lookup table (or the RAM table's own bits), rebuilt whenever the offspring changes:
 the state word is always one-hot, so the table gives exactly the motor bit the circuit computes
-(:mod:`sim.vfpga.fast` is tested equal to the clear evaluator).
+(:mod:`evohw.sim.vfpga.fast` is tested equal to the clear evaluator).
 """
 
 from amaranth.lib import wiring
 
-from hdl.systems.signature import system_signature
-from host.access.base import Access
-from params.ga import rate_from_lines
-from sim.beam.fast import table_fitness
-from sim.beam.model import BeamModel, decode_sensor_word
-from sim.ga.lfsr import LFSRModel
-from sim.ga.unit import GAUnitModel
-from sim.vfpga.ram_table import controller_table
+from evohw.hdl.systems.signature import system_signature
+from evohw.host.access.base import Access
+from evohw.params.ga import rate_from_lines
+from evohw.sim.beam.fast import table_fitness
+from evohw.sim.beam.model import BeamModel, decode_sensor_word
+from evohw.sim.ga.lfsr import LFSRModel
+from evohw.sim.ga.unit import GAUnitModel
+from evohw.sim.vfpga.ram_table import controller_table
 
 __all__ = ["ModelAccess"]
 
@@ -29,7 +29,7 @@ class ModelAccess(Access):
 
     Parameters
     ----------
-    spec : params.systems.SystemSpec
+    spec : evohw.params.systems.SystemSpec
     """
 
     def __init__(self, spec):

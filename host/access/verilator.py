@@ -5,9 +5,9 @@ for a status line clocks in C++ until it shows its value): the fastest cycle-acc
 used by ``make sim``.
 """
 
-from hdl.designs import system_design
-from host.access.base import Access
-from sim.toolchain.verilated import build_model
+from evohw.hdl.designs import system_design
+from evohw.host.access.base import Access
+from evohw.sim.toolchain.verilated import build_model
 
 __all__ = ["VerilatedAccess"]
 

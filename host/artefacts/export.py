@@ -1,9 +1,9 @@
 """`evohw vfpga export`: an evolved chromosome as a standalone, formally checked Verilog module.
 
 :func:`export_chromosome` writes the optimised module and its gate netlist
-(:func:`sim.toolchain.formal.export_controller`), proves both equal to the generic vFPGA with
+(:func:`evohw.sim.toolchain.formal.export_controller`), proves both equal to the generic vFPGA with
 that configuration on all 2^32 words and to the model's equivalent table on the 570 reachable
-words (:func:`~sim.toolchain.formal.prove_equivalent`, :func:`~sim.toolchain.formal.prove_table`),
+words (:func:`~evohw.sim.toolchain.formal.prove_equivalent`, :func:`~evohw.sim.toolchain.formal.prove_table`),
 and writes a JSON report beside them: sizes (Yosys cells, gates, ECP5 LUT4 of the specialised
 module beside the generic vFPGA's) and the proofs' verdicts.
 """
@@ -11,13 +11,13 @@ module beside the generic vFPGA's) and the proofs' verdicts.
 import json
 from pathlib import Path
 
-from sim.toolchain.formal import (
+from evohw.sim.toolchain.formal import (
     chromosome_digest,
     export_controller,
     prove_equivalent,
     prove_table,
 )
-from sim.vfpga.codec import read_chromosome
+from evohw.sim.vfpga.codec import read_chromosome
 
 __all__ = ["GENERIC_ECP5", "ExportFailed", "export_chromosome", "default_name"]
 

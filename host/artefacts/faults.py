@@ -1,7 +1,7 @@
 """`evohw vfpga faults`: how an evolved controller fails, fault by fault.
 
 :func:`fault_analysis` evaluates every single fault of a chromosome (stuck-at-0/1 on each LE
-output bit, each configuration bit flipped; :func:`sim.vfpga.faults.analyse_faults`) with the
+output bit, each configuration bit flipped; :func:`evohw.sim.vfpga.faults.analyse_faults`) with the
 fast fitness of its system and writes the distribution: a JSON file (summary per fault class and
 every fault with its fitness) and a PNG plot (the distribution of the fitness retained per fault
 class, as empirical cumulative distributions, and a histogram).
@@ -12,11 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from host.plots.figures import plt, save
-from params.systems import SYSTEMS, get_system
-from params.vfpga import get_architecture
-from sim.vfpga.codec import read_chromosome
-from sim.vfpga.faults import FAULT_CLASSES, analyse_faults
+from evohw.host.plots.figures import plt, save
+from evohw.params.systems import SYSTEMS, get_system
+from evohw.params.vfpga import get_architecture
+from evohw.sim.vfpga.codec import read_chromosome
+from evohw.sim.vfpga.faults import FAULT_CLASSES, analyse_faults
 
 __all__ = ["DEFAULT_SYSTEM", "system_for", "fault_analysis", "plot_fault_report"]
 
@@ -42,7 +42,7 @@ def system_for(arch, system=None):
 def fault_analysis(chromosome, *, system=None, classes=FAULT_CLASSES, out_dir=None, plot=True):
     """Analyse the chromosome file ``chromosome``; writes ``<stem>.faults.json`` and (with
     ``plot``) ``<stem>.faults.png`` into ``out_dir`` (default: beside the file). Returns
-    ``(report, paths)`` with the :class:`sim.vfpga.faults.FaultReport`."""
+    ``(report, paths)`` with the :class:`evohw.sim.vfpga.faults.FaultReport`."""
     chromosome = Path(chromosome)
     arch, bits = read_chromosome(chromosome)
     spec = system_for(arch, system)

@@ -9,8 +9,8 @@ import time
 
 import serial
 
-from params.board import BAUD, command
-from sim.board.packets import encode, report_parser
+from evohw.params.board import BAUD, command
+from evohw.sim.board.packets import encode, report_parser
 
 __all__ = ["BoardLink", "BoardTimeout"]
 
@@ -53,7 +53,7 @@ class BoardLink:
         return self.parser.bad_packets
 
     def send(self, name, echo=b"", **fields):
-        """Send the command ``name`` (:data:`params.board.COMMANDS`) with its fields."""
+        """Send the command ``name`` (:data:`evohw.params.board.COMMANDS`) with its fields."""
         self.write(encode(command(name), echo, **fields))
 
     def write(self, data):

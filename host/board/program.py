@@ -1,8 +1,8 @@
 """The host program of a board (the thesis' PC program): start an evolution on the board, follow
 its progress, fetch the chromosome, replay it, and record it all in a run directory.
 
-The board runs the control program itself (:class:`hdl.board.control_unit.ControlUnit`); the
-host only talks packets (:mod:`params.board`). It checks the board against the bit-exact
+The board runs the control program itself (:class:`evohw.hdl.board.control_unit.ControlUnit`); the
+host only talks packets (:mod:`evohw.params.board`). It checks the board against the bit-exact
 models: the chromosome read back must be the parent the fast engine reaches from the same seed
 and generation, and every beam state of the replay must be the model's.
 """
@@ -11,12 +11,12 @@ import time
 
 import numpy as np
 
-from host.board.link import BoardTimeout
-from host.evolution import replay_rows, summarize, write_results
-from params.ga import state_from_seed
-from sim.beam.model import decode_sensor_word
-from sim.engine.evolution import FastEngine
-from sim.vfpga.codec import int_to_bits
+from evohw.host.board.link import BoardTimeout
+from evohw.host.engines.program_run import replay_rows, summarize, write_results
+from evohw.params.ga import state_from_seed
+from evohw.sim.beam.model import decode_sensor_word
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.vfpga.codec import int_to_bits
 
 __all__ = ["run_on_board", "BoardError", "board_entry"]
 
@@ -48,11 +48,11 @@ def _check_comms(link):
 def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generations=None,
                  report_every=1, report_improvements=True, replay=True, graphics_period=1,
                  on_generation=None, on_beam=None, should_stop=None, clock_hz=None):
-    """Run one evolution on the board behind ``link`` (a :class:`host.board.link.BoardLink`).
+    """Run one evolution on the board behind ``link`` (a :class:`evohw.host.board.link.BoardLink`).
 
     Parameters
     ----------
-    spec : params.systems.SystemSpec
+    spec : evohw.params.systems.SystemSpec
         The system the board evolves (the checks use its models).
     seed : int
         User seed (the board's LFSR starts at ``state_from_seed(seed)``, as everywhere).
@@ -123,7 +123,7 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     link.send("get_chromosome")
     raw = link.wait_for("chromosome", 10.0).fields["bits"]
     bits = int_to_bits(raw, 8 * 48)[:spec.unit_length]
-    engine = FastEngine(spec, seed, target_ms=target)
+    engine = CompiledEvolution(spec, seed, target_ms=target)
     engine.run(generations)
     readback_ok = bool(engine.generation == generations and engine.best == best
                        and np.array_equal(engine.parent[0], bits))

@@ -3,8 +3,8 @@ utilisation and timing; it fails when the clock misses 25 MHz."""
 
 import json
 
-from hdl.board.ulx3s import DEVICES
-from sim.toolchain.bitstream import build_bitstream
+from evohw.hdl.board.ulx3s import DEVICES
+from evohw.sim.toolchain.bitstream import build_bitstream
 
 __all__ = ["add_arguments", "run"]
 

@@ -7,11 +7,11 @@ import threading
 
 from rich.console import Console
 
-from host.commands.options import add_json, add_run_dir, positive
-from host.engines import make_engine
-from host.evolve import create_run, evolve
-from host.progress import EvolutionProgress
-from params.board import BAUD
+from evohw.host.commands.options import add_json, add_run_dir, positive
+from evohw.host.engines.registry import make_engine
+from evohw.host.engines.recorded_run import create_run, evolve
+from evohw.host.records.progress import EvolutionProgress
+from evohw.params.board import BAUD
 
 __all__ = ["add_arguments", "run"]
 

@@ -7,9 +7,9 @@ intermediate files each) and those unused for 14 days; ``--unused-days 0`` remov
 
 from pathlib import Path
 
-from hdl.export import BUILD_DIR
-from host.commands.options import number_in
-from sim.toolchain.builds import cached_builds, remove_builds, stale_builds
+from evohw.hdl.export import BUILD_DIR
+from evohw.host.commands.options import number_in
+from evohw.sim.toolchain.builds import cached_builds, remove_builds, stale_builds
 
 __all__ = ["add_arguments", "run"]
 

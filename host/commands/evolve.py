@@ -6,15 +6,15 @@ from pathlib import Path
 
 from rich.console import Console
 
-from host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
-from host.engines import ENGINES, make_engine
-from host.evolution import WavesWindow
-from host.evolve import create_run, evolve, finished_summary, open_run
-from host.interrupts import INTERRUPTED_EXIT, stop_requests
-from host.progress import EvolutionProgress
-from host.runs import LOG, REPLAY, WAVES
-from params.systems import CH8_PULSE_MS, CH9_CONTROLLERS, system_spec
-from sim.toolchain.simulators import SIMULATORS, have_simulator
+from evohw.host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
+from evohw.host.engines.registry import ENGINES, make_engine
+from evohw.host.engines.program_run import WavesWindow
+from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
+from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
+from evohw.host.records.progress import EvolutionProgress
+from evohw.host.records.record import LOG, REPLAY, WAVES
+from evohw.params.systems import CH8_PULSE_MS, CH9_CONTROLLERS, system_spec
+from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["add_arguments", "run"]
 
@@ -183,7 +183,7 @@ def run(args):
     stop_view = None
     with stop_requests() as stop:
         if args.view:
-            from host.view.live import start_live_server
+            from evohw.host.view.live import start_live_server
             url, stop_view = start_live_server(record.dir, port=args.view_port)
             console.print(f"live view: {url}")
         try:

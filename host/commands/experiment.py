@@ -4,9 +4,9 @@ import json
 
 from rich.console import Console
 
-from host.commands.options import add_json, add_run_dir, check_seeds, seed
-from host.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
-from host.interrupts import INTERRUPTED_EXIT
+from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
+from evohw.host.studies.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
+from evohw.host.records.interrupts import INTERRUPTED_EXIT
 
 __all__ = ["add_arguments", "run"]
 

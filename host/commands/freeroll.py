@@ -3,11 +3,11 @@
 import json
 from pathlib import Path
 
-from host.freeroll import compare_rows, model_trace, plot_against_continuous, rtl_free_roll
-from params.beam import BeamParams
-from params.thesis import TABLE_9_3
-from sim.beam.model import freeroll_rows
-from sim.toolchain.simulators import SIMULATORS
+from evohw.host.studies.freeroll import compare_rows, model_trace, plot_against_continuous, rtl_free_roll
+from evohw.params.beam import BeamParams
+from evohw.params.thesis import TABLE_9_3
+from evohw.sim.beam.model import freeroll_rows
+from evohw.sim.toolchain.simulators import SIMULATORS
 
 __all__ = ["add_arguments", "run"]
 

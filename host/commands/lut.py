@@ -1,9 +1,9 @@
 """`evohw lut`: evolve lookup-table controllers (thesis ch. 7) with the software GA.
 
-``--plant pendulum`` evolves the 13 x 13 table (:class:`sim.lut.pendulum.PendulumTask`),
-``--plant beam`` the 19 x 10 x 3 table (:class:`sim.lut.beam.BeamTask`) on the ch. 7 fitness or,
+``--plant pendulum`` evolves the 13 x 13 table (:class:`evohw.sim.lut.pendulum.PendulumTask`),
+``--plant beam`` the 19 x 10 x 3 table (:class:`evohw.sim.lut.beam.BeamTask`) on the ch. 7 fitness or,
 with ``--start hardware``, on the virtual FPGAs' ch. 9 fitness (for the comparison). Each
-invocation writes a run set directory (:mod:`host.lut.run`).
+invocation writes a run set directory (:mod:`evohw.host.swga.lut_runs`).
 """
 
 import json
@@ -11,12 +11,12 @@ import json
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from host.commands.options import add_json, add_run_dir, check_seeds, seed
-from host.interrupts import INTERRUPTED_EXIT, stop_requests
-from host.lut.run import default_set_dir, make_task, run_set
-from sim.lut.beam import START_DEGREES
-from sim.lut.pendulum import ANGLE_CHOICES
-from sim.lut.tables import PULSE_MS, SPEED_CHOICES
+from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
+from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
+from evohw.host.swga.lut_runs import default_set_dir, make_task, run_set
+from evohw.sim.lut.beam import START_DEGREES
+from evohw.sim.lut.pendulum import ANGLE_CHOICES
+from evohw.sim.lut.tables import PULSE_MS, SPEED_CHOICES
 
 __all__ = ["add_arguments", "run"]
 

@@ -3,7 +3,7 @@
 import argparse
 from pathlib import Path
 
-from params.ga import PERIOD
+from evohw.params.ga import PERIOD
 
 __all__ = ["positive", "number_in", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json"]
 

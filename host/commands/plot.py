@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from host.evolve import plot_run
-from host.runs import RunRecord
+from evohw.host.engines.recorded_run import plot_run
+from evohw.host.records.record import RunRecord
 
 __all__ = ["add_arguments", "run"]
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from rich.console import Console
 
-from host.interrupts import INTERRUPTED_EXIT
-from host.sweep import (
+from evohw.host.records.interrupts import INTERRUPTED_EXIT
+from evohw.host.sweeps.sweep import (
     BACKENDS,
     MANIFEST,
     SweepError,
@@ -22,7 +22,7 @@ from host.sweep import (
     sweep_from_manifest,
     write_summary,
 )
-from host.sweep_runners import EVOLVE_OPTIONS, RUNNERS
+from evohw.host.sweeps.runners import EVOLVE_OPTIONS, RUNNERS
 
 __all__ = ["add_arguments", "run"]
 

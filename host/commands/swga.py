@@ -1,6 +1,6 @@
 """`evohw swga`: the software GA of thesis ch. 7 (population 100, tournament, two-point
 crossover, bit-flip mutation) on a ch.9 controller chromosome, against which the hardware's
-mutation-only GA (`evohw evolve`) is compared by evaluations (:mod:`host.swga`)."""
+mutation-only GA (`evohw evolve`) is compared by evaluations (:mod:`evohw.host.swga.chromosome`)."""
 
 import datetime as _dt
 import json
@@ -8,13 +8,13 @@ from types import SimpleNamespace
 
 from rich.console import Console
 
-from host.commands.options import add_json, add_run_dir, number_in, positive, seed
-from host.interrupts import INTERRUPTED_EXIT, stop_requests
-from host.progress import EvolutionProgress
-from host.runs import DEFAULT_RUNS_DIR
-from host.swga import POPULATION, run_software_ga
-from params.beam import STEPS
-from params.systems import CH9_CONTROLLERS, system_spec
+from evohw.host.commands.options import add_json, add_run_dir, number_in, positive, seed
+from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
+from evohw.host.records.progress import EvolutionProgress
+from evohw.host.records.record import DEFAULT_RUNS_DIR
+from evohw.host.swga.chromosome import POPULATION, run_software_ga
+from evohw.params.beam import STEPS
+from evohw.params.systems import CH9_CONTROLLERS, system_spec
 
 __all__ = ["add_arguments", "run"]
 

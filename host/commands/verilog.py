@@ -2,9 +2,9 @@
 
 from pathlib import Path
 
-from hdl.designs import DESIGNS, get_design
-from hdl.export import BUILD_DIR, write_verilog
-from params.systems import SystemSpec
+from evohw.hdl.designs import DESIGNS, get_design
+from evohw.hdl.export import BUILD_DIR, write_verilog
+from evohw.params.systems import SystemSpec
 
 __all__ = ["add_arguments", "run"]
 

@@ -7,13 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
-from params.systems import SYSTEMS
-from params.vfpga import ARCHITECTURES
-from sim.vfpga.analysis import describe, format_table
-from sim.vfpga.codec import random_chromosome, read_chromosome, write_chromosome
-from sim.vfpga.fast import equivalent_table
-from sim.vfpga.faults import FAULT_CLASSES, parse_classes
+from evohw.host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
+from evohw.params.systems import SYSTEMS
+from evohw.params.vfpga import ARCHITECTURES
+from evohw.sim.vfpga.analysis import describe, format_table
+from evohw.sim.vfpga.codec import random_chromosome, read_chromosome, write_chromosome
+from evohw.sim.vfpga.fast import equivalent_table
+from evohw.sim.vfpga.faults import FAULT_CLASSES, parse_classes
 
 __all__ = ["add_arguments", "run"]
 
@@ -113,7 +113,7 @@ def run(args):
 
 def _export(args):
     # The toolchain glue imports Amaranth and Yosys wrappers: loaded only for this action.
-    from host.artefacts.export import export_chromosome
+    from evohw.host.artefacts.export import export_chromosome
     report = export_chromosome(args.file, args.output, name=args.name, gates=args.gates,
                                prove=not args.no_prove, ecp5=not args.no_ecp5,
                                report=args.report)
@@ -135,7 +135,7 @@ def _export(args):
 
 def _faults(args):
     # matplotlib and the beam kernels load only for this action.
-    from host.artefacts.faults import fault_analysis
+    from evohw.host.artefacts.faults import fault_analysis
     report, paths = fault_analysis(args.file, system=args.system, classes=args.classes,
                                    out_dir=args.out, plot=not args.no_plot)
     summary = report.summary()
@@ -159,7 +159,7 @@ def _faults(args):
 
 def _study(args):
     # The study evolves, exports and plots: its libraries load only for this action.
-    from host.artefacts.study import run_study
+    from evohw.host.studies.robustness import run_study
     out, summary = run_study(args.out, runs=args.runs, seed_base=args.seed_base,
                              max_seeds=args.max_seeds, max_generations=args.max_generations,
                              jobs=args.jobs, sizes=not args.no_sizes,

@@ -6,11 +6,11 @@ import sys
 import threading
 import webbrowser
 
-from host.commands.options import positive
-from host.view.browser import screenshot
-from host.view.gif import write_gif
-from host.view.html import write_html
-from host.view.live import open_view
+from evohw.host.commands.options import positive
+from evohw.host.view.browser import screenshot
+from evohw.host.view.gif import write_gif
+from evohw.host.view.html import write_html
+from evohw.host.view.live import open_view
 
 __all__ = ["add_arguments", "run"]
 

@@ -1,4 +1,4 @@
-"""The control-line protocol of a system, written once over an :class:`host.access.base.Access`
+"""The control-line protocol of a system, written once over an :class:`evohw.host.access.base.Access`
 (docs/systems.md, Control lines).
 
 The lines come from the system's ``wiring.Signature``; a line the system does not have, or one
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from amaranth.hdl import Shape
 from amaranth.lib import wiring
 
-from params.ga import rate_to_lines
-from sim.beam.model import decode_sensor_word
+from evohw.params.ga import rate_to_lines
+from evohw.sim.beam.model import decode_sensor_word
 
 __all__ = ["SystemLines", "Observation"]
 
@@ -41,8 +41,8 @@ class SystemLines:
 
     Parameters
     ----------
-    access : host.access.base.Access
-    spec : params.systems.SystemSpec
+    access : evohw.host.access.base.Access
+    spec : evohw.params.systems.SystemSpec
     """
 
     def __init__(self, access, spec):

@@ -1,7 +1,7 @@
 """The control program (the thesis' NIOS program), written once over a system's lines.
 
-:class:`ControlProgram` runs the evolution on a :class:`host.control.lines.SystemLines`, which
-speaks the control-line protocol over any backend (:mod:`host.access`): the bit-exact model,
+:class:`ControlProgram` runs the evolution on a :class:`evohw.host.control.lines.SystemLines`, which
+speaks the control-line protocol over any backend (:mod:`evohw.host.access`): the bit-exact model,
 cocotb on the RTL, the Verilated model driven directly. So the same code, and for the same seed
 the same per-generation log, comes out of every backend.
 
@@ -21,11 +21,11 @@ import time
 
 import numpy as np
 
-from host.control.lines import Observation, SystemLines
-from params.ga import ch9_rate, rate_from_bits, state_from_seed
-from sim.beam.model import BeamModel
-from sim.ga.lfsr import LFSRModel
-from sim.ga.unit import GAUnitModel
+from evohw.host.control.lines import Observation, SystemLines
+from evohw.params.ga import ch9_rate, rate_from_bits, state_from_seed
+from evohw.sim.beam.model import BeamModel
+from evohw.sim.ga.lfsr import LFSRModel
+from evohw.sim.ga.unit import GAUnitModel
 
 __all__ = ["ControlProgram", "ReadbackMismatch", "LOG_FIELDS", "comparable"]
 
@@ -47,10 +47,10 @@ class ControlProgram:
 
     Parameters
     ----------
-    access : host.access.base.Access
+    access : evohw.host.access.base.Access
         The system under one backend; the program talks to it through
-        :class:`host.control.lines.SystemLines`.
-    spec : params.systems.SystemSpec
+        :class:`evohw.host.control.lines.SystemLines`.
+    spec : evohw.params.systems.SystemSpec
     seed : int
         User seed; the LFSR starts at ``state_from_seed(seed)``.
     target_ms : int

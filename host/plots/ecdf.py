@@ -3,7 +3,7 @@ succeeded by a given number of generations or wall seconds, one line per variant
 
 import numpy as np
 
-from host.plots.figures import plt, save
+from evohw.host.plots.figures import plt, save
 
 __all__ = ["plot_ecdf"]
 

@@ -4,7 +4,7 @@ over wall time (PNG files)."""
 import numpy as np
 from matplotlib import ticker
 
-from host.plots.figures import plt, save
+from evohw.host.plots.figures import plt, save
 
 __all__ = ["plot_free_roll", "plot_replay", "plot_evolution", "plot_fitness_vs_time"]
 
@@ -93,7 +93,7 @@ def _envelope(t, values, bins):
 def plot_evolution(path, runs, *, target_ms=None, title="Best fitness vs generation",
                    log_x=False):
     """Best fitness over generations for one or more runs: ``runs`` is a list of
-    ``(label, log columns)`` (:meth:`host.runs.RunRecord.read_log_columns`)."""
+    ``(label, log columns)`` (:meth:`evohw.host.records.record.RunRecord.read_log_columns`)."""
     return _plot_best(path, runs, "generation", "generation", target_ms, title, log_x, floor=1)
 
 

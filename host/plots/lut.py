@@ -3,9 +3,9 @@
 import matplotlib.colors as mcolors
 import numpy as np
 
-from host.plots.figures import plt, save
-from params.sensors import TABLE_SHAPE
-from sim.lut.tables import (
+from evohw.host.plots.figures import plt, save
+from evohw.params.sensors import TABLE_SHAPE
+from evohw.sim.lut.tables import (
     PENDULUM_ANGLE_STEP_DEG,
     PENDULUM_OMEGA_STEP_DEG,
     PENDULUM_SHAPE,
@@ -130,7 +130,7 @@ def _bin_coordinate(values, edges, lo, hi):
 
 def plot_beam_table(path, moves, step, trace, params, *, title="Evolved beam table"):
     """The 19 x 10 x 3 table as three heat maps (one per ball-speed bin) of the beam move as a
-    fraction of full speed, with the path of one ``trace`` (:func:`sim.lut.beam.trace`) drawn
+    fraction of full speed, with the path of one ``trace`` (:func:`evohw.sim.lut.beam.trace`) drawn
     in the panel of its speed bin, coloured by time."""
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.8), sharey=True, layout="constrained")
     nb, nm, _ = TABLE_SHAPE

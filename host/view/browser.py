@@ -57,7 +57,7 @@ PANELS = {"motion": "#motion-panel", "table": "#table-panel", "evolution": "#cha
 def screenshot(run_dir, out, *, ms=None, panels=None):
     """A PNG of the page of ``run_dir`` as Chromium draws it, the motion at ``ms`` (simulated
     ms), the whole page or only the given ``panels`` (names of :data:`PANELS`)."""
-    from host.view.live import open_view
+    from evohw.host.view.live import open_view
     unknown = sorted(set(panels or ()) - set(PANELS))
     if unknown:
         raise ValueError(f"unknown panel(s) {', '.join(unknown)}; the panels are "

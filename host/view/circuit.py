@@ -4,14 +4,14 @@ equivalent lookup table, all from the run's ``best.chrom`` (docs/vfpga.md). A RA
 
 import numpy as np
 
-from host.runs import RunFileError
-from params.controllers import is_vfpga
-from params.sensors import input_name
-from params.vfpga import FIXED, MOTOR_BIT
-from sim.vfpga.analysis import active_cone, describe, used_sources
-from sim.vfpga.codec import decode, read_chromosome
-from sim.vfpga.fast import equivalent_table
-from sim.vfpga.ram_table import table_of
+from evohw.host.records.record import RunFileError
+from evohw.params.controllers import is_vfpga
+from evohw.params.sensors import input_name
+from evohw.params.vfpga import FIXED, MOTOR_BIT
+from evohw.sim.vfpga.analysis import active_cone, describe, used_sources
+from evohw.sim.vfpga.codec import decode, read_chromosome
+from evohw.sim.vfpga.fast import equivalent_table
+from evohw.sim.vfpga.ram_table import table_of
 
 __all__ = ["read_circuit", "circuit_data"]
 

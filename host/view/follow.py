@@ -4,12 +4,12 @@ One :class:`Follower` per directory polls it (every :data:`INTERVAL` s) and hand
 every subscribed page:
 
 * ``curve`` - the fitness curve, when the log changed (read through
-  :meth:`host.runs.RunRecord.read_log_columns`; a slow read is not repeated sooner than twice
+  :meth:`evohw.host.records.record.RunRecord.read_log_columns`; a slow read is not repeated sooner than twice
   its own duration, so a long log costs at most a third of a core);
 * ``changed`` - the ``summary.json`` files in the directory (and its sub-runs), sent first to
   every new page and again whenever one appears or changes: when the run finished, the page
   reloads its data (replay, circuit, table);
-* ``beam`` - the beam states added to ``live_beam.jsonl`` (:mod:`host.view.live_beam`):
+* ``beam`` - the beam states added to ``live_beam.jsonl`` (:mod:`evohw.host.view.live_beam`):
   ``rows`` (value lists in replay-field order), ``restart`` (they begin a new evaluation);
 * ``problem`` - something the page should say: a log that stays unreadable, a line of
   ``live_beam.jsonl`` that is not a beam state.
@@ -23,8 +23,8 @@ import os
 import time
 from pathlib import Path
 
-from host.runs import RunFileError
-from host.view.live_beam import LIVE_BEAM, LiveBeamReader
+from evohw.host.records.record import RunFileError
+from evohw.host.view.live_beam import LIVE_BEAM, LiveBeamReader
 
 __all__ = ["Follower", "INTERVAL", "directory_signature", "summary_files"]
 

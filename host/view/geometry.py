@@ -23,7 +23,7 @@ whose inertia is I), tilted by ``theta`` (positive leans towards +x), its top ce
 
 import math
 
-from sim.beam.continuous import K_B, K_X, PULSE_DEG, SCALE, A
+from evohw.sim.beam.continuous import K_B, K_X, PULSE_DEG, SCALE, A
 
 __all__ = ["G", "SOLID_BALL", "beam_geometry", "ball_centre", "pendulum_geometry",
            "pendulum_points"]
@@ -34,7 +34,7 @@ SOLID_BALL = 2 / 5
 
 
 def beam_geometry(params, *, full_step=None):
-    """JSON-ready drawing constants of a beam with :class:`params.beam.BeamParams` ``params``;
+    """JSON-ready drawing constants of a beam with :class:`evohw.params.beam.BeamParams` ``params``;
     ``full_step`` is the beam move per ms at full motor speed when it is not ``params.step``
     (a lookup-table task's own)."""
     radius = G / (A * (1 + SOLID_BALL))
@@ -59,7 +59,7 @@ def ball_centre(x, b, geometry):
 
 
 def pendulum_geometry(params, *, x_limit, theta_limit_deg):
-    """JSON-ready drawing constants of a pendulum with :class:`sim.pendulum.PendulumParams`
+    """JSON-ready drawing constants of a pendulum with :class:`evohw.sim.pendulum.PendulumParams`
     ``params`` (as a dict) and the task's limits."""
     height = 2 * params["com_height"]
     width2 = 12 * params["body_inertia"] / params["body_mass"] - height ** 2

@@ -5,7 +5,7 @@ The frames are taken at fixed simulated times: frame f shows the state at
 ``start + f * speed * 1000 / fps`` ms, so a GIF of ``duration`` seconds at ``fps`` frames per
 second has ``round(duration * fps)`` frames and plays ``speed`` times real time. GIF delays are
 counted in hundredths of a second, so ``fps`` must divide 100 for the timing to be exact.
-The drawing is the page's (:mod:`host.view.geometry`).
+The drawing is the page's (:mod:`evohw.host.view.geometry`).
 """
 
 import math
@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from host.plots.figures import plt
-from host.view.geometry import ball_centre, pendulum_points
-from host.view.page import load_run
+from evohw.host.plots.figures import plt
+from evohw.host.view.geometry import ball_centre, pendulum_points
+from evohw.host.view.page import load_run
 
 __all__ = ["FPS_CHOICES", "write_gif", "default_speed"]
 

@@ -3,8 +3,8 @@ scripts, style and data inline, every motion included), to open without a server
 
 from pathlib import Path
 
-from host.view.page import load_run
-from host.view.template import render
+from evohw.host.view.page import load_run
+from evohw.host.view.template import render
 
 __all__ = ["write_html"]
 

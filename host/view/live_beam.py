@@ -16,7 +16,7 @@ packets while a run goes:
 import json
 from pathlib import Path
 
-from host.view.motion import REPLAY_FIELDS
+from evohw.host.view.motion import REPLAY_FIELDS
 
 __all__ = ["LIVE_BEAM", "LiveBeamWriter", "LiveBeamReader", "MAX_ROWS"]
 

@@ -1,6 +1,6 @@
 """The motions a page replays, taken only from what a run recorded, and checked against it.
 
-* A system run's motion is its replay (:func:`host.runs.read_replay`), checked row by row: the
+* A system run's motion is its replay (:func:`evohw.host.records.record.read_replay`), checked row by row: the
   fields are there and are integers, ``ms`` counts 0, 1, 2, ..., the first row is the system's
   reset state, every row's sensor bins are those of its ``x``, ``v``, ``b`` under the run's
   edges, only the last row is ``done``, the length matches the summary's best fitness and,
@@ -8,8 +8,8 @@
   A replay that fails a check belongs to another run (or was cut short): it is refused with a
   message naming the file, the row and the check.
 * A lookup-table run's motions are the traces of its recorded ``best_table.npy`` under its
-  recorded task (:meth:`sim.lut.beam.BeamTask.traces`,
-  :meth:`sim.lut.pendulum.PendulumTask.traces`), one per start; the task rebuilt from
+  recorded task (:meth:`evohw.sim.lut.beam.BeamTask.traces`,
+  :meth:`evohw.sim.lut.pendulum.PendulumTask.traces`), one per start; the task rebuilt from
   ``config.json`` must describe itself exactly as recorded, and each trace must last as long
   as the summary says that start was held.
 
@@ -21,12 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from host.runs import REPLAY, RunFileError, read_replay
-from params.beam import BeamParams
-from params.sensors import TABLE_SHAPE
-from sim.lut.beam import BeamTask
-from sim.lut.pendulum import PendulumTask
-from sim.pendulum import PendulumParams
+from evohw.host.records.record import REPLAY, RunFileError, read_replay
+from evohw.params.beam import BeamParams
+from evohw.params.sensors import TABLE_SHAPE
+from evohw.sim.lut.beam import BeamTask
+from evohw.sim.lut.pendulum import PendulumTask
+from evohw.sim.pendulum import PendulumParams
 
 __all__ = ["Motion", "REPLAY_FIELDS", "replay_motion", "beam_task", "pendulum_task",
            "read_table", "beam_table_motions", "pendulum_table_motions", "bins"]
@@ -82,7 +82,7 @@ def _first_bad(mask):
 
 def replay_motion(record, spec, *, summary=None, table=None):
     """The run's replay as a beam :class:`Motion` checked against ``spec`` (a
-    :class:`params.systems.SystemSpec`), ``summary`` (when the run has finished) and ``table``
+    :class:`evohw.params.systems.SystemSpec`), ``summary`` (when the run has finished) and ``table``
     (the circuit's equivalent table, when known); None when the run has no replay."""
     replay = read_replay(record, columns=True)
     if replay is None:
@@ -165,7 +165,7 @@ def _task_config(record):
 
 
 def beam_task(record):
-    """The :class:`sim.lut.beam.BeamTask` of a lookup-table run, checked against its record."""
+    """The :class:`evohw.sim.lut.beam.BeamTask` of a lookup-table run, checked against its record."""
     task = _task_config(record)
     where = record.path("config.json")
     try:
@@ -177,7 +177,7 @@ def beam_task(record):
 
 
 def pendulum_task(record):
-    """The :class:`sim.lut.pendulum.PendulumTask` of a lookup-table run, checked likewise."""
+    """The :class:`evohw.sim.lut.pendulum.PendulumTask` of a lookup-table run, checked likewise."""
     task = _task_config(record)
     where = record.path("config.json")
     try:
@@ -234,7 +234,7 @@ def beam_table_motions(record, task, table, summary=None):
                 + columns["beam"][:n]) * TABLE_SHAPE[2] + columns["speed"][:n]
         assert (cell == tr["cell"]).all(), "the trace's cells are its states' bins"
         motions.append(Motion(f"start {label}", "beam", "best_table.npy, traced by "
-                              "sim.lut.beam", columns, motor_kind="move"))
+                              "evohw.sim.lut.beam", columns, motor_kind="move"))
     return motions
 
 
@@ -255,6 +255,6 @@ def pendulum_table_motions(record, task, table, summary=None):
                        u=tr["u"].astype(np.float32), cell_angle=cells[:, 0].copy(),
                        cell_omega=cells[:, 1].copy())
         motions.append(Motion(f"start {label}", "pendulum", "best_table.npy, traced by "
-                              "sim.lut.pendulum", columns, dt_ms=dt * 1000, motor_kind="u"))
+                              "evohw.sim.lut.pendulum", columns, dt_ms=dt * 1000, motor_kind="u"))
     return motions
 

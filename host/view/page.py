@@ -8,31 +8,31 @@
     config, summary          the run's config.json and summary.json (None while running)
     summaries                the summary.json files under the directory when it was read
     notes                    what the page cannot show and why (nothing is made up instead)
-    curve                    host.view.curve.fitness_curve of the log (None for sets)
+    curve                    evohw.host.view.curve.fitness_curve of the log (None for sets)
     children                 sets and experiments: per run label, path (relative to this
                              directory), summary, curve
-    geometry                 {"beam": ...} or {"pendulum": ...} (host.view.geometry)
+    geometry                 {"beam": ...} or {"pendulum": ...} (evohw.host.view.geometry)
     motions                  per motion: label, kind, source, length, dt_ms, t0, motor_kind,
                              data (the encoded columns, or None until asked for)
     table                    kind ("bits", "levels"), shape, values (the colour, -1 ... +1,
                              flat), labels (bits or levels, flat), source; None if there is none
-    circuit                  host.view.circuit.circuit_data's circuit, or None
+    circuit                  evohw.host.view.circuit.circuit_data's circuit, or None
 
-Everything is read from the run's files through :mod:`host.runs` (the log only through
+Everything is read from the run's files through :mod:`evohw.host.records.record` (the log only through
 ``read_log_columns``, the replay only through ``read_replay``); motions of lookup-table runs
-are traced from the recorded best table. A damaged file raises :class:`host.runs.RunFileError`
+are traced from the recorded best table. A damaged file raises :class:`evohw.host.records.record.RunFileError`
 naming it.
 """
 
 import numpy as np
 
-from host.runs import RunFileError
-from host.view.circuit import circuit_data, read_circuit
-from host.view.curve import fitness_curve
-from host.view.encode import encode_columns
-from host.view.follow import summary_files
-from host.view.geometry import beam_geometry, pendulum_geometry
-from host.view.motion import (
+from evohw.host.records.record import RunFileError
+from evohw.host.view.circuit import circuit_data, read_circuit
+from evohw.host.view.curve import fitness_curve
+from evohw.host.view.encode import encode_columns
+from evohw.host.view.follow import summary_files
+from evohw.host.view.geometry import beam_geometry, pendulum_geometry
+from evohw.host.view.motion import (
     beam_table_motions,
     beam_task,
     pendulum_table_motions,
@@ -40,11 +40,11 @@ from host.view.motion import (
     read_table,
     replay_motion,
 )
-from host.view.rundir import open_run_dir
-from params.sensors import TABLE_SHAPE
-from params.systems import SystemSpec
-from sim.lut.pendulum import THETA_LIMIT_DEG, X_LIMIT_M
-from sim.lut.tables import PENDULUM_SHAPE, level_fraction, pendulum_axes_deg
+from evohw.host.view.rundir import open_run_dir
+from evohw.params.sensors import TABLE_SHAPE
+from evohw.params.systems import SystemSpec
+from evohw.sim.lut.pendulum import THETA_LIMIT_DEG, X_LIMIT_M
+from evohw.sim.lut.tables import PENDULUM_SHAPE, level_fraction, pendulum_axes_deg
 
 __all__ = ["FORMAT", "page_data", "motion_data", "load_run", "LoadedRun", "curve_reader"]
 

@@ -19,7 +19,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from host.runs import RunFileError, RunRecord
+from evohw.host.records.record import RunFileError, RunRecord
 
 __all__ = ["RunDir", "open_run_dir", "SYSTEM_KINDS", "LUT_KINDS", "SET_KINDS"]
 

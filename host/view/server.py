@@ -3,13 +3,13 @@
 Routes (``run`` is a directory relative to the served root, ``""`` for the root itself; nothing
 outside the root is served):
 
-* ``GET /`` - the page (:func:`host.view.template.render`);
+* ``GET /`` - the page (:func:`evohw.host.view.template.render`);
 * ``GET /static/NAME`` - its scripts and style;
-* ``GET /api/run?run=`` - the page data (:func:`host.view.page.load_run`), motions without their
+* ``GET /api/run?run=`` - the page data (:func:`evohw.host.view.page.load_run`), motions without their
   columns; re-read when the directory changed; ``422 {"error": message}`` when the run cannot be
   shown;
 * ``GET /api/motion?run=&k=`` - motion ``k``'s columns (``{"columns": ...}``);
-* ``GET /api/events?run=`` - server-sent events of :class:`host.view.follow.Follower`.
+* ``GET /api/events?run=`` - server-sent events of :class:`evohw.host.view.follow.Follower`.
 
 :class:`ViewServer` runs it in a background thread with its own event loop.
 """
@@ -21,10 +21,10 @@ from pathlib import Path
 
 from aiohttp import web
 
-from host.runs import RunFileError
-from host.view.follow import Follower, directory_signature
-from host.view.page import curve_reader, load_run
-from host.view.template import render, static_file, static_names
+from evohw.host.records.record import RunFileError
+from evohw.host.view.follow import Follower, directory_signature
+from evohw.host.view.page import curve_reader, load_run
+from evohw.host.view.template import render, static_file, static_names
 
 __all__ = ["make_app", "ViewServer", "HOST"]
 
@@ -53,7 +53,7 @@ class _State:
         return path
 
     async def run(self, path):
-        """The :class:`host.view.page.LoadedRun` of ``path``, read again when it changed. A
+        """The :class:`evohw.host.view.page.LoadedRun` of ``path``, read again when it changed. A
         read that fails while the directory is being written (a log line half appended) is
         tried again, twice; a failure on an unchanged directory is the answer."""
         async with self.lock:                 # one load at a time: loads are CPU-bound

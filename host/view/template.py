@@ -19,10 +19,10 @@ def static_names():
 
 
 def static_file(name):
-    """The text of one of the page's static files (package data of :mod:`host.view`)."""
+    """The text of one of the page's static files (package data of :mod:`evohw.host.view`)."""
     if name not in (*static_names(), _TEMPLATE):
         raise KeyError(name)
-    return resources.files("host.view").joinpath("static", name).read_text(encoding="utf-8")
+    return resources.files("evohw.host.view").joinpath("static", name).read_text(encoding="utf-8")
 
 
 def _script_json(obj):

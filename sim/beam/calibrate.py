@@ -1,9 +1,9 @@
 """Fit the unpublished beam constants to the thesis' Tables 9-3 and 9-4 together.
 
-Run ``python -m sim.beam.calibrate`` (``make calibrate``) to print the fitted constants (in the
-form committed in :mod:`params.beam`) and both tables, thesis ms against evohw ms. Table 9-3 is
+Run ``python -m evohw.sim.beam.calibrate`` (``make calibrate``) to print the fitted constants (in the
+form committed in :mod:`evohw.params.beam`) and both tables, thesis ms against evohw ms. Table 9-3 is
 the free roll from reset (motor held at 1, the beam still at +limit); Table 9-4 is the trace
-with the motor driven (:data:`params.thesis.TABLE_9_4`): held at 0 (the beam falls ``step``
+with the motor driven (:data:`evohw.params.thesis.TABLE_9_4`): held at 0 (the beam falls ``step``
 per ms) the beam bin turns 9->8 at 16 ms and 8->7 at 176 ms, the ball's speed leaves the slow
 bin at 157 ms and the ball hits the left end-stop at 264 ms; held at 1 it hits the right
 end-stop at 1096 ms. The fit is deterministic:
@@ -37,10 +37,10 @@ import sys
 
 import numpy as np
 
-from params.beam import BeamParams
-from params.thesis import TABLE_9_3, TABLE_9_4
-from sim.beam.fast import BeamBatch
-from sim.beam.model import BeamModel, freeroll_rows
+from evohw.params.beam import BeamParams
+from evohw.params.thesis import TABLE_9_3, TABLE_9_4
+from evohw.sim.beam.fast import BeamBatch
+from evohw.sim.beam.model import BeamModel, freeroll_rows
 
 __all__ = ["Calibration", "calibrate", "residual_table", "trace_events", "table_9_4_rows",
            "roundest_in"]
@@ -195,7 +195,7 @@ def calibrate():
 
 def trace_events(params=None, motor=1):
     """The discretised trace from reset with the motor held at ``motor``, as (ball, speed, beam,
-    ms) rows (:func:`sim.beam.model.freeroll_rows`), followed by (None, None, None, ms) when
+    ms) rows (:func:`evohw.sim.beam.model.freeroll_rows`), followed by (None, None, None, ms) when
     the ball passes an end-stop at ms."""
     params = BeamParams.ensure(params)
     rows = freeroll_rows(params, motor=motor)
@@ -259,7 +259,7 @@ def _signed(n):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m sim.beam.calibrate", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m evohw.sim.beam.calibrate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--check", action="store_true",
                         help="exit non-zero unless the committed constants equal the fit")

@@ -1,22 +1,22 @@
-"""numba model of many independent ball-beam simulators, tested equal to :mod:`sim.beam.model`.
+"""numba model of many independent ball-beam simulators, tested equal to :mod:`evohw.sim.beam.model`.
 
 The kernels here (:func:`next_state`, :func:`bin_index`, :func:`sensor_word`) are the building
 blocks of every compiled loop in the project (calibration search, fast evolution engine). They
 compute in int64, where no product can wrap; the 32-bit state registers never wrap either in the
-reachable range (see :func:`params.beam.reachable_bounds`), so int64 without wrapping is
+reachable range (see :func:`evohw.params.beam.reachable_bounds`), so int64 without wrapping is
 bit-exact with the 32-bit hardware.
 """
 
 import numpy as np
 from numba import njit
 
-from params.beam import EQ, BeamParams
-from params.sensors import TABLE_SIZE, flat_index, one_hot_word
+from evohw.params.beam import EQ, BeamParams
+from evohw.params.sensors import TABLE_SIZE, flat_index, one_hot_word
 
 __all__ = ["next_state", "next_state_moved", "bin_index", "track_bin", "cell_index", "sensor_word",
            "BeamBatch", "table_fitness", "edge_arrays", "params_tuple"]
 
-#: :func:`params.sensors.flat_index` compiled: the table cell [ball, beam, speed] of a state.
+#: :func:`evohw.params.sensors.flat_index` compiled: the table cell [ball, beam, speed] of a state.
 cell_index = njit(cache=True, inline="always")(flat_index)
 _one_hot_word = njit(cache=True, inline="always")(one_hot_word)
 
@@ -28,7 +28,7 @@ _C_VX, _C_VB, _S_VA = EQ.c_vx, EQ.c_vb, EQ.s_va
 @njit(cache=True, inline="always")
 def next_state_moved(x, v, b, move, limit):
     """One 1-ms step with the beam moved by ``move`` (signed, any speed), saturating at
-    +-limit. The ball equations are those of :func:`sim.beam.model.next_state`."""
+    +-limit. The ball equations are those of :func:`evohw.sim.beam.model.next_state`."""
     nx = x + ((_C_XV * v) >> _S_XV) + ((_C_XX * x + _C_XB * b) >> _S_XA)
     nv = v + ((_C_VX * x + _C_VB * b) >> _S_VA)
     nb = min(max(b + move, -limit), limit)
@@ -38,7 +38,7 @@ def next_state_moved(x, v, b, move, limit):
 @njit(cache=True, inline="always")
 def next_state(x, v, b, motor, step, limit):
     """One 1-ms step from a 1-bit motor direction (the hardware's), bit-exact with
-    :func:`sim.beam.model.next_state`."""
+    :func:`evohw.sim.beam.model.next_state`."""
     return next_state_moved(x, v, b, step if motor else -step, limit)
 
 
@@ -88,7 +88,7 @@ def _run(x, v, b, fitness, motors, step, limit, stop_left, stop_right, max_fitne
 
 
 class BeamBatch:
-    """N independent beam simulators with the semantics of :class:`sim.beam.model.BeamModel`.
+    """N independent beam simulators with the semantics of :class:`evohw.sim.beam.model.BeamModel`.
 
     Members
     -------
@@ -163,7 +163,7 @@ def _table_fitness(table, x, v, b, step, limit, stop_left, stop_right, max_fitne
 def table_fitness(params, table):
     """Fitness (ms) of one evaluation from reset of a controller given as its equivalent table
     (uint8 0/1, shape (19, 10, 3) or flat 570): bit-exact with stepping
-    :class:`sim.beam.model.BeamModel` with the table's motor bit for each state."""
+    :class:`evohw.sim.beam.model.BeamModel` with the table's motor bit for each state."""
     flat = np.ascontiguousarray(table, dtype=np.uint8).reshape(-1)
     if flat.size != TABLE_SIZE:
         raise ValueError(f"a controller table has {TABLE_SIZE} cells, got {flat.size}")
@@ -196,7 +196,7 @@ TRACE_COLUMNS = ("ms", "x", "v", "b", "ball", "speed", "beam", "motor", "done")
 def table_trace(params, table):
     """The whole run from reset of a controller given as its equivalent table, state by state
     up to and including the first done state: columns ``ms, x, v, b, ball, speed, beam,
-    motor, done`` (int64 arrays), bit-exact with stepping :class:`sim.beam.model.BeamModel`
+    motor, done`` (int64 arrays), bit-exact with stepping :class:`evohw.sim.beam.model.BeamModel`
     (the rows the control program's replay reads from the hardware)."""
     flat = np.ascontiguousarray(table, dtype=np.uint8).reshape(-1)
     if flat.size != TABLE_SIZE:

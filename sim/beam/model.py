@@ -1,7 +1,7 @@
 """Clear, scalar bit-exact reference model of the hardware ball-beam simulator.
 
 This is the golden model: written for clarity, in plain Python integers, one function per
-hardware block. The numba model (:mod:`sim.beam.fast`), the Amaranth RTL (:mod:`hdl`) and the
+hardware block. The numba model (:mod:`evohw.sim.beam.fast`), the Amaranth RTL (:mod:`hdl`) and the
 fast engine are all tested equal to it.
 
 Semantics of one simulation step (one simulated millisecond), shared with the RTL:
@@ -18,8 +18,8 @@ Semantics of one simulation step (one simulated millisecond), shared with the RT
 
 from dataclasses import dataclass
 
-from params.beam import EQ, BeamParams
-from params.sensors import FIELDS, one_hot_word
+from evohw.params.beam import EQ, BeamParams
+from evohw.params.sensors import FIELDS, one_hot_word
 
 __all__ = ["BeamState", "wrap_s32", "next_state", "bin_index", "sensor_fields", "sensor_word",
            "decode_sensor_word", "BeamModel", "freeroll_rows"]

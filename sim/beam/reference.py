@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from params.beam import BeamParams
+from evohw.params.beam import BeamParams
 
 __all__ = ["bin_centres", "linear_table"]
 

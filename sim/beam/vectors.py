@@ -2,7 +2,7 @@
 
 One clock-by-clock vector set drives every tier, so the tiers test the same thing: per clock, a
 ``reset`` bit and a ``motor`` bit in, and the expected ``x, v, b, word, fitness, done`` after the
-clock edge, computed by the clear model :class:`sim.beam.model.BeamModel`. In fast mode with
+clock edge, computed by the clear model :class:`evohw.sim.beam.model.BeamModel`. In fast mode with
 ``period == 1`` every clock without reset is a step (which the hardware suppresses once done).
 """
 
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.beam.model import BeamModel
+from evohw.sim.beam.model import BeamModel
 
 __all__ = ["OUTPUTS", "BeamVectors", "beam_vectors", "balancing_motor", "first_mismatch"]
 

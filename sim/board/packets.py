@@ -2,14 +2,14 @@
 
 One module for both ends: the host program encodes commands and parses reports with it, the
 test benches encode reports' expectations and feed commands, and :class:`PacketParser` is the
-bit-exact model of the gateware's receiver (:class:`hdl.board.packet_rx.PacketReceiver`): the
+bit-exact model of the gateware's receiver (:class:`evohw.hdl.board.packet_rx.PacketReceiver`): the
 same packets accepted, the same ones discarded and counted. The parser never raises on bytes
 from the wire.
 """
 
 from dataclasses import dataclass, field
 
-from params.board import COMMANDS, END, HEADER, REPORTS
+from evohw.params.board import COMMANDS, END, HEADER, REPORTS
 
 __all__ = ["Packet", "encode", "encode_raw", "decode_fields", "PacketParser",
            "command_parser", "report_parser"]
@@ -17,7 +17,7 @@ __all__ = ["Packet", "encode", "encode_raw", "decode_fields", "PacketParser",
 
 @dataclass
 class Packet:
-    """One received packet: the instruction (a :class:`params.board.Command`), its raw data
+    """One received packet: the instruction (a :class:`evohw.params.board.Command`), its raw data
     and the decoded fields (``echo`` holds any echoed bytes)."""
     instruction: object
     data: bytes
@@ -48,7 +48,7 @@ def _pack(layout, values, echo):
 
 
 def encode(instruction, echo=b"", **values):
-    """The packet of an instruction (:class:`params.board.Command`) with its fields given by
+    """The packet of an instruction (:class:`evohw.params.board.Command`) with its fields given by
     name (none: the instruction's data-less form); ``echo`` are free bytes after the fields."""
     layouts = [layout for layout in instruction.layouts
                if {f.name for f in layout} == set(values)]
@@ -86,7 +86,7 @@ class PacketParser:
 
     Parameters
     ----------
-    table : tuple of params.board.Command
+    table : tuple of evohw.params.board.Command
         The instructions this end accepts.
     """
 

@@ -5,23 +5,23 @@ The chromosome is the one the hardware GA evolves (383 bits for the reducing lay
 fixed layer, 570 for the RAM table); its fitness is the ch.9 evaluation from reset, in ms, capped
 at the system's target: exactly what the hardware (and the fast engine) measures, since a
 controller's trajectory depends only on its equivalent table (:func:`table_fitness` of
-:func:`sim.vfpga.fast.equivalent_tables`). The task follows the protocol of the software GA
+:func:`evohw.sim.vfpga.fast.equivalent_tables`). The task follows the protocol of the software GA
 (``shape``, ``cut_axes``, ``levels``, ``evaluate``, ``goal``, ``seconds``).
 """
 
 import numpy as np
 
-from params.controllers import get_controller, is_vfpga
-from params.sensors import TABLE_SIZE
-from sim.beam.fast import table_fitness
-from sim.lut.beam import BeamTask
-from sim.vfpga.fast import equivalent_tables
+from evohw.params.controllers import get_controller, is_vfpga
+from evohw.params.sensors import TABLE_SIZE
+from evohw.sim.beam.fast import table_fitness
+from evohw.sim.lut.beam import BeamTask
+from evohw.sim.vfpga.fast import equivalent_tables
 
 __all__ = ["ChromosomeTask"]
 
 
 class ChromosomeTask:
-    """The ch.9 task of a :class:`params.systems.SystemSpec` with a hardware simulation.
+    """The ch.9 task of a :class:`evohw.params.systems.SystemSpec` with a hardware simulation.
 
     Members
     -------
@@ -37,7 +37,7 @@ class ChromosomeTask:
 
     cut_axes = 1
     levels = 2
-    #: the run record's kind (:class:`host.runs.RunRecord`)
+    #: the run record's kind (:class:`evohw.host.records.record.RunRecord`)
     record_kind = "swga"
 
     def __init__(self, spec):

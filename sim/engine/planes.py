@@ -1,29 +1,29 @@
 """Allocation-free bit-sliced virtual-FPGA tables for the fast evolution engine.
 
 The engine needs, once per offspring, the controller's motor bit for all 570 reachable sensor
-states. Like :mod:`sim.vfpga.fast` (against which this is tested), the states are bit-sliced:
+states. Like :mod:`evohw.sim.vfpga.fast` (against which this is tested), the states are bit-sliced:
 input ``i`` is a 570-bit mask of the states whose word has bit ``i`` set, held in 9 ``uint64``
 lanes, so one LE is a handful of word operations for all states at once. Unlike it, this works
 in preallocated buffers on a decoded chromosome, and returns the motor bits as a *plane* (bit
 ``c`` of lane ``c // 64`` is the motor bit of flat cell ``c``) that the engine compares and looks
 up without unpacking.
 
-Decoded form (bit orders of :mod:`sim.vfpga.codec`), as int64 arrays ``sel`` (64, 3) and ``func``
+Decoded form (bit orders of :mod:`evohw.sim.vfpga.codec`), as int64 arrays ``sel`` (64, 3) and ``func``
 (64,): the reducing layer uses rows 0-15 for layer 1 (three input selections each) and rows
 16-30 for layers 2-5 (8, 4, 2, 1 LEs; selections A, B of groups of the layer before); the fixed
 layer uses rows ``16 * (layer - 1) + j``.
 
 :func:`motor_plane_faulty` also takes stuck-at fault masks (one ``uint8`` per LE output bit, the
-sites of :mod:`sim.vfpga.sites`: site ``3 row + k`` for the reducing layer, ``row`` for the
-fixed one), tested against :func:`sim.vfpga.fast.equivalent_table` with the same masks.
+sites of :mod:`evohw.sim.vfpga.sites`: site ``3 row + k`` for the reducing layer, ``row`` for the
+fixed one), tested against :func:`evohw.sim.vfpga.fast.equivalent_table` with the same masks.
 """
 
 import numpy as np
 from numba import njit
 
-from params.sensors import TABLE_SIZE, reachable_words
-from params.vfpga import FIXED, MOTOR_BIT, REDUCING
-from sim.vfpga.fast import _bool_fn, _field
+from evohw.params.sensors import TABLE_SIZE, reachable_words
+from evohw.params.vfpga import FIXED, MOTOR_BIT, REDUCING
+from evohw.sim.vfpga.fast import _bool_fn, _field
 
 __all__ = ["LANES", "ARCH_CODES", "decoded_buffers", "input_planes", "decode", "motor_plane",
            "motor_plane_faulty", "fault_masks", "plane_bit"]

@@ -1,5 +1,5 @@
 """Bit-exact model of the GA's random-number generator, the 32-bit Galois LFSR of
-:mod:`params.ga` (docs/ga.md, LFSR).
+:mod:`evohw.params.ga` (docs/ga.md, LFSR).
 
 * One LFSR step yields one random bit: the bit shifted out (the old LSB).
 * A *draw* of n bits takes n consecutive steps; the first bit is the LSB of the drawn number.
@@ -9,7 +9,7 @@
   model consume identical sequences generation by generation.
 """
 
-from params.ga import LFSR_WIDTH, MASK
+from evohw.params.ga import LFSR_WIDTH, MASK
 
 __all__ = ["step", "LFSRModel"]
 

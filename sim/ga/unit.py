@@ -1,4 +1,4 @@
-"""Bit-exact model of one hardware GA unit (mutation only), beside :mod:`hdl.ga.unit`.
+"""Bit-exact model of one hardware GA unit (mutation only), beside :mod:`evohw.hdl.ga.unit`.
 
 Operations, in the order the control program issues them (docs/ga.md, GA unit):
 
@@ -15,8 +15,8 @@ Operations, in the order the control program issues them (docs/ga.md, GA unit):
 
 import numpy as np
 
-from params.ga import check_rate, check_unit, rate_from_bits
-from sim.ga.lfsr import LFSRModel
+from evohw.params.ga import check_rate, check_unit, rate_from_bits
+from evohw.sim.ga.lfsr import LFSRModel
 
 __all__ = ["GAUnitModel"]
 

@@ -1,14 +1,14 @@
 """Beam lookup-table controllers: the thesis' ch. 7 fitness, the ch. 9 fitness, traces.
 
-Plant: the integer ball-beam model (docs/beam.md; :func:`sim.beam.fast.next_state_moved`) with
-:class:`params.beam.BeamParams` edges, end-stops and beam limit. One step = 1 ms; the move
+Plant: the integer ball-beam model (docs/beam.md; :func:`evohw.sim.beam.fast.next_state_moved`) with
+:class:`evohw.params.beam.BeamParams` edges, end-stops and beam limit. One step = 1 ms; the move
 used for a step is the table's answer to the state *before* the step (as in the hardware); a
 step is taken while the ball is within the end-stops and the cap is not reached, and every
 step taken counts one ms of fitness (so the step that carries the ball past an end-stop counts).
 
 A controller here is a **move table**: int64 array (..., 19, 10, 3) of beam moves per ms,
-indexed ``[ball, beam, speed]`` (:mod:`params.sensors`). :func:`sim.lut.tables.level_moves`
-makes one from an evolved level table, :func:`sim.lut.tables.bit_moves` from any 1-bit motor
+indexed ``[ball, beam, speed]`` (:mod:`evohw.params.sensors`). :func:`evohw.sim.lut.tables.level_moves`
+makes one from an evolved level table, :func:`evohw.sim.lut.tables.bit_moves` from any 1-bit motor
 table (such as a virtual FPGA's equivalent table).
 
 Two fitness definitions:
@@ -16,7 +16,7 @@ Two fitness definitions:
 * :func:`lut_fitness_ms` - thesis ch. 7 (docs/lookup-tables.md): beam horizontal (b = 0), ball at
   rest, 7 start positions spread evenly over +-12 degrees of ball angle from the top; each run ends
   at an end-stop or after 60 s; fitness = total ms, at most 420,000. Degrees map to x through the
-  plant's own scale (:data:`sim.beam.continuous.K_X` sensor spacings per radian of ball angle): ``x
+  plant's own scale (:data:`evohw.sim.beam.continuous.K_X` sensor spacings per radian of ball angle): ``x
   = round(radians(deg) * K_X * 10_000)``, so +-4, +-8, +-12 degrees are +-42,424, +-84,848,
   +-127,273 (0 degrees, x = 0, is the unstable top; the end-stops +-195,000 are +-18.4 degrees).
 * :func:`hardware_fitness_ms` - thesis ch. 9 (docs/beam.md): the :class:`BeamParams` reset state
@@ -28,11 +28,11 @@ import math
 import numpy as np
 from numba import njit
 
-from params.beam import BeamParams, step_for_pulse
-from params.sensors import TABLE_SHAPE, TABLE_SIZE
-from sim.beam.continuous import K_X, SCALE
-from sim.beam.fast import bin_index, cell_index, edge_arrays, next_state_moved, track_bin
-from sim.lut.tables import PULSE_MS, bit_moves, level_moves
+from evohw.params.beam import BeamParams, step_for_pulse
+from evohw.params.sensors import TABLE_SHAPE, TABLE_SIZE
+from evohw.sim.beam.continuous import K_X, SCALE
+from evohw.sim.beam.fast import bin_index, cell_index, edge_arrays, next_state_moved, track_bin
+from evohw.sim.lut.tables import PULSE_MS, bit_moves, level_moves
 
 __all__ = ["RUN_MS", "START_DEGREES", "start_positions", "lut_fitness_ms", "hardware_fitness_ms",
            "evaluate_tables", "evaluate_bit_tables", "trace", "fitness_bound_ms",
@@ -54,7 +54,7 @@ def _run(table, x, v, b, cap, limit, stop_left, stop_right, ball_edges, speed_ed
          beam_edges, xs, vs, bs, cells):
     """One run of a flat move table; returns the ms balanced. When ``cells`` is non-empty, the
     state after every step goes to ``xs, vs, bs`` (index 0 = start) and each step's flat cell
-    index (``(ball * 10 + beam) * 3 + speed``, :mod:`params.sensors`) to ``cells``."""
+    index (``(ball * 10 + beam) * 3 + speed``, :mod:`evohw.params.sensors`) to ``cells``."""
     record = cells.size > 0
     ball, speed = bin_index(x, ball_edges), bin_index(v, speed_edges)
     beam = bin_index(b, beam_edges)
@@ -118,7 +118,7 @@ def hardware_fitness_ms(moves, params=None):
     """Ch. 9 fitness of move tables: ms balanced from the ``params`` reset state, capped at
     ``params.max_fitness``; int64 array of the batch shape. For a 1-bit table use
     ``bit_moves(bits, params.step)`` (what :func:`evaluate_bit_tables` does); for one such table
-    this equals :func:`sim.beam.fast.table_fitness`."""
+    this equals :func:`evohw.sim.beam.fast.table_fitness`."""
     params = BeamParams() if params is None else params
     out = _run_batch(moves, np.array([params.start_x]), params.start_v, params.start_b,
                      params.max_fitness, params)
@@ -211,7 +211,7 @@ def max_recoverable_x(step, params=None):
 
 
 class BeamTask:
-    """A beam experiment as a GA task (protocol of :func:`host.lut.ga.evolve`).
+    """A beam experiment as a GA task (protocol of :func:`evohw.host.swga.ga.evolve`).
 
     Parameters
     ----------
@@ -234,7 +234,7 @@ class BeamTask:
         Crossover cuts the ball and beam axes; the speed axis goes whole.
     bound : int64 (starts,)
         The most any controller can hold each start (:func:`fitness_bound_ms`; the cap for
-        the ch. 9 start, which the linear table of :mod:`sim.beam.reference` reaches).
+        the ch. 9 start, which the linear table of :mod:`evohw.sim.beam.reference` reaches).
     goal : int64 (starts,)
         A table *solves* the task when it holds every start that can be caught for the whole
         run (the run length where ``bound`` is the run length, else 0: a start no controller

@@ -1,8 +1,8 @@
 """Pendulum lookup-table controllers: the thesis' ch. 7 fitness and traces, population-wide.
 
-A table is (13, 13) levels indexed ``[angle, omega]`` (:mod:`sim.lut.tables`). Every control
+A table is (13, 13) levels indexed ``[angle, omega]`` (:mod:`evohw.sim.lut.tables`). Every control
 period (10 ms) the controller looks up the cell of the current (theta, omega) and holds
-``u = (level - 5) / 5`` for the next ``control_steps`` RK4 steps of :mod:`sim.pendulum`.
+``u = (level - 5) / 5`` for the next ``control_steps`` RK4 steps of :mod:`evohw.sim.pendulum`.
 
 Fitness (docs/lookup-tables.md, Pendulum): from each start angle at rest (omega = 0, x = 0, v = 0)
 the robot runs until it leaves ``|theta| <= 18 deg`` or ``|x| <= 0.5 m`` or 300 s pass; a start's
@@ -16,8 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
-from sim.lut.tables import PENDULUM_SHAPE, STOP_LEVEL, pendulum_cell
-from sim.pendulum import PendulumParams, rk4_step
+from evohw.sim.lut.tables import PENDULUM_SHAPE, STOP_LEVEL, pendulum_cell
+from evohw.sim.pendulum import PendulumParams, rk4_step
 
 __all__ = ["RUN_S", "THETA_LIMIT_DEG", "X_LIMIT_M", "ANGLE_CHOICES", "start_angles_deg",
            "fitness_steps", "trace", "PendulumTask"]
@@ -114,7 +114,7 @@ def trace(table, start_deg, params=None, *, t_end=RUN_S):
 
 
 class PendulumTask:
-    """The ch. 7 pendulum experiment as a GA task (protocol of :func:`host.lut.ga.evolve`).
+    """The ch. 7 pendulum experiment as a GA task (protocol of :func:`evohw.host.swga.ga.evolve`).
 
     Members
     -------

@@ -47,7 +47,7 @@ STOP_LEVEL = 5
 COMMAND_PER_LEVEL = 25
 SPEED_CHOICES = (2, 3, 5, 11)
 #: Motor pulse periods (ms) of the table experiments: 125 and 250 pulses/s at full speed (their
-#: STEP is :data:`params.beam.PULSE_STEP`).
+#: STEP is :data:`evohw.params.beam.PULSE_STEP`).
 PULSE_MS = (8, 4)
 
 PENDULUM_BINS = 13

@@ -12,10 +12,10 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from hdl.board.ulx3s import ULX3STop, platform_class
-from hdl.export import BUILD_DIR
-from params.board import CLOCK_HZ
-from sim.toolchain.synth import tool
+from evohw.hdl.board.ulx3s import ULX3STop, platform_class
+from evohw.hdl.export import BUILD_DIR
+from evohw.params.board import CLOCK_HZ
+from evohw.sim.toolchain.synth import tool
 
 __all__ = ["BitstreamResult", "build_bitstream", "TOOLS"]
 

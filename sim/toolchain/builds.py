@@ -13,8 +13,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from hdl.export import BUILD_DIR
-from sim.toolchain.cocotb_runner import STAMP
+from evohw.hdl.export import BUILD_DIR
+from evohw.sim.toolchain.cocotb_runner import STAMP
 
 __all__ = ["Build", "cached_builds", "stale_builds", "remove_builds"]
 

@@ -11,8 +11,8 @@ their bytes sent to the socket. Every loop is bounded: it exits when the host di
 
 import subprocess
 
-from hdl.designs import DESIGNS
-from sim.toolchain.verilated import verilate
+from evohw.hdl.designs import DESIGNS
+from evohw.sim.toolchain.verilated import verilate
 
 __all__ = ["build_bridge", "start_bridge", "BRIDGE_SOURCE"]
 
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
 
 
 def build_bridge(spec):
-    """Build the bridge program for a :class:`params.board.BoardSpec`; returns its path."""
+    """Build the bridge program for a :class:`evohw.params.board.BoardSpec`; returns its path."""
     program, _ = verilate(DESIGNS["board_sim"], spec, kind="bridge", shared=False,
                           source=BRIDGE_SOURCE % dict(divisor=spec.divisor))
     return program

@@ -27,9 +27,9 @@ import time
 from amaranth.hdl import Value
 from amaranth.lib import wiring
 
-from hdl.designs import get_design
-from hdl.export import BUILD_DIR, write_verilog
-from sim.toolchain.simulators import setup_verilator
+from evohw.hdl.designs import get_design
+from evohw.hdl.export import BUILD_DIR, write_verilog
+from evohw.sim.toolchain.simulators import setup_verilator
 
 __all__ = ["VerilatedModel", "build_model", "verilate"]
 
@@ -262,7 +262,7 @@ def _harness_source(ports):
 
 
 def verilate(design, params, *, kind, source, shared, on_build=None, trace=False):
-    """Verilate ``design`` (a :class:`hdl.designs.Design` or its name) built with ``params`` and
+    """Verilate ``design`` (a :class:`evohw.hdl.designs.Design` or its name) built with ``params`` and
     link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
     C++ text, or a function of the component returning it. ``trace`` builds in Verilator's VCD
     tracing (``EVOHW_TRACE`` is defined for the C++ code): a separate, slower build.

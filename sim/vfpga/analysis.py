@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, input_name
-from params.vfpga import FIXED, MOTOR_BIT, get_architecture
-from sim.vfpga.codec import as_chromosome, decode
+from evohw.params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, input_name
+from evohw.params.vfpga import FIXED, MOTOR_BIT, get_architecture
+from evohw.sim.vfpga.codec import as_chromosome, decode
 
 __all__ = ["Cone", "active_cone", "describe", "format_table", "used_sources"]
 

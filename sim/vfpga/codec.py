@@ -1,5 +1,5 @@
 """Chromosome codec of the two virtual FPGAs: decode/encode, per-layer parts, files
-(docs/vfpga.md, Chromosome bit order and Chromosome files; the layouts are :mod:`params.vfpga`).
+(docs/vfpga.md, Chromosome bit order and Chromosome files; the layouts are :mod:`evohw.params.vfpga`).
 
 A chromosome is a numpy ``uint8`` array of 0/1 of length ``L`` (704 for the fixed-layer design,
 383 for the reducing-layer one). Element ``i`` is *chromosome bit i*; in hardware it is bit ``i``
@@ -34,7 +34,7 @@ Chromosome file (text, written and read by :func:`write_chromosome` / :func:`rea
 
 The fixed-layer design is stored as its four 176-bit layer parts (44 hex digits each), the
 reducing-layer design as one 383-bit part (96 hex digits). The same format holds the RAM-table
-controller (``arch ram-table``, :mod:`params.controllers`): one 570-bit part (143 hex digits),
+controller (``arch ram-table``, :mod:`evohw.params.controllers`): one 570-bit part (143 hex digits),
 bit i the motor bit of table cell i; :func:`decode` and :func:`encode` are for the vFPGAs only.
 """
 
@@ -43,8 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-from params.controllers import CONTROLLERS, get_controller
-from params.vfpga import get_architecture
+from evohw.params.controllers import CONTROLLERS, get_controller
+from evohw.params.vfpga import get_architecture
 
 __all__ = [
     "LogicElement", "bits_to_int", "int_to_bits", "as_chromosome", "random_chromosome",
@@ -87,7 +87,7 @@ def as_chromosome(bits, arch):
     Raises
     ------
     ValueError
-        The length is not the architecture's (or the RAM table's, :mod:`params.controllers`),
+        The length is not the architecture's (or the RAM table's, :mod:`evohw.params.controllers`),
         or an element is not 0 or 1.
     """
     arch = get_controller(arch)

@@ -1,4 +1,4 @@
-"""Fast (numba, bit-sliced) evaluators of the virtual FPGAs, tested equal to :mod:`sim.vfpga.model`.
+"""Fast (numba, bit-sliced) evaluators of the virtual FPGAs, tested equal to :mod:`evohw.sim.vfpga.model`.
 
 The sensor words are transposed into bit planes: plane ``i`` holds input ``i`` of 64 words per
 ``uint64`` lane, so one LE is evaluated for 64 words with one bitwise operation (the 3-bit sum
@@ -7,17 +7,17 @@ are 9 lanes: the whole equivalent lookup table costs a few thousand operations.
 
 Public entry points: :func:`outputs` / :func:`motors` for any 32-bit words,
 :func:`equivalent_table` for one chromosome and :func:`equivalent_tables` for many. The first
-three take optional stuck-at fault masks (:mod:`sim.vfpga.sites`), the model of the
+three take optional stuck-at fault masks (:mod:`evohw.sim.vfpga.sites`), the model of the
 fault-injection gateware.
 """
 
 import numpy as np
 from numba import njit
 
-from params.sensors import TABLE_SHAPE, TABLE_SIZE, reachable_words
-from params.vfpga import FIXED, MOTOR_BIT, get_architecture
-from sim.vfpga.codec import as_chromosome
-from sim.vfpga.sites import as_mask
+from evohw.params.sensors import TABLE_SHAPE, TABLE_SIZE, reachable_words
+from evohw.params.vfpga import FIXED, MOTOR_BIT, get_architecture
+from evohw.sim.vfpga.codec import as_chromosome
+from evohw.sim.vfpga.sites import as_mask
 
 __all__ = ["word_planes", "outputs", "motors", "equivalent_table", "equivalent_tables"]
 
@@ -112,7 +112,7 @@ def _group_bit_fn(f, a, b):
 def _run(bits, specs, planes, stuck0, stuck1):
     """Final-layer signals uint64[les, 3, lanes] (group bit k in [:, k]) for one chromosome,
     with the LE output bits set in the fault masks ``stuck0`` / ``stuck1`` (uint8 per site,
-    :mod:`sim.vfpga.sites`) held at 0 / 1."""
+    :mod:`evohw.sim.vfpga.sites`) held at 0 / 1."""
     lanes = planes.shape[1]
     prev = np.zeros((32, 3, lanes), np.uint64)
     prev[:, 0, :] = planes
@@ -185,8 +185,8 @@ def _tables(chromosomes, specs, planes, group_bits, n, stuck0, stuck1, out):
 
 def outputs(arch, bits, words, *, stuck0=None, stuck1=None):
     """uint8 outputs of one chromosome for any 32-bit words: the motor bit (fixed layer) or the
-    3-bit output (reducing layer); equal to :func:`sim.vfpga.model.evaluate` per word, with
-    the same optional fault masks (:mod:`sim.vfpga.sites`)."""
+    3-bit output (reducing layer); equal to :func:`evohw.sim.vfpga.model.evaluate` per word, with
+    the same optional fault masks (:mod:`evohw.sim.vfpga.sites`)."""
     arch = get_architecture(arch)
     bits = as_chromosome(bits, arch)
     words = np.asarray(words)
@@ -215,7 +215,7 @@ def _reachable_planes():
 
 def equivalent_tables(arch, chromosomes, *, full_output=False):
     """Equivalent lookup tables of many chromosomes: uint8 ``(n, 19, 10, 3)`` indexed
-    ``[c, ball, beam, speed]`` (see :mod:`params.sensors`).
+    ``[c, ball, beam, speed]`` (see :mod:`evohw.params.sensors`).
 
     Parameters
     ----------
@@ -244,7 +244,7 @@ def equivalent_tables(arch, chromosomes, *, full_output=False):
 def equivalent_table(arch, bits, *, full_output=False, stuck0=None, stuck1=None):
     """The controller's equivalent lookup table: uint8 ``(19, 10, 3)`` indexed
     ``[ball, beam, speed]``, the motor bit for each of the 570 reachable one-hot words; with
-    fault masks (:mod:`sim.vfpga.sites`), that of the faulty circuit."""
+    fault masks (:mod:`evohw.sim.vfpga.sites`), that of the faulty circuit."""
     arch = get_architecture(arch)
     out = np.empty(TABLE_SIZE, np.uint8)
     _unpack(_run(as_chromosome(bits, arch), _specs_of(arch), _reachable_planes(),

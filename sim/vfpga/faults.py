@@ -3,15 +3,15 @@
 
 Three fault classes, each a list of single faults:
 
-* ``stuck0`` / ``stuck1`` — one LE output bit (a *site*, :mod:`sim.vfpga.sites`) held at 0 / 1:
+* ``stuck0`` / ``stuck1`` — one LE output bit (a *site*, :mod:`evohw.sim.vfpga.sites`) held at 0 / 1:
   64 sites on the fixed layer, 93 on the reducing layer;
 * ``flip`` — one configuration bit inverted, an upset in configuration memory: 704 / 383.
 
 :func:`single_faults` lists them in that order (stuck0 sites, stuck1 sites, flipped bits), which
 is also the order of the fast engine's random draws (:func:`fault_codes`). :func:`analyse_faults`
 evaluates every single fault of a chromosome with the fast fitness: the faulty circuit's
-equivalent table (bit-sliced, :func:`sim.vfpga.fast.equivalent_table` with the fault masks or the
-flipped bit) run from the system's reset (:func:`sim.beam.fast.table_fitness`). Faults that leave
+equivalent table (bit-sliced, :func:`evohw.sim.vfpga.fast.equivalent_table` with the fault masks or the
+flipped bit) run from the system's reset (:func:`evohw.sim.beam.fast.table_fitness`). Faults that leave
 the table unchanged keep the fault-free fitness without a run, and equal tables are run once.
 """
 
@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from params.sensors import reachable_words
-from params.vfpga import get_architecture
-from sim.beam.fast import table_fitness
-from sim.vfpga.codec import as_chromosome, random_chromosome
-from sim.vfpga.fast import equivalent_table
-from sim.vfpga.sites import fault_sites, mask_of, site_name
+from evohw.params.sensors import reachable_words
+from evohw.params.vfpga import get_architecture
+from evohw.sim.beam.fast import table_fitness
+from evohw.sim.vfpga.codec import as_chromosome, random_chromosome
+from evohw.sim.vfpga.fast import equivalent_table
+from evohw.sim.vfpga.sites import fault_sites, mask_of, site_name
 
 __all__ = ["FAULT_CLASSES", "CLASS_CODES", "Fault", "single_faults", "fault_codes",
            "apply_fault", "faulty_table", "config_bit_name", "FaultReport", "analyse_faults",
@@ -109,7 +109,7 @@ def faulty_table(arch, bits, fault):
 
 def config_bit_name(arch, bit):
     """Which field a configuration bit belongs to: ``L2.3 mux 1 bit 0`` or ``L3.0 function
-    bit 2`` (the bit order of :mod:`sim.vfpga.codec`)."""
+    bit 2`` (the bit order of :mod:`evohw.sim.vfpga.codec`)."""
     arch = get_architecture(arch)
     for n, layer in enumerate(arch.layers, start=1):
         if layer.offset <= bit < layer.offset + layer.bits:
@@ -127,7 +127,7 @@ class FaultReport:
 
     Members
     -------
-    arch : params.vfpga.Architecture
+    arch : evohw.params.vfpga.Architecture
     faults : list of Fault
     fitness : int64 array, one per fault (ms)
     baseline : int
@@ -191,7 +191,7 @@ class FaultReport:
 
 def analyse_faults(arch, bits, beam, classes=FAULT_CLASSES):
     """Every single fault of ``classes`` in the circuit ``bits``, evaluated from the reset of
-    ``beam`` (a :class:`params.beam.BeamParams`): a :class:`FaultReport`."""
+    ``beam`` (a :class:`evohw.params.beam.BeamParams`): a :class:`FaultReport`."""
     t0 = time.perf_counter()
     arch = get_architecture(arch)
     bits = as_chromosome(bits, arch)

@@ -1,17 +1,17 @@
 """Clear reference evaluators of the two virtual FPGAs: sensor word + chromosome -> output.
 
-Written for clarity, one LE at a time; :mod:`sim.vfpga.fast` is the fast engine, tested equal to
-this. The bit orders are those of :mod:`sim.vfpga.codec`. The evaluators take optional stuck-at
-fault masks (``stuck0``, ``stuck1``; the sites of :mod:`sim.vfpga.sites`): the model of the
+Written for clarity, one LE at a time; :mod:`evohw.sim.vfpga.fast` is the fast engine, tested equal to
+this. The bit orders are those of :mod:`evohw.sim.vfpga.codec`. The evaluators take optional stuck-at
+fault masks (``stuck0``, ``stuck1``; the sites of :mod:`evohw.sim.vfpga.sites`): the model of the
 fault-injection gateware.
 """
 
 import numpy as np
 
-from params.sensors import reachable_words
-from params.vfpga import FIXED, REDUCING, get_architecture
-from sim.vfpga.codec import decode, random_chromosome
-from sim.vfpga.sites import as_mask
+from evohw.params.sensors import reachable_words
+from evohw.params.vfpga import FIXED, REDUCING, get_architecture
+from evohw.sim.vfpga.codec import decode, random_chromosome
+from evohw.sim.vfpga.sites import as_mask
 
 __all__ = ["fixed_function", "reducing_function", "layer_values", "evaluate", "motor",
            "evaluate_words", "random_vectors", "MOTOR_BIT"]
@@ -20,7 +20,7 @@ __all__ = ["fixed_function", "reducing_function", "layer_values", "evaluate", "m
 MOTOR_BIT = 2
 _MASK3 = 0b111
 
-# Indexed by function code (sim.vfpga.codec.FIXED_FUNCTIONS, REDUCING_FUNCTIONS).
+# Indexed by function code (evohw.sim.vfpga.codec.FIXED_FUNCTIONS, REDUCING_FUNCTIONS).
 _FIXED_FNS = (
     lambda a, b: a,                 # 000 A
     lambda a, b: 1 - a,             # 001 NOT A

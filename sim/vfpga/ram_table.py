@@ -1,18 +1,18 @@
-"""The bit-exact model of the RAM-table controller (:class:`hdl.vfpga.ram_table.RamTable`), and
+"""The bit-exact model of the RAM-table controller (:class:`evohw.hdl.vfpga.ram_table.RamTable`), and
 the equivalent table of any controller by name.
 
 The RAM table is not a virtual FPGA: its configuration *is* its table, 570 motor bits, bit ``i``
-the motor bit of flat cell ``i`` (:func:`params.sensors.flat_index`). A sensor word is looked up
+the motor bit of flat cell ``i`` (:func:`evohw.params.sensors.flat_index`). A sensor word is looked up
 by decoding each field to a bin, the field's lowest set bit (bin 0 if none is set:
-:func:`params.controllers.field_bin`), so a reachable (one-hot) word reads exactly its cell.
+:func:`evohw.params.controllers.field_bin`), so a reachable (one-hot) word reads exactly its cell.
 """
 
 import numpy as np
 
-from params.controllers import RAM_TABLE, field_bin, get_controller, is_vfpga
-from params.sensors import FIELDS, TABLE_SHAPE, TABLE_SIZE, flat_index, reachable_words
-from sim.vfpga.codec import as_chromosome
-from sim.vfpga.fast import equivalent_table
+from evohw.params.controllers import RAM_TABLE, field_bin, get_controller, is_vfpga
+from evohw.params.sensors import FIELDS, TABLE_SHAPE, TABLE_SIZE, flat_index, reachable_words
+from evohw.sim.vfpga.codec import as_chromosome
+from evohw.sim.vfpga.fast import equivalent_table
 
 __all__ = ["cell_of_word", "cells_of_words", "motor", "motors", "table_of", "controller_table",
            "unreachable_words", "random_vectors"]
@@ -63,7 +63,7 @@ def table_of(bits):
 
 def controller_table(controller, bits):
     """The equivalent lookup table (uint8 (19, 10, 3), ``[ball, beam, speed]``) of any
-    controller's configuration: a vFPGA's (:func:`sim.vfpga.fast.equivalent_table`) or the RAM
+    controller's configuration: a vFPGA's (:func:`evohw.sim.vfpga.fast.equivalent_table`) or the RAM
     table's own bits."""
     controller = get_controller(controller)
     if is_vfpga(controller):

@@ -11,7 +11,7 @@ and ``stuck1`` wins where both are set (docs/artefacts.md, Fault injection).
 
 import numpy as np
 
-from params.vfpga import get_architecture
+from evohw.params.vfpga import get_architecture
 
 __all__ = ["le_count", "fault_sites", "site_le", "site_name", "as_mask", "mask_of"]
 

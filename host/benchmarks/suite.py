@@ -1,0 +1,51 @@
+"""The benchmarks of ``evohw bench`` (``make bench``): measured figures, printed. Speed targets
+live here, not in timed tests.
+
+Each benchmark is a module of :mod:`evohw.host.benchmarks` with ``run(quick) -> list[Figure]``; it is
+imported by name when it runs, so listing the benchmarks loads none of them.
+"""
+
+import importlib
+import time
+
+from rich.table import Table
+
+__all__ = ["BENCHMARKS", "run_benchmark", "figure_table"]
+
+#: name -> (module, what it measures)
+BENCHMARKS = {
+    "beam": ("evohw.host.benchmarks.beam", "beam simulator: scalar and numba models, amaranth.sim, cocotb"),
+    "systems": ("evohw.host.benchmarks.systems", "whole systems: RTL and model speed, hardware vs "
+                                      "software simulation, lockstep"),
+    "engine": ("evohw.host.benchmarks.engine", "fast engine: inner loop, time to 300 s, its shortcuts"),
+    "lut": ("evohw.host.benchmarks.lut", "lookup tables: evaluation speed, GA time to solve"),
+    "vfpga": ("evohw.host.benchmarks.vfpga", "vFPGA models: equivalent tables, word throughput"),
+    "board": ("evohw.host.benchmarks.board", "the simulated board's evolution to 300 s beside make sim's"),
+    "faults": ("evohw.host.benchmarks.faults", "fault analysis: every single fault of an evolved "
+                                    "controller (evohw vfpga faults)"),
+    "view": ("evohw.host.benchmarks.view", "evohw view: a 5-million-generation log's page, ready in "
+                                "a browser"),
+    "coldstart": ("evohw.host.benchmarks.coldstart", "a new user's first fast run on a fresh clone, "
+                                          "after make setup's warm-up"),
+}
+
+
+def run_benchmark(name, quick=False):
+    """``(figures, seconds)`` of one benchmark; ValueError for an unknown name."""
+    if name not in BENCHMARKS:
+        raise ValueError(f"unknown benchmark {name!r}; known: {', '.join(BENCHMARKS)}")
+    module = importlib.import_module(BENCHMARKS[name][0])
+    t0 = time.perf_counter()
+    figures = module.run(quick)
+    return figures, time.perf_counter() - t0
+
+
+def figure_table(name, figures, seconds):
+    """A rich table of one benchmark's figures."""
+    table = Table(title=f"{name} ({seconds:.1f} s)", title_justify="left")
+    for col in ("figure", "value", "unit", "how"):
+        table.add_column(col, justify="right" if col == "value" else "left")
+    for f in figures:
+        value = f"{f.value:,.0f}" if abs(f.value) >= 100 else f"{f.value:.3g}"
+        table.add_row(f.name, value, f.unit, f.note)
+    return table

@@ -1,0 +1,82 @@
+"""One recorded evolution from start to finish: the run directory, the engine's run, the plots
+and the summary. ``evohw evolve`` is this module behind a command line."""
+
+from evohw.host.engines.registry import make_engine
+from evohw.host.plots.evolution import plot_evolution, plot_replay
+from evohw.host.records.record import RunRecord, read_replay
+from evohw.params.systems import SystemSpec
+
+__all__ = ["create_run", "open_run", "finished_summary", "evolve", "plot_run"]
+
+
+def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
+    """A new run directory for an evolution of ``spec`` from ``seed`` on ``engine`` (a
+    :class:`evohw.host.engines.registry.Engine`), its configuration written."""
+    config = dict(system=spec.name, engine=engine.name,
+                  **{k: getattr(engine, k) for k in engine.options},
+                  generations=generations, replay=replay, spec=spec.to_dict())
+    return RunRecord.create("evolve", config, seed=seed, out=out)
+
+
+def finished_summary(run_dir):
+    """The summary of a run that finished (None for one that was interrupted or never got
+    to write a summary)."""
+    record = RunRecord.open(run_dir)
+    summary = record.summary() if record.path("summary.json").exists() else None
+    return summary if isinstance(summary, dict) and not summary.get("interrupted") else None
+
+
+def open_run(run_dir):
+    """``(record, spec, seed, engine, generations, replay)`` of an interrupted run, to resume
+    it with the options it was started with; ValueError if its engine cannot resume."""
+    record = RunRecord.open(run_dir)
+    config = record.config["config"]
+    engine = make_engine(config.get("engine"),
+                         **{k: v for k, v in config.items() if v is not None})
+    if not engine.resumable:
+        raise ValueError(f"{run_dir}: ran on --engine {config.get('engine')}, which cannot load "
+                         f"a GA state into the hardware, so it cannot be resumed (runs on the "
+                         f"model and fast engines can; the same seed repeats the run)")
+    if not record.checkpoint_path.exists():
+        raise ValueError(f"{run_dir}: no checkpoint to resume from ({record.checkpoint_path.name} "
+                         f"is written at the first checkpoint or at Ctrl-C)")
+    return (record, SystemSpec.from_dict(config["spec"]), record.config["seed"], engine,
+            config.get("generations"), config.get("replay", True))
+
+
+def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,
+           should_stop=None, resume=False, plots=True):
+    """Run the evolution into ``record`` and draw its plots (``evolution.png`` and, when the
+    final controller was replayed, ``replay.png``; ``plots=False`` leaves them to ``evohw
+    plot``). Returns ``(summary, replay rows)``; a run stopped by ``should_stop`` has its
+    summary marked ``interrupted`` (and ``resumable`` when ``resume=True`` can go on from it),
+    with the best chromosome so far written."""
+    summary, rows = engine.run(spec, seed, record, max_generations=generations, replay=replay,
+                               on_generation=on_generation, should_stop=should_stop,
+                               resume=resume)
+    summary["engine"] = engine.name
+    if plots:
+        plot_run(record, summary, rows)
+    record.finish(summary)
+    return summary, rows
+
+
+def plot_run(record, summary=None, rows=None):
+    """Draw a run's plots from its records (``evolve`` calls it at the end; ``evohw plot``
+    redraws them later): ``evolution.png`` and, with a replay, ``replay.png``. Returns the
+    paths written."""
+    spec = SystemSpec.from_dict(record.config["config"]["spec"])
+    seed = record.config["seed"]
+    summary = summary if summary is not None else record.summary()
+    rows = rows if rows is not None else read_replay(record)
+    interrupted = " (interrupted)" if summary.get("interrupted") else ""
+    written = [plot_evolution(record.path("evolution.png"),
+                              [(f"seed {seed}", record.read_log_columns())],
+                              target_ms=spec.target_ms,
+                              title=f"{spec.name}: best fitness vs generation{interrupted}")]
+    if rows:
+        written.append(plot_replay(record.path("replay.png"), rows,
+                                   title=f"{spec.name}, seed {seed}: replay of the final "
+                                         f"controller ({summary['best_fitness_ms']:,} ms)",
+                                   stops=(spec.beam.stop_left, spec.beam.stop_right)))
+    return written

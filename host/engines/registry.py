@@ -1,0 +1,300 @@
+"""The engines of ``evohw evolve``: one interface, one class each.
+
+Every engine runs the same evolution of a system from a seed into a run record and, for the
+same seed, writes the same per-generation log:
+
+* ``model`` — the control program on the bit-exact models (:class:`evohw.host.access.model.ModelAccess`);
+* ``rtl`` — the control program inside cocotb, on the generated Verilog (Verilator or Icarus);
+* ``verilator`` — the control program on the Verilated model, clocked from C++;
+* ``fast`` — the compiled engine (:mod:`evohw.sim.engine.compiled`), which can also resume a run;
+* ``board`` — a board running the control unit in gateware, real (a serial port) or simulated
+  (Verilated, behind a TCP socket); the host only talks packets.
+
+A new engine is one more class in :data:`ENGINES`.
+"""
+
+import abc
+import asyncio
+import threading
+import time
+
+from evohw.hdl.designs import system_design
+from evohw.host.access.model import ModelAccess
+from evohw.host.access.verilator import VerilatedAccess
+from evohw.host.board.link import BoardLink
+from evohw.host.board.program import run_on_board
+from evohw.host.records.columns import columns_to_entries, read_columns
+from evohw.host.engines.program_run import run_evolution, run_fast
+from evohw.host.records.record import LOG, STOP_FILE, read_replay
+from evohw.params.board import BAUD, CLOCK_HZ, BoardSpec
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.toolchain.cocotb_runner import run_bench
+from evohw.sim.toolchain.simulators import SIMULATORS
+from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
+
+__all__ = ["Engine", "ENGINES", "make_engine"]
+
+
+class Engine(abc.ABC):
+    """One way of running an evolution.
+
+    Members
+    -------
+    name : str
+    description : str
+    options : tuple of str
+        The keyword options the engine takes (others given to :func:`make_engine` are refused).
+    resumable : bool
+        The engine can continue an interrupted run from its checkpoint.
+    cycles : int or None
+        Clocks simulated so far by a clocked engine (for progress), else None.
+    """
+
+    name = description = None
+    options = ()
+    resumable = False
+    #: Seconds spent compiling before the run (Verilator, numba), kept out of its wall time.
+    compile_s = 0.0
+    #: Called with a line of text worth showing the user (a first-use compile starting or
+    #: done); set by the command.
+    on_note = None
+
+    def note(self, text):
+        if self.on_note is not None:
+            self.on_note(text)
+
+    @property
+    def cycles(self):
+        return None
+
+    @abc.abstractmethod
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        """Evolve ``spec`` from ``seed`` into ``record`` (a :class:`evohw.host.records.record.RunRecord`);
+        ``max_generations`` counts mutate-and-evaluate generations after generation 0.
+        ``on_generation(entry)`` sees log entries as they come (all of them, or the last of
+        each batch). Returns ``(summary, replay rows or None)``; the summary is None when the
+        run stopped early at ``should_stop()`` (engines that can stop early)."""
+
+
+class _ControlProgramEngine(Engine):
+    """The control program in this process, on one backend."""
+
+    access_class = None
+    #: a :class:`evohw.host.engines.program_run.WavesWindow`, for engines that take the ``waves`` option
+    waves = None
+
+    def __init__(self):
+        self._access = None
+
+    @property
+    def cycles(self):
+        return None if self._access is None else self._access.cycles
+
+    #: generations between the model's checkpoints (a killed run loses at most these)
+    checkpoint_every = 1000
+
+    def make_access(self, spec):
+        return self.access_class(spec)
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        t0 = time.perf_counter()
+        self._access = self.make_access(spec)
+        self.compile_s = time.perf_counter() - t0
+        _, summary, rows = asyncio.run(run_evolution(
+            self._access, spec, seed=seed, record=record, max_generations=max_generations,
+            replay=replay, on_generation=on_generation, should_stop=should_stop,
+            resume=resume, checkpoint_every=self.checkpoint_every if self.resumable else None,
+            waves=self.waves))
+        summary["compile_s"] = round(self.compile_s, 3)
+        return summary, rows
+
+
+class ModelEngine(_ControlProgramEngine):
+    name = "model"
+    description = "bit-exact Python/numba models of every block"
+    access_class = ModelAccess
+    resumable = True
+
+
+class VerilatorEngine(_ControlProgramEngine):
+    name = "verilator"
+    description = "the generated Verilog, Verilated and clocked from C++ (fastest cycle-accurate)"
+    access_class = VerilatedAccess
+    options = ("waves",)
+
+    def __init__(self, waves=None):
+        super().__init__()
+        self.waves = waves
+
+    def make_access(self, spec):
+        def on_build(seconds):
+            if seconds is None:
+                self.note(f"building the Verilated model of {spec.name} (first use; it is "
+                          f"cached under build/verilated/)...")
+            else:
+                self.note(f"Verilator built the model in {seconds:.1f} s")
+        return VerilatedAccess(spec, on_build=on_build, waves=self.waves is not None)
+
+
+class RtlEngine(Engine):
+    """The control program inside the cocotb simulator process; its progress is read from the
+    log that process writes."""
+
+    name = "rtl"
+    description = "cocotb on the generated Verilog (Verilator, or --simulator icarus)"
+    options = ("simulator", "waves")
+
+    def __init__(self, simulator="verilator", waves=None):
+        if simulator not in SIMULATORS:
+            raise ValueError(f"unknown simulator {simulator!r}; expected one of "
+                             f"{', '.join(SIMULATORS)}")
+        self.simulator = simulator
+        self.waves = waves
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        stop = threading.Event()
+        stop_file = record.path(STOP_FILE)
+        stop_file.unlink(missing_ok=True)
+        tail = threading.Thread(target=_tail_log, daemon=True,
+                                args=(record.path(LOG), on_generation, stop, should_stop,
+                                      stop_file))
+        tail.start()
+        try:
+            run_bench(system_design(spec), spec, bench_module="evohw.host.engines.rtl_testbench",
+                      simulator=self.simulator,
+                      config=dict(spec=spec.to_dict(), seed=seed, run_dir=str(record.dir),
+                                  max_generations=max_generations, replay=replay,
+                                  waves=None if self.waves is None else self.waves.to_dict()))
+        finally:
+            stop.set()
+            tail.join()
+        return record.summary(), read_replay(record)
+
+
+def _tail_log(path, on_generation, stop, should_stop, stop_file):
+    """Follow a log written by another process, handing its last entry to ``on_generation``
+    about three times a second; when ``should_stop()`` turns true, create ``stop_file`` (the
+    simulator process, which ignores Ctrl-C, looks for it after every generation)."""
+    offset, last = 0, None
+    while not stop.is_set():
+        if should_stop is not None and should_stop() and not stop_file.exists():
+            stop_file.touch()
+        try:
+            chunks, offset, _ = read_columns(path, offset)     # complete chunks only
+            if chunks:
+                columns, none0 = chunks[-1]
+                last = columns_to_entries({k: v[-1:] for k, v in columns.items()}, none0)[0]
+        except (OSError, ValueError):
+            pass
+        if last is not None and on_generation is not None:
+            on_generation(last)
+        stop.wait(0.3)
+
+
+class FastEngine(Engine):
+    name = "fast"
+    description = "the compiled bit-exact engine: same log, thousands of times faster"
+    options = ("checkpoint_every",)
+    resumable = True
+
+    def __init__(self, checkpoint_every=100_000):
+        self.checkpoint_every = checkpoint_every
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        self.compile_s = _warm_fast_engine(spec, self.note)
+        _, summary, rows = run_fast(spec, seed, record=record, max_generations=max_generations,
+                                    replay=replay, on_generation=on_generation,
+                                    checkpoint_every=self.checkpoint_every,
+                                    should_stop=should_stop, resume=resume)
+        summary["compile_s"] = round(self.compile_s, 3)
+        return summary, rows
+
+
+def _warm_fast_engine(spec, note):
+    """Load (or, on first use, compile) the fast engine's kernels for ``spec`` before the run
+    starts, so that its wall time is the evolution's; the seconds it took."""
+    t0 = time.perf_counter()
+    CompiledEvolution(spec, 0).run(2)
+    seconds = time.perf_counter() - t0
+    if seconds > 1.0:
+        note(f"numba compiled the fast engine's kernels in {seconds:.1f} s (first use; cached "
+             f"for next time; make setup does this ahead)")
+    return seconds
+
+
+class BoardEngine(Engine):
+    """The evolution on a board: the host program (:mod:`evohw.host.board.program`) over a serial
+    link. With ``sim`` the board is the Verilated one (:mod:`evohw.sim.toolchain.uart_bridge`),
+    started here and reached through ``socket://127.0.0.1:PORT``.
+
+    The board's fitness cap is its hardware's (300 s); a lower target only stops the evolution
+    sooner, as the control program's ``target_ms`` does."""
+
+    name = "board"
+    description = "a board running the control unit in gateware (--port URL, or the simulated " \
+                  "one)"
+    options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
+               "live_beam")
+
+    def __init__(self, port=None, sim=False, baud=BAUD, report_every=1,
+                 report_improvements=True, graphics_period=1, live_beam=False):
+        if (port is None) == (not sim):
+            raise ValueError("give the board's serial port (--port) or use the simulated board "
+                             "(--sim), not both")
+        self.port, self.sim, self.baud = port, sim, baud
+        self.report_every, self.report_improvements = report_every, report_improvements
+        self.graphics_period = graphics_period
+        self.live_beam = live_beam           # the replay's states also to live_beam.jsonl
+        self.board = BoardSpec()
+        self.bridge_log = None
+
+    def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
+            should_stop=None, resume=False):
+        board_spec = self.board.system_spec()
+        if spec.with_(beam=spec.beam.with_(max_fitness=board_spec.beam.max_fitness)) \
+                != board_spec:
+            raise ValueError(f"the board evolves {board_spec.name} with the combinational vFPGA "
+                             f"(--vfpga combinational), not this {spec.name}")
+        on_beam = None
+        if self.live_beam:
+            def on_beam(row):
+                record.append_jsonl("live_beam.jsonl", [row])
+        process, url = None, self.port
+        if self.sim:
+            process, tcp_port = start_bridge(build_bridge(self.board), max_seconds=24 * 3600)
+            url = f"socket://127.0.0.1:{tcp_port}"
+        try:
+            with BoardLink(url, self.baud) as link:
+                summary, rows = run_on_board(
+                    link, board_spec, seed, record, target_ms=spec.target_ms,
+                    max_generations=max_generations, report_every=self.report_every,
+                    report_improvements=self.report_improvements, replay=replay,
+                    graphics_period=self.graphics_period, on_generation=on_generation,
+                    on_beam=on_beam, should_stop=should_stop, clock_hz=CLOCK_HZ)
+        finally:
+            if process is not None:
+                try:
+                    _, self.bridge_log = process.communicate(timeout=30)
+                except Exception:
+                    process.kill()
+                    raise
+        return summary, rows
+
+
+#: name -> engine class, in the order ``evohw evolve --help`` lists them.
+ENGINES = {cls.name: cls for cls in (ModelEngine, RtlEngine, VerilatorEngine, FastEngine,
+                                     BoardEngine)}
+
+
+def make_engine(name, **options):
+    """An engine by name, given the options that apply to it (the others are dropped)."""
+    try:
+        cls = ENGINES[name]
+    except KeyError:
+        raise ValueError(f"unknown engine {name!r}; expected one of {', '.join(ENGINES)}") \
+            from None
+    return cls(**{k: v for k, v in options.items() if k in cls.options})
