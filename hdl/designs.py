@@ -128,13 +128,13 @@ def system_design(spec):
     """The top-level design of a system spec (ValueError if the system has no gateware)."""
     if not isinstance(spec, SystemSpec):
         raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
-    if spec.hardware_simulation and spec.arch == "reducing":
+    if spec.hardware_simulation and spec.controller == "reducing":
         return DESIGNS["system_ch9" if spec.pipelined else "system_ch9_comb"]
-    if spec.hardware_simulation and spec.units == 1 and spec.arch == "fixed":
+    if spec.hardware_simulation and spec.units == 1 and spec.controller == "fixed":
         return DESIGNS["system_fixed_ch9"]
-    if spec.hardware_simulation and spec.arch == "ram-table":
+    if spec.hardware_simulation and spec.controller == "ram-table":
         return DESIGNS["system_ram_ch9"]
-    if not spec.hardware_simulation and spec.arch == "fixed":
+    if not spec.hardware_simulation and spec.controller == "fixed":
         return DESIGNS["system_ch8"]
     raise ValueError(f"system {spec.name} has no hardware top level (models and the fast "
                      f"engine only)")

@@ -39,8 +39,8 @@ class SystemSpec:
     Members
     -------
     name : str
-    arch : str
-        The controller: a virtual-FPGA architecture ("reducing" or "fixed",
+    controller : str
+        What the GA evolves: a virtual-FPGA architecture ("reducing" or "fixed",
         :mod:`evohw.params.vfpga`) or the RAM table ("ram-table", :mod:`evohw.params.controllers`).
     units : int
         GA units; unit k holds the configuration bits of part k of the architecture.
@@ -58,7 +58,7 @@ class SystemSpec:
     """
 
     name: str
-    arch: str
+    controller: str
     units: int
     unit_length: int
     pos_width: int
@@ -68,17 +68,18 @@ class SystemSpec:
     pipelined: bool = False
 
     def __post_init__(self):
-        arch = get_controller(self.arch)
-        if self.pipelined and arch.name != "reducing":
+        controller = get_controller(self.controller)
+        if self.pipelined and controller.name != "reducing":
             raise ValueError(f"pipelined: only the reducing-layer vFPGA has a clocked variant, "
-                             f"not the {arch.name} controller")
-        part = arch.length // self.units
-        if part * self.units != arch.length:
-            raise ValueError(f"{arch.name}: {arch.length} bits do not split into {self.units}")
+                             f"not the {controller.name} controller")
+        part = controller.length // self.units
+        if part * self.units != controller.length:
+            raise ValueError(f"{controller.name}: {controller.length} bits do not split into "
+                             f"{self.units}")
         extra = 2 if self.rate_from_chromosome else 0
         if self.unit_length != part + extra:
             raise ValueError(f"unit_length must be {part + extra} for {self.units} unit(s) of "
-                             f"{arch.name}, not {self.unit_length}")
+                             f"{controller.name}, not {self.unit_length}")
 
     @property
     def config_bits(self):
@@ -118,6 +119,8 @@ class SystemSpec:
     @classmethod
     def from_dict(cls, d):
         d = dict(d)
+        if "arch" in d and "controller" not in d:      # records written before 2026-12-18
+            d["controller"] = d.pop("arch")
         d["beam"] = BeamParams.from_dict(d["beam"])
         return cls(**d)
 

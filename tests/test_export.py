@@ -154,7 +154,7 @@ def test_module_names_are_checked():
 
 def test_evohw_vfpga_export_cli(tmp_path, capsys):
     spec, bits = evolved_chromosome("reducing")
-    chrom = write_chromosome(tmp_path / "best.chrom", spec.arch, bits)
+    chrom = write_chromosome(tmp_path / "best.chrom", spec.controller, bits)
     assert main(["vfpga", "export", str(chrom), "-o", str(tmp_path / "ctl.v"), "--json"]) == 0
     report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert report["name"] == "ctl" and report["ecp5_LUT4"] > 0
@@ -170,7 +170,7 @@ def test_evohw_vfpga_export_cli(tmp_path, capsys):
 
 def test_a_failed_proof_stops_the_export(tmp_path, monkeypatch):
     spec, bits = evolved_chromosome("reducing")
-    chrom = write_chromosome(tmp_path / "best.chrom", spec.arch, bits)
+    chrom = write_chromosome(tmp_path / "best.chrom", spec.controller, bits)
     real = prove_table
 
     def wrong_table(arch, bits, path, name, **kw):

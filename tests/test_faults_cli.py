@@ -16,7 +16,7 @@ from tests.support import evolved_chromosome
 @pytest.mark.parametrize("arch", ["reducing", "fixed"])
 def test_evohw_vfpga_faults_writes_the_distribution(arch, tmp_path, capsys):
     spec, bits = evolved_chromosome(arch)
-    chrom = write_chromosome(tmp_path / "best.chrom", spec.arch, bits)
+    chrom = write_chromosome(tmp_path / "best.chrom", spec.controller, bits)
     assert main(["vfpga", "faults", str(chrom), "--json"]) == 0
     printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     data = json.loads((tmp_path / "best.faults.json").read_text())
@@ -32,7 +32,7 @@ def test_evohw_vfpga_faults_writes_the_distribution(arch, tmp_path, capsys):
 
 def test_faults_options_and_errors(tmp_path, capsys):
     spec, bits = evolved_chromosome("reducing")
-    chrom = write_chromosome(tmp_path / "c.chrom", spec.arch, bits)
+    chrom = write_chromosome(tmp_path / "c.chrom", spec.controller, bits)
     out = tmp_path / "out"
     assert main(["vfpga", "faults", str(chrom), "--classes", "flip", "--no-plot", "--out",
                  str(out)]) == 0
@@ -78,6 +78,6 @@ def test_the_study_is_the_same_with_parallel_jobs(tmp_path):
 
 def test_fault_analysis_returns_its_paths(tmp_path):
     spec, bits = evolved_chromosome("fixed")
-    chrom = write_chromosome(tmp_path / "f.chrom", spec.arch, bits)
+    chrom = write_chromosome(tmp_path / "f.chrom", spec.controller, bits)
     report, paths = fault_analysis(chrom, out_dir=tmp_path / "x")
     assert set(paths) == {"json", "png"} and report.extra["system"] == "fixed-ch9"

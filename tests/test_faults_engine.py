@@ -43,13 +43,13 @@ def _reference(spec, seed, generations, classes=("stuck0", "stuck1", "flip"), pe
     the fitness with each of ``per_evaluation`` drawn faults, the smallest one scored; (1+1)
     acceptance on >=."""
     unit = GAUnitModel(spec.unit_length, spec.pos_width, LFSRModel(state_from_seed(seed)))
-    faults, stream = single_faults(spec.arch, classes), SplitMix64(seed)
+    faults, stream = single_faults(spec.controller, classes), SplitMix64(seed)
 
     def evaluate(bits):
-        fitness = table_fitness(spec.beam, equivalent_table(spec.arch, bits))
+        fitness = table_fitness(spec.beam, equivalent_table(spec.controller, bits))
         for _ in range(per_evaluation):
             fault = faults[stream.draw() % len(faults)]
-            fitness = min(fitness, table_fitness(spec.beam, faulty_table(spec.arch, bits, fault)))
+            fitness = min(fitness, table_fitness(spec.beam, faulty_table(spec.controller, bits, fault)))
         return fitness
 
     unit.reset()

@@ -43,7 +43,7 @@ RAM_CH9 = get_system("ram-ch9")
 
 def test_the_ram_ch9_system_is_one_570_bit_unit_with_10_bit_positions():
     assert RAM_TABLE.length == 570 and RAM_TABLE.parts == 1
-    assert (RAM_CH9.arch, RAM_CH9.units, RAM_CH9.unit_length, RAM_CH9.pos_width) == \
+    assert (RAM_CH9.controller, RAM_CH9.units, RAM_CH9.unit_length, RAM_CH9.pos_width) == \
         ("ram-table", 1, 570, 10)
     assert 570 < 1 << RAM_CH9.pos_width                # positions 570..1023 invert nothing
     ch9 = get_system("ch9")

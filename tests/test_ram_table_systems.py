@@ -95,7 +95,7 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, spec, seed, 
     summary = record.summary()
     assert summary["readback_ok"] and summary["best_fitness_ms"] == program.best
     arch, bits = read_chromosome(record.path("best.chrom"))
-    assert arch.name == spec.arch
+    assert arch.name == spec.controller
     assert np.array_equal(bits, spec.vfpga_config([u.parent for u in program.shadow]))
     if rows is not None:
         assert read_replay(record) == rows
@@ -169,7 +169,7 @@ def _same_on_every_engine(tmp_path, generations, engines):
             (first["generations"], first["best_fitness_ms"], first["simulated_ms"]), e
     # the run records name the controller: the spec is saved whole, and resumes as it was
     config = json.loads((tmp_path / "fast" / "config.json").read_text())
-    assert config["config"]["spec"]["arch"] == "ram-table"
+    assert config["config"]["spec"]["controller"] == "ram-table"
     return summaries
 
 

@@ -119,7 +119,7 @@ def test_the_replay_is_the_clear_models_run_state_by_state():
     candidates = [[engine.parent[0]]] + [[rng.integers(0, 2, CH9.unit_length).astype(np.uint8)]
                                          for _ in range(20)]
     for units in candidates:
-        table = equivalent_table(CH9.arch, CH9.vfpga_config(units))
+        table = equivalent_table(CH9.controller, CH9.vfpga_config(units))
         beam, expected = BeamModel(CH9.beam), []
         while True:
             ball, speed, beam_bin = beam.fields

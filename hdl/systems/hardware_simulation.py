@@ -19,13 +19,13 @@ __all__ = ["HardwareSimulationSystem", "controller_of"]
 def controller_of(spec):
     """The controller block a hardware-simulation spec evolves: the reducing-layer vFPGA
     (clocked or combinational), the fixed-layer vFPGA or the RAM table."""
-    if spec.arch == "reducing":
+    if spec.controller == "reducing":
         return ReducingLayerVFPGA(pipelined=spec.pipelined)
-    if spec.arch == "fixed":
+    if spec.controller == "fixed":
         return FixedLayerVFPGA()
-    if spec.arch == "ram-table":
+    if spec.controller == "ram-table":
         return RamTable()
-    raise ValueError(f"no controller block for {spec.arch!r}")
+    raise ValueError(f"no controller block for {spec.controller!r}")
 
 
 class HardwareSimulationSystem(wiring.Component):
@@ -40,7 +40,7 @@ class HardwareSimulationSystem(wiring.Component):
     Parameters
     ----------
     spec : evohw.params.systems.SystemSpec
-        A hardware-simulation system with one GA unit; ``spec.arch`` picks the controller
+        A hardware-simulation system with one GA unit; ``spec.controller`` picks the controller
         (``ch9``: the reducing layer; ``fixed-ch9``: the fixed layer; ``ram-ch9``: the RAM
         table, :func:`controller_of`).
 
@@ -72,7 +72,7 @@ class HardwareSimulationSystem(wiring.Component):
     def __init__(self, spec=None):
         spec = get_system("ch9") if spec is None else spec
         if not isinstance(spec, SystemSpec) or not spec.hardware_simulation \
-                or spec.arch not in ("reducing", "fixed", "ram-table") or spec.units != 1:
+                or spec.controller not in ("reducing", "fixed", "ram-table") or spec.units != 1:
             raise ValueError(f"spec must be a ch.9 SystemSpec (hardware simulation, one GA "
                              f"unit; reducing layer, fixed layer or RAM table), not {spec!r}")
         self._spec = spec

@@ -44,7 +44,7 @@ class SoftwareSimulationSystem(wiring.Component):
     def __init__(self, spec=None):
         spec = get_system("ch8-1ms") if spec is None else spec
         if not isinstance(spec, SystemSpec) or spec.hardware_simulation \
-                or spec.arch != "fixed" or spec.units != 4:
+                or spec.controller != "fixed" or spec.units != 4:
             raise ValueError(f"spec must be a ch.8 SystemSpec (software simulation, four "
                              f"fixed-layer GA units), not {spec!r}")
         self._spec = spec

@@ -65,7 +65,7 @@ class ModelAccess(Access):
     def table(self):
         if self._table is None:
             config = self.spec.vfpga_config([u.offspring for u in self.units])
-            self._table = controller_table(self.spec.arch, config)
+            self._table = controller_table(self.spec.controller, config)
         return self._table
 
     def _motor(self, word):

@@ -23,7 +23,7 @@ def _evolved(directory, system, seed):
     spec = get_system(system)
     engine = CompiledEvolution(spec, seed)
     engine.run()
-    return write_chromosome(Path(directory) / f"{system}-s{seed}.chrom", spec.arch,
+    return write_chromosome(Path(directory) / f"{system}-s{seed}.chrom", spec.controller,
                             spec.vfpga_config(engine.parent))
 
 

@@ -41,7 +41,7 @@ def replay_rows(spec, units, should_stop=None):
     second)."""
     if should_stop is not None and should_stop():
         return None
-    table = controller_table(spec.arch, spec.vfpga_config(units))
+    table = controller_table(spec.controller, spec.vfpga_config(units))
     trace = table_trace(spec.beam, table)
     names = list(trace)
     return [dict(zip(names, row)) for row in zip(*(trace[n].tolist() for n in names))]
@@ -52,7 +52,7 @@ def write_results(record, spec, seed, units, best, rows, summary):
     if spec.rate_from_chromosome:
         comments += [f"unit {k} rate bits {u[-2]}{u[-1]} (rate {rate_from_bits(u)})"
                      for k, u in enumerate(units)]
-    write_chromosome(record.path("best.chrom"), spec.arch, spec.vfpga_config(units),
+    write_chromosome(record.path("best.chrom"), spec.controller, spec.vfpga_config(units),
                      comments=comments)
     np.save(record.path("units.npy"), np.array(units, np.uint8))
     if rows is not None:

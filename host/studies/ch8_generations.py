@@ -79,7 +79,7 @@ def reconstruct(spec, name):
 def solver_share(spec, chromosomes):
     """Fitness (ms) of each chromosome (rows of the system's 704 configuration bits) and the
     share that reach the target."""
-    tables = equivalent_tables(spec.arch, chromosomes).reshape(len(chromosomes), TABLE_SIZE)
+    tables = equivalent_tables(spec.controller, chromosomes).reshape(len(chromosomes), TABLE_SIZE)
     fitness = np.array([table_fitness(spec.beam, t) for t in tables], np.int64)
     return fitness, float((fitness >= spec.target_ms).mean())
 
@@ -125,7 +125,7 @@ def analyse(pulse_ms, reconstruction="default", *, samples=4000, seeds=range(1, 
     tables = rng.integers(0, 2, (samples, TABLE_SIZE), dtype=np.uint8)
     table_share = float(np.mean([table_fitness(spec.beam, t) >= spec.target_ms
                                  for t in tables]))
-    solvers = equivalent_tables(spec.arch, chromosomes[fitness >= spec.target_ms]
+    solvers = equivalent_tables(spec.controller, chromosomes[fitness >= spec.target_ms]
                                 ).reshape(-1, TABLE_SIZE)
     visits = [cells_visited(spec, t) for t in solvers]
     return Finding(spec.name, reconstruction,

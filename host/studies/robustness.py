@@ -98,17 +98,17 @@ def _measure(name, record, out, sizes):
     """Fault tolerance (and size) of one evolved controller; writes its files under ``out``."""
     system, _ = VARIANTS[name]
     spec = get_system(system)
-    bits = as_chromosome(record["bits"], spec.arch)
+    bits = as_chromosome(record["bits"], spec.controller)
     stem = f"seed-{record['seed']}"
     out.mkdir(parents=True, exist_ok=True)
-    write_chromosome(out / f"{stem}.chrom", spec.arch, bits,
+    write_chromosome(out / f"{stem}.chrom", spec.controller, bits,
                      comments=[f"study variant {name}, system {system}, seed {record['seed']}, "
                                f"{record['generations']} generations, {record['best_ms']} ms"])
-    report = analyse_faults(spec.arch, bits, spec.beam)
+    report = analyse_faults(spec.controller, bits, spec.beam)
     report.extra.update(system=system, variant=name, seed=record["seed"])
     (out / f"{stem}.faults.json").write_text(json.dumps(report.to_dict()) + "\n")
     summary = report.summary()
-    cone = active_cone(spec.arch, bits)
+    cone = active_cone(spec.controller, bits)
     m = dict(seed=record["seed"], generations=record["generations"], wall_s=record["wall_s"],
              fault_free_ms=report.baseline, keep_target=summary["all"]["keep_target"],
              retained_mean=summary["all"]["retained_mean"],
@@ -117,9 +117,9 @@ def _measure(name, record, out, sizes):
              active_inputs=len(cone.inputs))
     if sizes:
         module = f"{name.replace('+', '_')}_s{record['seed']}"
-        result = export_controller(spec.arch, bits, module, out / f"{stem}.v",
+        result = export_controller(spec.controller, bits, module, out / f"{stem}.v",
                                    out / f"{stem}_gates.v", work_dir=out / f".{stem}-work")
-        proof = prove_equivalent(spec.arch, bits, result.gates, module,
+        proof = prove_equivalent(spec.controller, bits, result.gates, module,
                                  work_dir=out / f".{stem}-work" / "equivalence")
         m.update(lut4=result.lut4, ecp5_cells=sum(result.ecp5.values()),
                  gates=result.gate_count, rtl_cells=sum(result.rtl_cells.values()),

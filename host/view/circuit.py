@@ -26,11 +26,11 @@ def read_circuit(record, spec):
         arch, bits = read_chromosome(path)
     except ValueError as exc:
         raise RunFileError(str(exc)) from None
-    if arch.name != spec.arch:
+    if arch.name != spec.controller:
         def kind(name):
             return f"{name}-layer" if is_vfpga(name) else name
         raise RunFileError(f"{path}: a {kind(arch.name)} chromosome, but the run's system "
-                           f"{spec.name} has the {kind(spec.arch)} controller")
+                           f"{spec.name} has the {kind(spec.controller)} controller")
     return arch, bits
 
 

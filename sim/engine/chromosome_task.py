@@ -45,7 +45,7 @@ class ChromosomeTask:
             raise ValueError(f"{spec.name}: the software GA runs on a ch.9 system (one "
                              f"controller, the simulation from reset)")
         self.spec = spec
-        self.controller = get_controller(spec.arch)
+        self.controller = get_controller(spec.controller)
         self.shape = (self.controller.length,)
         self.goal = np.array([spec.target_ms], np.int64)
         self._known = {}                    # packed table -> fitness (ms)

@@ -523,7 +523,7 @@ class CompiledEvolution:
         if faults is not None and not isinstance(faults, FaultInjection):
             raise TypeError(f"faults must be a FaultInjection or None, not {faults!r}")
         self.faults = faults
-        arch = get_controller(spec.arch)
+        arch = get_controller(spec.controller)
         if faults is not None and not is_vfpga(arch):
             raise ValueError(f"faults: {spec.name}'s {arch.name} controller has no fault sites "
                              f"(evolving under faults is for the vFPGAs)")
