@@ -25,7 +25,7 @@ __all__ = ["evolve", "resume", "load_run", "ENGINES"]
 
 
 def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=None,
-           vfpga="pipelined", pulse_ms=1, controller=None, out=None, replay=True,
+           vfpga=None, pulse_ms=None, controller=None, step=None, out=None, replay=True,
            on_generation=None, should_stop=None, **engine_options):
     """Evolve a controller for ``system`` ("ch9" or "ch8") from ``seed`` on ``engine`` (one of
     :data:`ENGINES`: model, rtl, verilator, fast, board) and record the run.
@@ -33,8 +33,10 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     ``generations`` limits the mutate-and-evaluate generations after generation 0;
     ``target_ms`` lowers the target; ``controller`` ("reducing", the default, "fixed" or
     "ram-table") picks what ch9 evolves (docs/systems.md); ``vfpga``
-    ("pipelined"/"combinational") applies to ch9's reducing layer, ``pulse_ms`` (1 or 2) to
-    ch8; ``out`` names the run directory (default ``runs/evolve-<time>-s<seed>``).
+    ("pipelined", the default, or "combinational") applies to ch9's reducing layer,
+    ``pulse_ms`` (1, the default, or 2) to ch8; ``step`` replaces the system's STEP (the
+    options are checked by :func:`evohw.params.systems.system_spec`, as on the command line);
+    ``out`` names the run directory (default ``runs/evolve-<time>-s<seed>``).
     ``on_generation(entry)`` sees log entries as they come, ``should_stop()`` ends the run
     early (its summary then says ``interrupted``).
     ``engine_options`` go to the engine (``simulator`` for rtl, ``checkpoint_every`` for fast,
@@ -45,8 +47,8 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     from evohw.host.engines.registry import make_engine
     from evohw.params.systems import system_spec
 
-    spec = system_spec(system, pipelined=vfpga == "pipelined", pulse_ms=pulse_ms,
-                       target_ms=target_ms, controller=controller)
+    spec = system_spec(system, controller=controller, vfpga=vfpga, pulse_ms=pulse_ms,
+                       step=step, target_ms=target_ms)
     runner = make_engine(engine, **engine_options)
     record = create_run(spec, seed, runner, generations=generations, replay=replay, out=out)
     summary, _ = _evolve(record, spec, seed, runner, generations=generations, replay=replay,

@@ -22,11 +22,12 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from evohw.params.beam import BeamParams, step_for_pulse
+from evohw.params.beam import STEPS, BeamParams, step_for_pulse
 from evohw.params.controllers import CONTROLLERS, get_controller
 
-__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "ch8_system", "get_system",
-           "system_spec"]
+__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "VFPGA_VARIANTS",
+           "SPEC_OPTIONS", "SpecOptionError", "ch8_system", "get_system", "system_spec",
+           "with_target"]
 
 #: Motor pulse periods (ms) of the ch.8 experiments.
 CH8_PULSE_MS = (1, 2)
@@ -160,32 +161,99 @@ CH9_CONTROLLERS = {"reducing": "ch9", "fixed": "fixed-ch9", "ram-table": "ram-ch
 assert set(CH9_CONTROLLERS) == set(CONTROLLERS)
 
 
-def system_spec(system, *, pipelined=True, pulse_ms=1, target_ms=None, controller=None):
-    """The spec of a thesis system as a user names it: ``"ch9"`` (clocked or combinational
-    vFPGA) or ``"ch8"`` (with its pulse period), with an optional lower target (and cap).
+class SpecOptionError(ValueError):
+    """One option of :func:`system_spec` is wrong. ``option`` names it as the Python keyword
+    (``"target_ms"``); each front end words it its own way (``--target-ms`` on the command
+    line, ``key 'target_ms'`` in a sweep file) with :meth:`worded`."""
 
-    ``controller`` (ch.9 only): ``"reducing"`` (default; ``pipelined`` picks the clocked or the
-    combinational vFPGA), ``"fixed"`` (the fixed-layer vFPGA, :data:`SYSTEMS` ``fixed-ch9``) or
-    ``"ram-table"`` (``ram-ch9``); the last two are combinational, so ``pipelined`` does not
-    apply to them."""
-    if controller is not None and system != "ch9":
-        raise ValueError(f"controller applies to the ch9 system, not to {system!r} (ch8 evolves "
-                         f"the fixed-layer vFPGA)")
+    def __init__(self, option, message):
+        super().__init__(f"{option}: {message}")
+        self.option = option
+        self.message = message
+
+    def worded(self, name):
+        """The message with the option called ``name`` (``"--target-ms"``)."""
+        return f"{name}: {self.message}"
+
+
+#: The options of :func:`system_spec`, in the order the messages and the help list them.
+SPEC_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms")
+#: The variants of the ch.9 reducing-layer vFPGA.
+VFPGA_VARIANTS = ("pipelined", "combinational")
+
+
+def _positive_int(option, value):
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise SpecOptionError(option, f"expected a positive integer, got {value!r}")
+    return value
+
+
+def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, step=None,
+                target_ms=None):
+    """The spec of a thesis system from every option a user can give, each checked: the one way
+    in for ``evohw evolve``, ``evohw board``, the sweep runners, ``evohw swga`` and
+    :func:`evohw.evolve`.
+
+    ``system``: ``"ch9"`` (hardware simulation) or ``"ch8"`` (software simulation).
+    ``controller`` (ch.9): ``"reducing"`` (default), ``"fixed"`` (:data:`SYSTEMS` ``fixed-ch9``)
+    or ``"ram-table"`` (``ram-ch9``). ``vfpga`` (ch.9, reducing layer): ``"pipelined"`` (the
+    default: a step every 10 clocks) or ``"combinational"`` (a step every clock); the other
+    controllers are combinational. ``pulse_ms`` (ch.8): the motor pulse period, 1 (default) or
+    2 ms, which sets STEP. ``step``: the beam movement per ms at full motor speed (one of
+    :data:`params.beam.STEPS`), instead of the system's. ``target_ms``: a lower target (and
+    fitness cap), 1 .. the system's.
+
+    Raises :class:`SpecOptionError` (a ValueError) naming the option that is wrong or does not
+    apply."""
+    if system not in ("ch9", "ch8"):
+        raise SpecOptionError("system", f"expected ch9 or ch8, got {system!r}")
+    not_here = {"ch9": ("pulse_ms",), "ch8": ("controller", "vfpga")}[system]
+    given = dict(controller=controller, vfpga=vfpga, pulse_ms=pulse_ms)
+    for option in not_here:
+        if given[option] is not None:
+            why = " (ch8 evolves the fixed-layer vFPGA)" if system == "ch8" else ""
+            other = "ch8" if system == "ch9" else "ch9"
+            raise SpecOptionError(option, f"applies to system {other}, not to {system}{why}")
     if system == "ch9":
-        controller = controller or "reducing"
+        controller = "reducing" if controller is None else controller
         if controller not in CH9_CONTROLLERS:
-            raise ValueError(f"unknown controller {controller!r}; expected one of "
-                             f"{', '.join(CH9_CONTROLLERS)}")
+            raise SpecOptionError("controller", f"expected one of {', '.join(CH9_CONTROLLERS)}, "
+                                                f"got {controller!r}")
+        if vfpga is not None and vfpga not in VFPGA_VARIANTS:
+            raise SpecOptionError("vfpga", f"expected {' or '.join(VFPGA_VARIANTS)}, got "
+                                           f"{vfpga!r}")
+        if vfpga is not None and controller != "reducing":
+            raise SpecOptionError("vfpga", f"chooses the reducing-layer vFPGA's variant; the "
+                                           f"{controller} controller is combinational (a step "
+                                           f"every clock)")
         spec = SYSTEMS[CH9_CONTROLLERS[controller]]
         if controller == "reducing":
-            spec = spec.with_(pipelined=pipelined)
-    elif system == "ch8":
-        spec = ch8_system(pulse_ms)
+            spec = spec.with_(pipelined=(vfpga or "pipelined") == "pipelined")
     else:
-        raise ValueError(f"unknown system {system!r}; expected ch9 or ch8")
-    if target_ms is not None:
-        if not 0 < target_ms <= spec.beam.max_fitness:
-            raise ValueError(f"target must be in 1..{spec.beam.max_fitness} ms for "
-                             f"{spec.name}, got {target_ms}")
-        spec = spec.with_(beam=spec.beam.with_(max_fitness=target_ms))
-    return spec
+        pulse_ms = 1 if pulse_ms is None else pulse_ms
+        if pulse_ms not in CH8_PULSE_MS:
+            raise SpecOptionError("pulse_ms", f"expected one of "
+                                              f"{', '.join(map(str, CH8_PULSE_MS))} ms, got "
+                                              f"{pulse_ms!r}")
+        spec = ch8_system(pulse_ms)
+    if step is not None:
+        if given["pulse_ms"] is not None:
+            raise SpecOptionError("step", "give step or pulse_ms, not both (pulse_ms sets the "
+                                          "step of ch8)")
+        if step not in STEPS:
+            raise SpecOptionError("step", f"expected one of {', '.join(map(str, STEPS))}, got "
+                                          f"{step!r}")
+        spec = spec.with_(beam=spec.beam.with_(step=step))
+    return with_target(spec, target_ms)
+
+
+def with_target(spec, target_ms):
+    """``spec`` with a lower target (and cap); :class:`SpecOptionError` when it is above the
+    spec's own (the board's system, which comes from its bitstream, uses this)."""
+    if target_ms is None:
+        return spec
+    _positive_int("target_ms", target_ms)
+    if target_ms > spec.beam.max_fitness:
+        raise SpecOptionError("target_ms", f"at most {spec.beam.max_fitness} ms for {spec.name},"
+                                           f" got {target_ms}")
+    return spec.with_(beam=spec.beam.with_(max_fitness=target_ms))

@@ -82,7 +82,7 @@ def test_generations_mean_mutate_and_evaluate_generations_after_generation_0(
 @pytest.mark.parametrize("argv,needle", [
     (["evolve", "--engine", "fast"], "--seed is required"),
     (["evolve", "--seed", "1", "--generations", "0"], "invalid positive integer value: '0'"),
-    (["evolve", "--seed", "1", "--target-ms", "400000"], "--target-ms must be at most 300000"),
+    (["evolve", "--seed", "1", "--target-ms", "400000"], "--target-ms: at most 300000 ms for ch9"),
     (["experiment", "nope"], "invalid choice: 'nope'"),
     (["experiment", "ch9", "--runs", "0"], "--runs must be at least 1"),
 ])

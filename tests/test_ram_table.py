@@ -53,11 +53,11 @@ def test_the_ram_ch9_system_is_one_570_bit_unit_with_10_bit_positions():
     assert system_spec("ch9", controller="ram-table") == RAM_CH9
     assert system_spec("ch9", controller="fixed") == get_system("fixed-ch9")
     assert system_spec("ch9", controller="reducing") == ch9
-    assert system_spec("ch9", controller="reducing", pipelined=False) == \
+    assert system_spec("ch9", controller="reducing", vfpga="combinational") == \
         ch9.with_(pipelined=False)
-    with pytest.raises(ValueError, match="controller applies to the ch9 system"):
+    with pytest.raises(ValueError, match="controller: applies to system ch9, not to ch8"):
         system_spec("ch8", controller="ram-table")
-    with pytest.raises(ValueError, match="unknown controller 'rom'"):
+    with pytest.raises(ValueError, match="controller: expected one of .*, got 'rom'"):
         system_spec("ch9", controller="rom")
     with pytest.raises(ValueError, match="only the reducing-layer vFPGA has a clocked variant"):
         RAM_CH9.with_(pipelined=True)

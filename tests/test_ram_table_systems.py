@@ -132,7 +132,7 @@ def _args(**kw):
     base = dict(system=None, engine=None, seed=1, generations=None, target_ms=None, vfpga=None,
                 pulse_ms=None, simulator=None, out=None, no_replay=False, checkpoint_every=None,
                 resume=None, controller=None, waves=False, waves_window=None,
-                waves_max_clocks=None)
+                waves_max_clocks=None, step=None)
     return argparse.Namespace(**{**base, **kw})
 
 
@@ -140,9 +140,9 @@ def test_controller_options_are_checked_by_name():
     args = _args()
     check_options(args)
     assert args.controller == "reducing"
-    with pytest.raises(ValueError, match="--controller does not apply to --system ch8"):
+    with pytest.raises(ValueError, match="--controller: applies to system ch9, not to ch8"):
         check_options(_args(system="ch8", controller="ram-table"))
-    with pytest.raises(ValueError, match="--vfpga chooses the reducing-layer vFPGA's variant"):
+    with pytest.raises(ValueError, match="--vfpga: chooses the reducing-layer vFPGA's variant"):
         check_options(_args(controller="ram-table", vfpga="combinational"))
     with pytest.raises(ValueError, match="the board's gateware holds the reducing-layer"):
         check_options(_args(controller="fixed", engine="board"))

@@ -7,7 +7,15 @@ import threading
 
 from rich.console import Console
 
-from evohw.host.commands.options import add_json, add_run_dir, positive
+from evohw.host.commands.options import (
+    MAX_SEED,
+    add_json,
+    add_run_dir,
+    add_system_options,
+    positive,
+    seed,
+    spec_from_args,
+)
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
 from evohw.host.records.progress import EvolutionProgress
@@ -24,10 +32,12 @@ def add_arguments(parser):
     where.add_argument("--sim", action="store_true",
                        help="the simulated board: the gateware Verilated behind a local TCP "
                             "socket")
-    parser.add_argument("--seed", type=int, required=True, help="seed of the GA's LFSR")
-    parser.add_argument("--target-ms", type=positive, metavar="T",
-                        help="stop when the best fitness reaches T ms (default: the board's "
-                             "cap, 300,000)")
+    parser.add_argument("--seed", type=seed, required=True,
+                        help=f"seed of the GA's LFSR, 0..{MAX_SEED}")
+    # The board's system is its bitstream's; only the target can be lowered.
+    add_system_options(parser, ("target_ms",),
+                       help=dict(target_ms="stop when the best fitness reaches T ms (default: "
+                                           "the board's cap, 300,000)"))
     parser.add_argument("--generations", type=positive, metavar="G",
                         help="stop after G generations after generation 0")
     parser.add_argument("--report-every", type=int, default=1, metavar="N",
@@ -51,12 +61,7 @@ def run(args):
                          report_every=args.report_every,
                          report_improvements=not args.no_report_improvements,
                          graphics_period=args.graphics_period)
-    spec = engine.board.system_spec()
-    if args.target_ms is not None:
-        if args.target_ms > spec.target_ms:
-            raise ValueError(f"--target-ms must be at most {spec.target_ms} (the board's cap), "
-                             f"got {args.target_ms}")
-        spec = spec.with_(beam=spec.beam.with_(max_fitness=args.target_ms))
+    spec = spec_from_args(args, base=engine.board.system_spec())
     replay = not args.no_replay
     record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,
                         out=args.out)

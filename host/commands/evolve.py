@@ -6,45 +6,37 @@ from pathlib import Path
 
 from rich.console import Console
 
-from evohw.host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
+from evohw.host.commands.options import (
+    MAX_SEED,
+    add_json,
+    add_run_dir,
+    add_system_options,
+    flag,
+    positive,
+    seed,
+    spec_from_args,
+)
 from evohw.host.engines.registry import ENGINES, make_engine
 from evohw.host.engines.program_run import WavesWindow
 from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG, REPLAY, WAVES
-from evohw.params.systems import CH8_PULSE_MS, CH9_CONTROLLERS, system_spec
 from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser):
-    parser.add_argument("--system", choices=("ch9", "ch8"),
-                        help="ch9: hardware simulation, reducing layer; ch8: software "
-                             "simulation, fixed layer, four GA units (default: ch9)")
+    add_system_options(parser)
     parser.add_argument("--engine", choices=tuple(ENGINES),
                         help="; ".join(f"{k}: {v.description}" for k, v in ENGINES.items())
-                             + " (default: model)")
+                             + " (default: fast)")
     parser.add_argument("--seed", type=seed,
                         help=f"seed of the GA's LFSR, 0..{MAX_SEED} (required)")
     parser.add_argument("--generations", type=positive, metavar="G",
                         help="stop after G mutate-and-evaluate generations after generation 0 "
                              "(G + 1 evaluations) even if the target is not reached")
-    parser.add_argument("--target-ms", type=positive, metavar="T",
-                        help="fitness cap and target in ms (default: the system's, 300,000 "
-                             "for ch9, 500,000 for ch8)")
-    parser.add_argument("--controller", choices=tuple(CH9_CONTROLLERS),
-                        help="ch9: what the GA evolves: the reducing-layer vFPGA (383 bits), "
-                             "the fixed-layer vFPGA (704 bits) or the RAM table (570 bits, one "
-                             "motor bit per sensor state; docs/systems.md) (default: reducing)")
-    parser.add_argument("--vfpga", choices=("pipelined", "combinational"),
-                        help="ch9, reducing controller: the clocked vFPGA (a step every 10 "
-                             "clocks) or the combinational one (a step every clock); same "
-                             "trajectories (default: pipelined; the other controllers are "
-                             "combinational)")
-    parser.add_argument("--pulse-ms", type=int, choices=CH8_PULSE_MS,
-                        help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms; default 1)")
     parser.add_argument("--simulator", choices=SIMULATORS,
                         help="simulator of --engine rtl (default: verilator)")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")
@@ -86,15 +78,9 @@ def _window(text):
 
 
 #: Options that describe a new run: with --resume the run's own are used, so none may be given.
-_NEW_RUN_OPTIONS = ("system", "engine", "seed", "generations", "target_ms", "vfpga", "pulse_ms",
-                    "simulator", "out", "no_replay", "checkpoint_every", "waves", "waves_window",
-                    "waves_max_clocks")
-
-_NEW_RUN_OPTIONS += ("controller",)
-
-
-def _flag(name):
-    return "--" + name.replace("_", "-")
+_NEW_RUN_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms", "engine",
+                    "seed", "generations", "simulator", "out", "no_replay", "checkpoint_every",
+                    "waves", "waves_window", "waves_max_clocks")
 
 
 def check_options(args):
@@ -103,25 +89,18 @@ def check_options(args):
     given = [k for k in _NEW_RUN_OPTIONS if getattr(args, k) not in (None, False)]
     if args.resume is not None:
         if given:
-            raise ValueError(f"{', '.join(map(_flag, given))}: not with --resume (a resumed run "
+            raise ValueError(f"{', '.join(map(flag, given))}: not with --resume (a resumed run "
                              f"keeps the options it was started with)")
         return
     args.system = args.system or "ch9"
-    args.engine = args.engine or "model"
-    wrong = {"ch9": ["pulse_ms"], "ch8": ["vfpga", "controller"]}[args.system]
-    for name in wrong:
-        if getattr(args, name) is not None:
-            raise ValueError(f"{_flag(name)} does not apply to --system {args.system}")
+    args.engine = args.engine or "fast"
+    args.spec = spec_from_args(args)
     if args.system == "ch9":
-        args.controller = args.controller or "reducing"
-        if args.controller != "reducing" and args.vfpga is not None:
-            raise ValueError(f"--vfpga chooses the reducing-layer vFPGA's variant; the "
-                             f"{args.controller} controller is combinational (a step every "
-                             f"clock)")
-        if args.controller != "reducing" and args.engine == "board":
-            raise ValueError(f"--controller {args.controller}: the board's gateware holds the "
-                             f"reducing-layer vFPGA only (--engine model, fast, verilator or "
-                             f"rtl run the {args.controller} controller)")
+        args.controller = args.spec.controller
+    if args.engine == "board" and args.spec.controller != "reducing":
+        raise ValueError(f"--controller {args.controller}: the board's gateware holds the "
+                         f"reducing-layer vFPGA only (--engine model, fast, verilator or "
+                         f"rtl run the {args.controller} controller)")
     if args.simulator is not None and args.engine != "rtl":
         raise ValueError(f"--simulator chooses the simulator of --engine rtl, not of "
                          f"--engine {args.engine}")
@@ -135,26 +114,12 @@ def check_options(args):
                          f"{args.engine}")
     if args.seed is None:
         raise ValueError("--seed is required (the seed of the GA's LFSR)")
-    args.vfpga = args.vfpga or "pipelined"
-    args.pulse_ms = args.pulse_ms or 1
     args.simulator = args.simulator or "verilator"
     args.checkpoint_every = args.checkpoint_every or 100_000
     if args.engine == "rtl" and not have_simulator(args.simulator):
         raise ValueError(f"--simulator {args.simulator}: not installed here"
                          + (" (apt-get install iverilog)" if args.simulator == "icarus" else
                             " (make setup installs Verilator)"))
-
-
-def _spec(args):
-    """The spec the options describe, the target checked against the system's cap."""
-    spec = system_spec(args.system, pipelined=args.vfpga == "pipelined", pulse_ms=args.pulse_ms,
-                       controller=args.controller)
-    if args.target_ms is not None:
-        if args.target_ms > spec.target_ms:
-            raise ValueError(f"--target-ms must be at most {spec.target_ms} for {spec.name}, "
-                             f"got {args.target_ms}")
-        spec = spec.with_(beam=spec.beam.with_(max_fitness=args.target_ms))
-    return spec
 
 
 def run(args):
@@ -167,7 +132,7 @@ def run(args):
             return 0
         record, spec, seed, engine, generations, replay = open_run(args.resume)
     else:
-        spec, seed = _spec(args), args.seed
+        spec, seed = args.spec, args.seed
         engine = make_engine(args.engine, simulator=args.simulator,
                              checkpoint_every=args.checkpoint_every)
         generations, replay = args.generations, not args.no_replay

@@ -3,9 +3,20 @@
 import argparse
 from pathlib import Path
 
+from evohw.params.beam import STEPS
 from evohw.params.ga import PERIOD
+from evohw.params.systems import (
+    CH8_PULSE_MS,
+    CH9_CONTROLLERS,
+    SPEC_OPTIONS,
+    VFPGA_VARIANTS,
+    SpecOptionError,
+    system_spec,
+    with_target,
+)
 
-__all__ = ["positive", "number_in", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json"]
+__all__ = ["positive", "number_in", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json",
+           "add_system_options", "spec_from_args", "flag"]
 
 #: Seeds are 0..MAX_SEED: the LFSR has PERIOD non-zero states, one per seed, so no two seeds
 #: in the range start the same run (and every command takes the same range).
@@ -68,3 +79,57 @@ def add_json(parser, what):
     """``--json``: print ``what`` as one JSON object on the last line."""
     parser.add_argument("--json", action="store_true",
                         help=f"print {what} as one JSON object on the last line")
+
+
+def flag(name):
+    """The command-line flag of an option (``target_ms`` -> ``--target-ms``)."""
+    return "--" + name.replace("_", "-")
+
+
+#: The help of each system option (:func:`evohw.params.systems.system_spec` checks them all).
+_SYSTEM_HELP = {
+    "system": dict(choices=("ch9", "ch8"),
+                   help="ch9: hardware simulation, reducing layer; ch8: software simulation, "
+                        "fixed layer, four GA units (default: ch9)"),
+    "controller": dict(choices=tuple(CH9_CONTROLLERS),
+                       help="ch9: what the GA evolves: the reducing-layer vFPGA (383 bits), the "
+                            "fixed-layer vFPGA (704 bits) or the RAM table (570 bits, one motor "
+                            "bit per sensor state; docs/systems.md) (default: reducing)"),
+    "vfpga": dict(choices=VFPGA_VARIANTS,
+                  help="ch9, reducing controller: the clocked vFPGA (a step every 10 clocks) or "
+                       "the combinational one (a step every clock); same trajectories (default: "
+                       "pipelined; the other controllers are combinational)"),
+    "pulse_ms": dict(type=int, choices=CH8_PULSE_MS,
+                     help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms; default 1)"),
+    "step": dict(type=int, choices=STEPS,
+                 help="beam movement per ms at full motor speed, instead of the system's "
+                      "(ch9: 1250; ch8: set by --pulse-ms)"),
+    "target_ms": dict(type=positive, metavar="T",
+                      help="fitness cap and target in ms (default: the system's, 300,000 for "
+                           "ch9, 500,000 for ch8)"),
+}
+
+
+def add_system_options(parser, options=SPEC_OPTIONS, *, help=None):
+    """The options that choose a system (all of :data:`SPEC_OPTIONS`, or ``options``), each
+    defaulting to None so that :func:`spec_from_args` can tell which were given."""
+    for name in options:
+        kwargs = dict(_SYSTEM_HELP[name])
+        if help and name in help:
+            kwargs["help"] = help[name]
+        parser.add_argument(flag(name), dest=name, **kwargs)
+
+
+def spec_from_args(args, base=None):
+    """The system spec the command line's system options describe, through the one function
+    that checks them (:func:`evohw.params.systems.system_spec`), its errors worded with the
+    flags. ``base``: a spec fixed elsewhere (the board's, from its bitstream), of which only the
+    target can be lowered."""
+    try:
+        if base is not None:
+            return with_target(base, getattr(args, "target_ms", None))
+        given = {name: getattr(args, name) for name in SPEC_OPTIONS if hasattr(args, name)}
+        given["system"] = given.get("system") or "ch9"
+        return system_spec(**given)
+    except SpecOptionError as exc:
+        raise ValueError(exc.worded(flag(exc.option))) from None

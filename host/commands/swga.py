@@ -8,13 +8,19 @@ from types import SimpleNamespace
 
 from rich.console import Console
 
-from evohw.host.commands.options import add_json, add_run_dir, number_in, positive, seed
+from evohw.host.commands.options import (
+    add_json,
+    add_run_dir,
+    add_system_options,
+    number_in,
+    positive,
+    seed,
+    spec_from_args,
+)
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import DEFAULT_RUNS_DIR
 from evohw.host.swga.chromosome import POPULATION, run_software_ga
-from evohw.params.beam import STEPS
-from evohw.params.systems import CH9_CONTROLLERS, system_spec
 
 __all__ = ["add_arguments", "run"]
 
@@ -27,14 +33,11 @@ def _population(text):
 
 
 def add_arguments(parser):
-    parser.add_argument("--controller", choices=tuple(CH9_CONTROLLERS), default="reducing",
-                        help="the chromosome: reducing-layer vFPGA (383 bits), fixed-layer "
-                             "vFPGA (704) or RAM table (570) (default: reducing)")
+    add_system_options(parser, ("controller", "step", "target_ms"),
+                       help=dict(controller="the chromosome: reducing-layer vFPGA (383 bits), "
+                                            "fixed-layer vFPGA (704) or RAM table (570) "
+                                            "(default: reducing)"))
     parser.add_argument("--seed", type=seed, required=True, help="seed of the GA (required)")
-    parser.add_argument("--step", type=int, choices=STEPS,
-                        help="beam movement per ms at full motor speed (default: 1250)")
-    parser.add_argument("--target-ms", type=positive, metavar="T",
-                        help="target (and cap) in ms (default 300,000)")
     parser.add_argument("--population", type=_population, default=POPULATION, metavar="P",
                         help=f"population size, a multiple of 4 (default {POPULATION})")
     parser.add_argument("--gene-rate", type=number_in(0, 1, lo_open=True, what="a probability"),
@@ -49,13 +52,14 @@ def add_arguments(parser):
 
 
 def run(args):
+    spec = spec_from_args(args)
+    args.controller = spec.controller
     out = args.out
     if out is None:
         stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S")
         out = DEFAULT_RUNS_DIR / f"swga-{args.controller}-{stamp}-s{args.seed}"
     console = Console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {out}")
-    spec = system_spec("ch9", controller=args.controller, target_ms=args.target_ms)
     ga = SimpleNamespace(name="the software GA", cycles=None)
     with stop_requests() as stop, EvolutionProgress(console, spec, ga,
                                                     args.generations) as progress:

@@ -1,12 +1,16 @@
 """One recorded evolution from start to finish: the run directory, the engine's run, the plots
 and the summary. ``evohw evolve`` is this module behind a command line."""
 
+import shutil
+from pathlib import Path
+
 from evohw.host.engines.registry import make_engine
 from evohw.host.plots.evolution import plot_evolution, plot_replay
 from evohw.host.records.record import RunRecord, read_replay
 from evohw.params.systems import SystemSpec
 
-__all__ = ["create_run", "open_run", "finished_summary", "evolve", "plot_run"]
+__all__ = ["create_run", "open_run", "finished_summary", "resume_or_create", "evolve",
+           "plot_run"]
 
 
 def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
@@ -42,6 +46,28 @@ def open_run(run_dir):
                          f"is written at the first checkpoint or at Ctrl-C)")
     return (record, SystemSpec.from_dict(config["spec"]), record.config["seed"], engine,
             config.get("generations"), config.get("replay", True))
+
+
+def resume_or_create(out, spec, seed, engine, *, generations=None, replay=True):
+    """Where a run of ``spec`` from ``seed`` goes on in ``out``: ``(finished summary, None)``
+    when ``out`` holds it finished; else ``(None, (record, spec, seed, engine, generations,
+    replay, resume))`` to pass to :func:`evolve`: the stopped run there with its own options
+    (``resume`` True) when it has a checkpoint, or a new run (one stopped before its first
+    checkpoint is started again). A run of another seed in ``out`` is refused."""
+    out = Path(out)
+    if (out / "config.json").exists():
+        done = finished_summary(out)
+        if done is not None:
+            return done, None
+        record = RunRecord.open(out)
+        if record.config.get("seed") != seed:
+            raise ValueError(f"{out}: holds a run of seed {record.config.get('seed')}, not "
+                             f"{seed}")
+        if record.checkpoint_path.exists():
+            return None, (*open_run(out), True)
+        shutil.rmtree(out)                     # stopped before its first checkpoint
+    record = create_run(spec, seed, engine, generations=generations, replay=replay, out=out)
+    return None, (record, spec, seed, engine, generations, replay, False)
 
 
 def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,

@@ -12,22 +12,22 @@ ended it early. A new runner is one more :func:`register_runner` call at the end
 (the workers import it, so they know every runner).
 """
 
-import inspect
 import json
 import os
-import shutil
 import signal
 import socket
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from evohw.host.swga import chromosome as swga
 from evohw.host.engines.registry import make_engine
-from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
+from evohw.host.engines.recorded_run import evolve, resume_or_create
 from evohw.host.records.record import RunRecord
 from evohw.params.beam import STEPS
-from evohw.params.systems import CH8_PULSE_MS, SystemSpec, system_spec
+from evohw.params.systems import SPEC_OPTIONS, SpecOptionError, SystemSpec, system_spec
 
 __all__ = ["RUNNERS", "Runner", "register_runner", "EVOLVE_OPTIONS", "evolve_spec",
            "run_evolve", "warm_evolve", "warm_worker", "run_task", "local_worker_init"]
@@ -64,6 +64,8 @@ EVOLVE_OPTIONS = {
     "replay": "also replay and record the final controller (default false: slow)",
     "checkpoint_every": "checkpoint every N generations (default 100,000)",
     "plots": "draw each run's evolution.png (default true; false: evohw plot DIR draws it later)",
+    "control_quality": "also score the best controller on the ch. 7 task (7 starts, 60 s each) "
+                       "as lut_7_starts_s (default false; evohw experiment sets it)",
 }
 
 
@@ -81,52 +83,14 @@ def evolve_spec(options):
     if unknown:
         raise ValueError(f"unknown key {unknown[0]!r} (the evolve runner takes: "
                          f"{', '.join(EVOLVE_OPTIONS)})")
-    system = options.get("system", "ch9")
-    if system not in ("ch9", "ch8"):
-        raise ValueError(f"key 'system': expected ch9 or ch8, got {system!r}")
-    kwargs = {}
-    if "vfpga" in options:
-        if system != "ch9":
-            raise ValueError(f"key 'vfpga': applies to system ch9, not {system}")
-        if options["vfpga"] not in ("pipelined", "combinational"):
-            raise ValueError(f"key 'vfpga': expected pipelined or combinational, got "
-                             f"{options['vfpga']!r}")
-        kwargs["pipelined"] = options["vfpga"] == "pipelined"
-    if "pulse_ms" in options:
-        if system != "ch8":
-            raise ValueError(f"key 'pulse_ms': applies to system ch8, not {system}")
-        if options["pulse_ms"] not in CH8_PULSE_MS:
-            raise ValueError(f"key 'pulse_ms': expected one of "
-                             f"{', '.join(map(str, CH8_PULSE_MS))}, got {options['pulse_ms']!r}")
-        kwargs["pulse_ms"] = options["pulse_ms"]
-    if "controller" in options:
-        if "controller" not in inspect.signature(system_spec).parameters:
-            raise ValueError("key 'controller': this version of evohw has one controller per "
-                             "system and does not take a controller option yet")
-        kwargs["controller"] = options["controller"]
     try:
-        spec = system_spec(system, **kwargs)
-    except (TypeError, ValueError) as exc:
-        key = "controller" if "controller" in kwargs else "system"
-        raise ValueError(f"key {key!r}: {exc}") from None
-    if "step" in options:
-        if "pulse_ms" in options:
-            raise ValueError("key 'step': give step or pulse_ms, not both (pulse_ms sets the "
-                             "step of ch8)")
-        if options["step"] not in STEPS:
-            raise ValueError(f"key 'step': expected one of {', '.join(map(str, STEPS))}, got "
-                             f"{options['step']!r}")
-        spec = spec.with_(beam=spec.beam.with_(step=options["step"]))
-    if "target_ms" in options:
-        target = _int_option(options, "target_ms")
-        if target > spec.target_ms:
-            raise ValueError(f"key 'target_ms': at most {spec.target_ms} for {spec.name}, got "
-                             f"{target}")
-        spec = spec.with_(beam=spec.beam.with_(max_fitness=target))
+        spec = system_spec(**{k: options[k] for k in SPEC_OPTIONS if k in options})
+    except SpecOptionError as exc:
+        raise ValueError(exc.worded(f"key {exc.option!r}")) from None
     for key in ("generations", "checkpoint_every"):
         if key in options:
             _int_option(options, key)
-    for key in ("replay", "plots"):
+    for key in ("replay", "plots", "control_quality"):
         if not isinstance(options.get(key, False), bool):
             raise ValueError(f"key {key!r}: expected true or false, got {options[key]!r}")
     return spec
@@ -137,29 +101,28 @@ def run_evolve(options, seed, run_dir, should_stop):
     exactly as :func:`evohw.evolve` records it (the same host functions); a stopped run there
     goes on from its checkpoint, a finished one is returned as it is."""
     run_dir = Path(run_dir)
-    generations = options.get("generations")
-    replay = options.get("replay", False)
-    resume = False
-    if (run_dir / "config.json").exists():
-        done = finished_summary(run_dir)
-        if done is not None:
-            return done
-        if RunRecord.open(run_dir).checkpoint_path.exists():
-            record, spec, recorded_seed, engine, generations, replay = open_run(run_dir)
-            if recorded_seed != seed:
-                raise ValueError(f"{run_dir}: holds a run of seed {recorded_seed}, not {seed}")
-            resume = True
-        else:                                   # stopped before its first checkpoint
-            shutil.rmtree(run_dir)
-    if not resume:
-        spec = evolve_spec(options)
-        engine = make_engine("fast", checkpoint_every=options.get("checkpoint_every", 100_000))
-        record = create_run(spec, seed, engine, generations=generations, replay=replay,
-                            out=run_dir)
+    engine = make_engine("fast", checkpoint_every=options.get("checkpoint_every", 100_000))
+    done, run = resume_or_create(run_dir, evolve_spec(options), seed, engine,
+                                 generations=options.get("generations"),
+                                 replay=options.get("replay", False))
+    if done is not None:
+        return _with_quality(done, options, run_dir)
+    record, spec, seed, engine, generations, replay, resume = run
     summary, _ = evolve(record, spec, seed, engine, generations=generations, replay=replay,
                         should_stop=should_stop, resume=resume,
                         plots=options.get("plots", True))
-    return summary
+    return _with_quality(summary, options, run_dir)
+
+
+def _with_quality(summary, options, run_dir):
+    """The summary with the best controller's control quality when the variant asks for it."""
+    if not options.get("control_quality") or summary.get("interrupted"):
+        return summary
+    from evohw.sim.engine.quality import control_quality
+    record = RunRecord.open(run_dir)
+    spec = SystemSpec.from_dict(record.config["config"]["spec"])
+    units = np.load(record.path("units.npy"))
+    return dict(summary, lut_7_starts_s=control_quality(spec, units))
 
 
 def warm_evolve(options_list):

@@ -57,7 +57,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from evohw.host.studies.experiment import quartiles
+from evohw.host.studies.stats import quartiles
 from evohw.host.records.interrupts import stop_requests
 from evohw.host.records.progress import CountProgress
 from evohw.host.records.record import STOP_FILE

@@ -45,9 +45,7 @@ def run_software_ga(seed, *, controller="reducing", step=None, target_ms=None,
 
     Returns the summary: ``generations`` (bred), ``evaluations``, ``success``,
     ``best_fitness_ms``, ``wall_s``, and ``dir``."""
-    spec = system_spec("ch9", controller=controller, target_ms=target_ms)
-    if step is not None:
-        spec = spec.with_(beam=spec.beam.with_(step=step))
+    spec = system_spec("ch9", controller=controller, step=step, target_ms=target_ms)
     task = ChromosomeTask(spec)
     ga = software_ga(task.shape[0], population=population, gene_rate=gene_rate,
                      generations=generations)
@@ -79,10 +77,8 @@ def check_sweep_options(options):
         raise ValueError(f"unknown key {unknown[0]!r} (the software-ga runner takes: "
                          f"{', '.join(SWEEP_OPTIONS)})")
     try:
-        spec = system_spec("ch9", controller=options.get("controller"),
-                           target_ms=options.get("target_ms"))
-        if "step" in options:
-            spec.with_(beam=spec.beam.with_(step=options["step"]))
+        spec = system_spec("ch9", **{k: options[k] for k in ("controller", "step", "target_ms")
+                                     if k in options})
         software_ga(ChromosomeTask(spec).shape[0],
                     population=options.get("population", POPULATION),
                     gene_rate=options.get("gene_rate"),
