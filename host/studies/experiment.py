@@ -109,7 +109,9 @@ def run_experiment(name, *, runs, jobs=1, out=None, seed_base=1, max_generations
             raise ExperimentInterrupted(
                 f"interrupted: {exc}; continue with the same command and --out {out}") from None
     _, by_variant = read_results(out)
-    results = {label: [by_variant[label][seed] for seed in sweep.seeds]
+    # (a result names its run directory relative to the sweep's: here it is made whole)
+    results = {label: [dict(r, run_dir=str((out / r["run_dir"]).resolve()))
+                       for r in (by_variant[label][seed] for seed in sweep.seeds)]
                for label in sweep.variants}
     variants_summary = {label: _variant_summary(r) for label, r in results.items()}
     summary = dict(experiment=name, description=description, runs_per_variant=runs,
