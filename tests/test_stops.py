@@ -181,9 +181,13 @@ def test_runs_on_engines_that_cannot_load_a_ga_state_are_refused_at_resume(tmp_p
 
 
 @pytest.mark.parametrize("argv,needle", [
-    (["--system", "ch9", "--pulse-ms", "2", "--seed", "1"], "--pulse-ms does not apply to "
-                                                            "--system ch9"),
-    (["--system", "ch8", "--vfpga", "combinational", "--seed", "1"], "--vfpga does not apply"),
+    (["--system", "ch9", "--pulse-ms", "2", "--seed", "1"], "--pulse-ms: applies to system "
+                                                            "ch8, not to ch9"),
+    (["--system", "ch8", "--vfpga", "combinational", "--seed", "1"],
+     "--vfpga: applies to system ch9, not to ch8"),
+    (["--system", "ch9", "--step", "3", "--seed", "1"], "argument --step: invalid choice: 3"),
+    (["--system", "ch8", "--pulse-ms", "2", "--step", "1250", "--seed", "1"],
+     "--step: give step or pulse_ms, not both"),
     (["--engine", "fast", "--simulator", "icarus", "--seed", "1"], "--simulator chooses"),
     (["--engine", "model", "--checkpoint-every", "5", "--seed", "1"], "--checkpoint-every"),
     (["--resume", "x", "--seed", "1", "--engine", "fast"], "--engine, --seed: not with --resume"),
@@ -242,27 +246,27 @@ def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp
     process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True)
     t0 = time.monotonic()
-    while not list(out.glob("reducing/seed-*/summary.json")):
+    while not list(out.glob("runs/reducing/seed-*/summary.json")):
         assert process.poll() is None and time.monotonic() - t0 < 120, process.communicate()[0]
         time.sleep(0.02)
     code, text, seconds = _interrupt(process)
     assert code == 130 and seconds < 10, text
     assert f"--out {out}" in text
     before = {p.parent.name: (p.read_bytes(), p.stat().st_mtime_ns)
-              for p in out.glob("reducing/seed-*/summary.json")}
+              for p in out.glob("runs/reducing/seed-*/summary.json")}
     kept = {name for name, (data, _) in before.items() if b'"interrupted"' not in data}
     stopped = set(before) - kept
     assert kept and len(before) < 10 and not (out / "summary.json").exists()
     assert subprocess.run(argv, capture_output=True).returncode == 0
     for name in kept:                                  # finished runs are not run again
-        path = out / "reducing" / name / "summary.json"
+        path = out / "runs" / "reducing" / name / "summary.json"
         assert (path.read_bytes(), path.stat().st_mtime_ns) == before[name]
     for name in stopped:                               # stopped runs end as if never stopped
         seed = int(name.split("-")[1])
         _, whole, _ = run_fast(CH9, seed, replay=False)
-        resumed = RunRecord.open(out / "reducing" / name).summary()
+        resumed = RunRecord.open(out / "runs" / "reducing" / name).summary()
         assert resumed["generations"] == whole["generations"] and "interrupted" not in resumed
-    assert len(list(out.glob("reducing/seed-*/summary.json"))) == 10
+    assert len(list(out.glob("runs/reducing/seed-*/summary.json"))) == 10
 
 
 def test_sigint_stops_lut_with_its_best_table_and_the_same_command_resumes_exactly(tmp_path):
