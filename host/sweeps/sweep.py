@@ -44,26 +44,23 @@ import fcntl
 import hashlib
 import json
 import os
-import platform
 import re
-import subprocess
 import time
 import tomllib
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 
 from rich.console import Console
 
+from evohw.host.records.files import provenance, write_json_atomic
 from evohw.host.studies.stats import quartiles
 from evohw.host.records.interrupts import stop_requests
 from evohw.host.records.progress import CountProgress
 from evohw.host.records.record import STOP_FILE
 from evohw.host.sweeps.runners import RUNNERS, Runner, local_worker_init, register_runner, run_task
 from evohw.params.ga import PERIOD
-from evohw.params.paths import SOURCE_CHECKOUT
 
 __all__ = ["RUNNERS", "Runner", "register_runner", "Variant", "Sweep", "SweepInterrupted",
            "SweepError", "parse_seeds", "parse_variant", "parse_options", "load_sweep_file",
@@ -288,20 +285,6 @@ def _read_json(path, what):
         raise ValueError(f"{path}: corrupt {what} ({exc})") from None
 
 
-def _write_json(path, obj):
-    """Write JSON atomically: a temporary file beside it, then a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w") as f:
-        json.dump(obj, f, indent=2)
-        f.write("\n")
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    return path
-
-
 def _read_manifest(out):
     path = out / MANIFEST
     if not path.exists():
@@ -311,31 +294,6 @@ def _read_manifest(out):
             or not isinstance(manifest.get("config"), dict):
         raise ValueError(f"{path}: not an {_FORMAT!r} manifest")
     return manifest
-
-
-def provenance():
-    """Versions of evohw, Python, numpy, numba and dask, and the git commit (with a dirty
-    flag) when evohw runs from a git checkout."""
-    versions = {"evohw": None, "python": platform.python_version()}
-    for name in ("evohw", "numpy", "numba", "dask", "distributed"):
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
-    root = SOURCE_CHECKOUT or Path.cwd()
-    git = None
-    try:
-        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"],
-                                capture_output=True, text=True, timeout=10)
-        if commit.returncode == 0:
-            status = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
-                                     "--untracked-files=no"], capture_output=True, text=True,
-                                    timeout=30)
-            git = dict(commit=commit.stdout.strip(),
-                       dirty=bool(status.stdout.strip()) if status.returncode == 0 else None)
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return versions, git
 
 
 def _differences(before, variant):
@@ -372,7 +330,7 @@ def _begin(out, sweep, session, check_results):
     manifest.update(started=manifest["sessions"][0]["started"], finished=None,
                     backend=session["backend"], versions=session["versions"],
                     git=session["git"])
-    _write_json(out / MANIFEST, manifest)
+    write_json_atomic(out / MANIFEST, manifest)
     return manifest
 
 
@@ -578,7 +536,7 @@ def _run_locked(sweep, out, session, *, backend, jobs, address, console, should_
                    runs_finished=finished, runs_kept=kept, interrupted=stopped,
                    failed=len(errors))
     manifest["finished"] = session["finished"]
-    _write_json(out / MANIFEST, manifest)
+    write_json_atomic(out / MANIFEST, manifest)
     left = len(todo) - finished
     if stopped and left:
         again = f"evohw sweep --out {out}" + (f" --backend {backend}" if backend != "local"
@@ -599,7 +557,7 @@ def _record(out, variant, seed, result):
                   config_hash=variant.hash, **{k: v for k, v in result.items()
                                                if k not in ("variant", "seed", "runner")})
     result["run_dir"] = str(run_path(".", variant.name, seed))
-    _write_json(result_path(out, variant.name, seed), result)
+    write_json_atomic(result_path(out, variant.name, seed), result)
     return result
 
 
@@ -655,7 +613,7 @@ def write_summary(out):
     summary = dict(sweep=str(out), seeds=manifest["config"]["seeds"], variants=variants,
                    runs={name: [r for r in seeds.values() if r is not None]
                          for name, seeds in results.items()})
-    _write_json(out / "summary.json", summary)
+    write_json_atomic(out / "summary.json", summary)
     (out / "summary.md").write_text(_markdown(out, variants))
     for key, filename, xlabel in (("generations", "ecdf-generations.png", "generations"),
                                   ("evaluations", "ecdf-evaluations.png", "evaluations"),
