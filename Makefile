@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test sim bench verilog synth bitstream program calibrate clean
+.PHONY: setup test check sim bench verilog synth bitstream program calibrate clean
 
 setup: $(STAMP)
 
@@ -20,6 +20,15 @@ $(STAMP): pyproject.toml
 # simulator build directories).
 test: $(STAMP)
 	$(PY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
+
+# The edit loop's tier (under a minute): the bit-exact models against each other, the gateware
+# under amaranth.sim, the packet codec and the house's structure; no Verilator build.
+CHECK_TESTS := structure beam_model beam_amaranth vfpga_model vfpga_amaranth vfpga_analysis \
+	ga chromosome board_packets board_amaranth faults_model faults_amaranth lut_tables lut_ga \
+	pendulum continuous ram_table
+check: $(STAMP)
+	$(PY) -m pytest -n auto -m 'not slow and not cocotb' $(CHECK_TESTS:%=tests/test_%.py) \
+		$(PYTEST_ARGS)
 
 # The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
 # clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads
