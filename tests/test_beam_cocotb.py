@@ -19,8 +19,15 @@ def _run(simulator, params, seeds, cycles, testcase=None):
               config=dict(params=params.to_dict(), seeds=seeds, cycles=cycles))
 
 
+#: Every STEP is a build of its own. The slowest and the fastest run in the default suite; the
+#: two between are slow-marked: amaranth.sim checks every STEP against the model there
+#: (tests/test_beam_amaranth.py), and they differ from these only in the constant.
+STEP_PARAMS = [step if step in (min(STEPS), max(STEPS)) else
+               pytest.param(step, marks=pytest.mark.slow) for step in STEPS]
+
+
 @pytest.mark.parametrize("simulator", simulator_params())
-@pytest.mark.parametrize("step", STEPS)
+@pytest.mark.parametrize("step", STEP_PARAMS)
 def test_beam_simulator_matches_model(simulator, step):
     _run(simulator, BeamParams(step=step), SEEDS, CYCLES)
 

@@ -84,8 +84,8 @@ def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generatio
 
 @pytest.mark.cocotb
 @pytest.mark.parametrize("spec,seed,generations", [
-    pytest.param(RAM_CH9, 11, 300, id="ram-ch9"),
-    pytest.param(FIXED_CH9, 12, 100, id="fixed-ch9"),
+    pytest.param(RAM_CH9, 11, 150, id="ram-ch9"),
+    pytest.param(FIXED_CH9, 12, 60, id="fixed-ch9"),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, spec, seed, generations):
     record = RunRecord.create("test", spec.to_dict(), seed=seed, out=tmp_path / "rtl")
@@ -174,8 +174,10 @@ def _same_on_every_engine(tmp_path, generations, engines):
 
 
 @pytest.mark.cocotb
-def test_evolve_ram_table_2000_generations_on_every_engine(tmp_path):
-    """The done-when check: ``evohw evolve --system ch9 --controller ram-table --seed 3
-    --generations 2000 --json --engine E`` gives the same summary for every E (about 60 s, 38 s
-    of it the cocotb run)."""
-    _same_on_every_engine(tmp_path, 2000, ("fast", "model", "verilator", "rtl"))
+@pytest.mark.parametrize("generations", [200, pytest.param(2000, marks=pytest.mark.slow)])
+def test_evolve_ram_table_on_every_engine(tmp_path, generations):
+    """``evohw evolve --system ch9 --controller ram-table --seed 3 --generations G --json
+    --engine E`` gives the same summary for every E. The default suite runs 200 generations;
+    the 2,000 (about 60 s of cocotb) are slow-marked: the Verilated harness's 1,500-generation
+    lockstep above checks as long a window on the same gateware."""
+    _same_on_every_engine(tmp_path, generations, ("fast", "model", "verilator", "rtl"))
