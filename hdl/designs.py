@@ -14,10 +14,8 @@ from evohw.hdl.systems.software_simulation import SoftwareSimulationSystem
 from evohw.hdl.systems.hardware_simulation import HardwareSimulationSystem
 from evohw.hdl.vfpga.external import ExternalController
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
-from evohw.hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
 from evohw.hdl.vfpga.ram_table import RamTable
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
-from evohw.hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
 from evohw.params.beam import BeamParams
 from evohw.params.board import BoardSpec
 from evohw.params.systems import SystemSpec, get_system
@@ -71,10 +69,10 @@ DESIGNS = {d.name: d for d in (
     Design("ram_table", "RAM-table controller: 570 config bits, one per reachable sensor state, "
                         "combinational", lambda _: RamTable()),
     Design("vfpga_fixed_faults", "fixed-layer vFPGA with stuck-at fault masks on its 64 LE "
-                                 "outputs", lambda _: FaultyFixedLayerVFPGA()),
+                                 "outputs", lambda _: FixedLayerVFPGA(faults=True)),
     Design("vfpga_reducing_faults", "reducing-layer vFPGA (combinational) with stuck-at fault "
                                     "masks on its 93 LE output bits",
-           lambda _: FaultyReducingLayerVFPGA()),
+           lambda _: ReducingLayerVFPGA(faults=True)),
     Design("beam_simulator", "hardware simulation unit: maths, sensors, fitness, completion, "
                              "clock speed", BeamSimulator, BeamParams()),
     Design("system_ch9", "ch.9 system: GA unit + clocked reducing-layer vFPGA + beam simulator "

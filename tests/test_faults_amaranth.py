@@ -3,6 +3,8 @@
 (and, with no fault, against the plain vFPGAs), and the specialised (configured) vFPGA against the
 model on evolved and random chromosomes."""
 
+from functools import partial
+
 import numpy as np
 import pytest
 from amaranth.hdl import Module
@@ -10,9 +12,7 @@ from amaranth.sim import Simulator
 
 from evohw.hdl.vfpga.configured import ConfiguredVFPGA
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
-from evohw.hdl.vfpga.fixed_faults import FaultyFixedLayerVFPGA
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
-from evohw.hdl.vfpga.reducing_faults import FaultyReducingLayerVFPGA
 from evohw.params.vfpga import FIXED, REDUCING
 from evohw.sim.vfpga.codec import bits_to_int
 from evohw.sim.vfpga.fast import motors, outputs
@@ -23,8 +23,8 @@ from tests.support import evolved_chromosome
 
 SEEDS = range(2000, 2006)       # 6 chromosomes x random masks x (570 + 40 words) per design
 N_RANDOM = 40
-FAULTY = [(FaultyFixedLayerVFPGA, FixedLayerVFPGA, FIXED),
-          (FaultyReducingLayerVFPGA, ReducingLayerVFPGA, REDUCING)]
+FAULTY = [(partial(FixedLayerVFPGA, faults=True), FixedLayerVFPGA, FIXED),
+          (partial(ReducingLayerVFPGA, faults=True), ReducingLayerVFPGA, REDUCING)]
 
 
 def _output(dut):
@@ -74,11 +74,27 @@ def test_fault_injection_rtl_equals_the_model_under_random_faults(make, plain, a
 
 
 def test_fault_ports_are_one_bit_per_site():
-    fixed, reducing = FaultyFixedLayerVFPGA(), FaultyReducingLayerVFPGA()
+    fixed, reducing = FixedLayerVFPGA(faults=True), ReducingLayerVFPGA(faults=True)
     assert len(fixed.stuck0) == len(fixed.stuck1) == fault_sites(FIXED) == 64
     assert len(reducing.stuck0) == len(reducing.stuck1) == fault_sites(REDUCING) == 93
     assert fixed.latency == reducing.latency == 0
     assert fixed.arch is FIXED and reducing.arch is REDUCING
+    assert fixed.faults and reducing.faults and not reducing.pipelined
+    # the port order of the fault-injection designs: the masks between config and the outputs
+    assert list(fixed.signature.members) == ["state", "config", "stuck0", "stuck1", "motor"]
+    assert list(reducing.signature.members) == ["state", "config", "stuck0", "stuck1", "out",
+                                                "motor"]
+
+
+def test_fault_masks_are_an_option_of_the_combinational_vfpgas_only():
+    plain = FixedLayerVFPGA(), ReducingLayerVFPGA(), ReducingLayerVFPGA(pipelined=True)
+    assert not any(dut.faults or "stuck0" in dut.signature.members for dut in plain)
+    with pytest.raises(ValueError, match="combinational vFPGA only"):
+        ReducingLayerVFPGA(pipelined=True, faults=True)
+    with pytest.raises(TypeError, match="faults must be a bool, not 1"):
+        FixedLayerVFPGA(faults=1)
+    with pytest.raises(TypeError, match="faults must be a bool, not 1"):
+        ReducingLayerVFPGA(faults=1)
 
 
 def _configured_outputs(dut, words):

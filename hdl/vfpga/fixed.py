@@ -1,18 +1,22 @@
 """Fixed-layer virtual FPGA: 32 inputs, 4 x 16 two-input LEs, XOR-reduced to the motor bit."""
 
 from amaranth.hdl import Array, Cat, Module, Mux, Signal
+from amaranth.lib.wiring import In
 
 from evohw.hdl.vfpga.controller import Controller
 from evohw.params.vfpga import FIXED
 
-__all__ = ["FixedLayerVFPGA", "fixed_network"]
+__all__ = ["FixedLayerVFPGA", "fixed_network", "FAULT_SITES"]
+
+#: LE outputs of the fixed layer, one fault-mask bit each (4 x 16).
+FAULT_SITES = sum(layer.les for layer in FIXED.layers) * FIXED.group_bits
 
 
 def fixed_network(m, state, config, *, stuck0=None, stuck1=None):
     """Add the fixed-layer LE network to module ``m``; returns the motor bit (a Value).
 
-    Shared by :class:`FixedLayerVFPGA`, its fault-injection variant and the specialised
-    controller, so that the three cannot drift apart.
+    Shared by :class:`FixedLayerVFPGA` (with and without fault masks) and the specialised
+    controller, so that they cannot drift apart.
 
     Parameters
     ----------
@@ -66,9 +70,20 @@ class FixedLayerVFPGA(Controller):
     inputs, 5-bit selections; layers 2-4: the 16 outputs of the previous layer, 4-bit
     selections). Layer-1 function bit: 0 A, 1 NOT B. Layers 2-4 function code:
     000 A, 001 NOT A, 010 B, 011 NOT B, 100 AND, 101 OR, 110 NAND, 111 NOR. The motor bit is the
-    XOR of the 16 layer-4 outputs. Configuration bit order: :mod:`evohw.params.vfpga` (config bit i
-    is chromosome bit i). The configuration arrives in parallel, driven by the GA. Bit-exact
-    with :func:`evohw.sim.vfpga.model.evaluate` for ``"fixed"``.
+    XOR of the 16 layer-4 outputs. Configuration bit order: :mod:`evohw.params.vfpga` (config
+    bit i is chromosome bit i). The configuration arrives in parallel, driven by the GA.
+    Bit-exact with :func:`evohw.sim.vfpga.model.evaluate` for ``"fixed"``.
+
+    With ``faults`` it has two fault-mask ports (docs/artefacts.md, Fault injection): mask bit
+    ``16 (layer - 1) + j`` belongs to LE ``j`` of a layer (layer 1 first); a 1 in ``stuck0``
+    holds that LE's output at 0, a 1 in ``stuck1`` at 1 (``stuck1`` wins when both are set);
+    the layers after it see the faulty value. With both masks 0 it is the plain vFPGA;
+    bit-exact with :func:`evohw.sim.vfpga.model.evaluate` given the same masks.
+
+    Parameters
+    ----------
+    faults : bool
+        Add the fault-mask ports.
 
     Members
     -------
@@ -76,14 +91,31 @@ class FixedLayerVFPGA(Controller):
         The 32-bit one-hot sensor word (input ``i`` is bit ``i``).
     config : In(704)
         The chromosome.
+    stuck0, stuck1 : In(64)
+        The fault masks (with ``faults`` only).
     motor : Out(1)
         Motor direction.
+
+    Raises
+    ------
+    TypeError
+        ``faults`` is not a bool.
     """
 
-    def __init__(self):
-        super().__init__(FIXED)                 # combinational: latency 0
+    def __init__(self, faults=False):
+        if not isinstance(faults, bool):
+            raise TypeError(f"faults must be a bool, not {faults!r}")
+        self._faults = faults
+        masks = {"stuck0": In(FAULT_SITES), "stuck1": In(FAULT_SITES)} if faults else None
+        super().__init__(FIXED, masks)          # combinational: latency 0
+
+    @property
+    def faults(self):
+        """Whether it has the fault-mask ports."""
+        return self._faults
 
     def elaborate(self, platform):
         m = Module()
-        m.d.comb += self.motor.eq(fixed_network(m, self.state.as_value(), self.config))
+        masks = dict(stuck0=self.stuck0, stuck1=self.stuck1) if self._faults else {}
+        m.d.comb += self.motor.eq(fixed_network(m, self.state.as_value(), self.config, **masks))
         return m

@@ -25,10 +25,10 @@ def lowest_bin(m, field, name):
 class RamTable(Controller):
     """The RAM-table controller (docs/systems.md, RAM-table controller): its 570-bit
     configuration is the table itself, bit ``i`` the motor bit of flat cell ``i``
-    (:func:`evohw.params.sensors.flat_index`, ``(ball * 10 + beam) * 3 + speed``). Combinational: each
-    sensor field goes through a priority encoder (its lowest set bit; 0 if none), the three
-    bins make the cell address, and the address selects one configuration bit. For the 570
-    reachable (one-hot) words the answer is exactly the table. Bit-exact with
+    (:func:`evohw.params.sensors.flat_index`, ``(ball * 10 + beam) * 3 + speed``).
+    Combinational: each sensor field goes through a priority encoder (its lowest set bit; 0 if
+    none), the three bins make the cell address, and the address selects one configuration
+    bit. For the 570 reachable (one-hot) words the answer is exactly the table. Bit-exact with
     :func:`evohw.sim.vfpga.ram_table.motors`.
 
     The table lives where the GA unit keeps its offspring (registers); the block is the read

@@ -1,19 +1,22 @@
 """Reducing-layer virtual FPGA: 16-8-4-2-1 LEs on 3-bit groups, combinational or pipelined."""
 
 from amaranth.hdl import Array, Cat, Module, Signal
-from amaranth.lib.wiring import Out
+from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.vfpga.controller import Controller
 from evohw.params.vfpga import MOTOR_BIT, REDUCING
 
-__all__ = ["ReducingLayerVFPGA", "reducing_network"]
+__all__ = ["ReducingLayerVFPGA", "reducing_network", "FAULT_SITES"]
+
+#: LE output bits of the reducing layer, one fault-mask bit each ((16+8+4+2+1) LEs x 3 bits).
+FAULT_SITES = sum(layer.les for layer in REDUCING.layers) * REDUCING.group_bits
 
 
 def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=None):
     """Add the reducing-layer LE network to module ``m``; returns the 3-bit output group (layer
     5's LE; the motor direction is its bit :data:`evohw.params.vfpga.MOTOR_BIT`).
 
-    Shared by :class:`ReducingLayerVFPGA`, its fault-injection variant and the specialised
+    Shared by :class:`ReducingLayerVFPGA` (with and without fault masks) and the specialised
     controller, so that they cannot drift apart.
 
     Parameters
@@ -80,8 +83,16 @@ class ReducingLayerVFPGA(Controller):
     two multiplexers choose groups A and B of the layer before and a 3-bit code picks the
     function: 000 A, 001 NOT A, 010 A+B (3-bit sum, carry dropped), 011 AND, 100 OR, 101 NAND,
     110 NOR, 111 XOR. ``out`` is layer 5's group; the motor direction is its MSB
-    (bit :data:`evohw.params.vfpga.MOTOR_BIT` = 2). Configuration bit order: :mod:`evohw.params.vfpga`.
-    Bit-exact with :func:`evohw.sim.vfpga.model.evaluate` for ``"reducing"``.
+    (bit :data:`evohw.params.vfpga.MOTOR_BIT` = 2). Configuration bit order:
+    :mod:`evohw.params.vfpga`. Bit-exact with :func:`evohw.sim.vfpga.model.evaluate` for
+    ``"reducing"``.
+
+    With ``faults`` (combinational only) it has two fault-mask ports (docs/artefacts.md, Fault
+    injection). The LEs are counted layer by layer from layer 1's LE 0 (``r`` = 0 ... 30); mask
+    bit ``3 r + k`` belongs to bit ``k`` of LE ``r``'s 3-bit group: a 1 in ``stuck0`` holds that
+    bit at 0, a 1 in ``stuck1`` at 1 (``stuck1`` wins when both are set); the layers after it
+    see the faulty group. With both masks 0 it is the plain vFPGA; bit-exact with
+    :func:`evohw.sim.vfpga.model.evaluate` given the same masks.
 
     Parameters
     ----------
@@ -91,6 +102,8 @@ class ReducingLayerVFPGA(Controller):
         :attr:`latency` = 5 clocks earlier, one new state accepted per clock, no enable. The
         configuration is not pipelined: it must be held for 5 clocks before the output is
         that of the new configuration. Registers reset to 0.
+    faults : bool
+        Add the fault-mask ports.
 
     Members
     -------
@@ -98,26 +111,41 @@ class ReducingLayerVFPGA(Controller):
         The 32-bit one-hot sensor word.
     config : In(383)
         The chromosome.
+    stuck0, stuck1 : In(93)
+        The fault masks (with ``faults`` only).
     out : Out(3)
-        The 3-bit output group.
+        The (faulty) 3-bit output group of layer 5.
     motor : Out(1)
         Motor direction, ``out[2]``.
 
     Raises
     ------
     TypeError
-        ``pipelined`` is not a bool.
+        ``pipelined`` or ``faults`` is not a bool.
+    ValueError
+        Both ``pipelined`` and ``faults``.
     """
 
-    def __init__(self, pipelined=False):
+    def __init__(self, pipelined=False, faults=False):
         if not isinstance(pipelined, bool):
             raise TypeError(f"pipelined must be a bool, not {pipelined!r}")
+        if not isinstance(faults, bool):
+            raise TypeError(f"faults must be a bool, not {faults!r}")
+        if pipelined and faults:
+            raise ValueError("fault masks are supported on the combinational vFPGA only")
         self._pipelined = pipelined
-        super().__init__(REDUCING, {"out": Out(REDUCING.group_bits)})
+        self._faults = faults
+        masks = {"stuck0": In(FAULT_SITES), "stuck1": In(FAULT_SITES)} if faults else {}
+        super().__init__(REDUCING, {**masks, "out": Out(REDUCING.group_bits)})
 
     @property
     def pipelined(self):
         return self._pipelined
+
+    @property
+    def faults(self):
+        """Whether it has the fault-mask ports."""
+        return self._faults
 
     @property
     def latency(self):
@@ -126,7 +154,8 @@ class ReducingLayerVFPGA(Controller):
 
     def elaborate(self, platform):
         m = Module()
+        masks = dict(stuck0=self.stuck0, stuck1=self.stuck1) if self._faults else {}
         out = reducing_network(m, self.state.as_value(), self.config,
-                               pipelined=self._pipelined)
+                               pipelined=self._pipelined, **masks)
         m.d.comb += [self.out.eq(out), self.motor.eq(out[MOTOR_BIT])]
         return m
