@@ -1,15 +1,21 @@
 """amaranth.sim tier of the board's serial blocks: the UART at several divisors (with framing
-errors injected) and the packet receiver against its model, the parser of evohw.sim.board.packets."""
+errors injected), the packet receiver against its model (the parser of evohw.sim.board.packets),
+the command layouts and the report multiplexer against the codec, the command queue and the
+chromosome read-back."""
 
 import numpy as np
 import pytest
 from amaranth.hdl import Module
 from amaranth.sim import Simulator
 
+from evohw.hdl.board.command_queue import CommandQueue
 from evohw.hdl.board.packet_rx import PacketReceiver
+from evohw.hdl.board.protocol import COMMAND_DATA, CommandData, Report, report_layout
+from evohw.hdl.board.readback import Readback
+from evohw.hdl.board.report_mux import ReportMux
 from evohw.hdl.board.uart_rx import UARTReceiver
 from evohw.hdl.board.uart_tx import UARTTransmitter
-from evohw.params.board import HEADER, command
+from evohw.params.board import HEADER, REPORTS, command, report
 from evohw.sim.board.packets import command_parser, encode
 
 
@@ -127,7 +133,8 @@ def test_the_packet_receiver_equals_its_model(seed):
 
     async def monitor(ctx):
         async for _, _, packet, code, length, data, is_bad in ctx.tick().sample(
-                dut.packet, dut.code, dut.length, dut.data, dut.bad):
+                dut.commands.valid, dut.commands.payload.code, dut.commands.payload.length,
+                dut.commands.payload.data.as_value(), dut.bad):
             if packet:
                 got.append((code, int(data).to_bytes(17, "little")[:length]))
             if is_bad:
@@ -161,8 +168,8 @@ def test_the_receiver_timeout_abandons_a_packet_begun():
             await ctx.tick()
 
     async def monitor(ctx):
-        async for _, _, packet, code, is_bad in ctx.tick().sample(dut.packet, dut.code,
-                                                                   dut.bad):
+        async for _, _, packet, code, is_bad in ctx.tick().sample(
+                dut.commands.valid, dut.commands.payload.code, dut.bad):
             if packet:
                 got.append(code)
             if is_bad:
@@ -174,3 +181,125 @@ def test_the_receiver_timeout_abandons_a_packet_begun():
     sim.add_testbench(monitor, background=True)
     sim.run()
     assert got == [command("pause").code] and len(bad) == 1
+
+
+def test_the_command_layouts_read_the_fields_the_codec_writes():
+    start = dict(seed=0x89ABCDEF, target_ms=300_000, max_generations=1234, report_every=7,
+                 flags=1)
+    graphics = dict(period=0x1234, max_ms=0xFEDCBA98)
+    for name, fields in (("start", start), ("graphics_on", graphics)):
+        raw = encode(command(name), **fields)[3:-1]
+        view = CommandData.from_bits(int.from_bytes(raw, "little"))
+        assert {f: view[name][f] for f in fields} == fields, name
+        assert [view.bytes[k] for k in range(len(raw))] == list(raw), name
+    assert CommandData.size == 8 * COMMAND_DATA == 8 * 17
+
+
+def _mux_bytes(dut, kind, values, echo_length=0):
+    """The mux's length and data bytes for report ``kind`` with its port set to ``values``."""
+    got = []
+
+    async def bench(ctx):
+        ctx.set(dut.kind, kind)
+        ctx.set(getattr(dut, kind.name.lower()), values)
+        ctx.set(dut.echo_length, echo_length)
+        length = ctx.get(dut.length)
+        for k in range(length):
+            ctx.set(dut.index, k)
+            assert ctx.get(dut.data.valid)
+            got.append(ctx.get(dut.data.payload))
+
+    sim = Simulator(dut)
+    sim.add_testbench(bench)
+    sim.run()
+    return bytes(got)
+
+
+def test_the_report_mux_sends_each_report_as_the_codec_encodes_it():
+    rng = np.random.default_rng(7)
+    for r in REPORTS:
+        if r.name == "chromosome":
+            continue
+        fields = {f.name: int(rng.integers(-(1 << 8 * f.size - 1), 1 << 8 * f.size - 1))
+                  if f.signed else int(rng.integers(0, 1 << min(8 * f.size, 62)))
+                  for f in r.layouts[0]}
+        echo = rng.integers(0, 256, r.echo, dtype=np.uint8).tobytes()[:r.echo - 3]
+        values = dict(fields, echo=list(echo.ljust(r.echo, b"\0"))) if r.echo else fields
+        got = _mux_bytes(ReportMux(), Report(r.code), report_layout(r.name).const(values),
+                         echo_length=len(echo))
+        assert got == encode(report(r.name), echo, **fields)[3:-1], r.name
+
+
+def test_the_report_mux_passes_the_chromosome_bytes_through():
+    dut = ReportMux()
+
+    async def bench(ctx):
+        ctx.set(dut.kind, Report.CHROMOSOME)
+        assert ctx.get(dut.length) == 48
+        for valid, ready, payload in ((0, 1, 0x5A), (1, 0, 0xA5), (1, 1, 0x3C)):
+            ctx.set(dut.chromosome.valid, valid)
+            ctx.set(dut.chromosome.payload, payload)
+            ctx.set(dut.data.ready, ready)
+            assert (ctx.get(dut.data.valid), ctx.get(dut.data.payload),
+                    ctx.get(dut.chromosome.ready)) == (valid, payload, ready)
+        ctx.set(dut.kind, Report.FITNESS)                # another report: not taken
+        assert ctx.get(dut.chromosome.ready) == 0
+
+    sim = Simulator(dut)
+    sim.add_testbench(bench)
+    sim.run()
+
+
+def test_the_command_queue_keeps_its_codes_in_order_and_drops_what_finds_it_full():
+    dut = CommandQueue([4, 9], depth=3)
+    sent = [(4, 0), (1, 0), (9, 5), (4, 0), (2, 0), (9, 3), (4, 0)]    # (code, length)
+    overflow, got = [], []
+
+    async def bench(ctx):
+        for code, length in sent:
+            ctx.set(dut.commands.payload, {"code": code, "length": length,
+                                           "data": {"bytes": [code] * COMMAND_DATA}})
+            ctx.set(dut.commands.valid, 1)
+            overflow.append(ctx.get(dut.overflow))
+            await ctx.tick()
+        ctx.set(dut.commands.valid, 0)
+        ctx.set(dut.head.ready, 1)
+        for _ in range(5):
+            if ctx.get(dut.head.valid):
+                head = ctx.get(dut.head.payload)
+                got.append((head.code, head.length, head.data.bytes[COMMAND_DATA - 1]))
+            await ctx.tick()
+
+    sim = Simulator(dut)
+    sim.add_clock(1e-6)
+    sim.add_testbench(bench)
+    sim.run()
+    assert overflow == [0, 0, 0, 0, 0, 1, 1]
+    assert got == [(4, 0, 4), (9, 5, 9), (4, 0, 4)]
+
+
+def test_the_readback_offers_the_chromosome_bits_as_bytes_at_the_pace_asked():
+    bits = np.random.default_rng(11).integers(0, 2, 21).tolist()     # 3 bytes, 3 bits spare
+    dut = Readback(len(bits), 3)
+    ready = np.random.default_rng(12).integers(0, 2, 400).tolist()
+    got = []
+
+    async def bench(ctx):
+        position = 0                           # the GA's read-back: ser_reset, then ser_clk
+        ctx.set(dut.start, 1)
+        for take in ready:
+            ctx.set(dut.ser_data, bits[position] if position < len(bits) else 1)
+            ctx.set(dut.bytes.ready, take)
+            if ctx.get(dut.bytes.valid) and take:
+                got.append(ctx.get(dut.bytes.payload))
+            position += ctx.get(dut.ser_clk)
+            await ctx.tick()
+            ctx.set(dut.start, 0)
+        assert position == len(bits)           # no clock past the chromosome
+
+    sim = Simulator(dut)
+    sim.add_clock(1e-6)
+    sim.add_testbench(bench)
+    sim.run()
+    expected = sum(b << i for i, b in enumerate(bits)).to_bytes(3, "little")
+    assert bytes(got) == expected

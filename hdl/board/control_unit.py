@@ -1,82 +1,69 @@
 """The on-chip control unit: the ch.9 control program as a state machine, driven by packets."""
 
-from amaranth.hdl import Cat, Const, Module, Signal, Value
-from amaranth.lib import stream, wiring
-from amaranth.lib.fifo import SyncFIFO
+from amaranth.hdl import Cat, Module, Signal
+from amaranth.lib import data, enum, wiring
 from amaranth.lib.wiring import In, Out
 
-from evohw.hdl.board.packet_rx import COMMAND_DATA
-from evohw.hdl.board.packet_tx import REPORT_DATA
+from evohw.hdl.board.command_queue import CommandQueue
+from evohw.hdl.board.protocol import (
+    Report,
+    command_signature,
+    report_layout,
+    report_signature,
+    report_size,
+)
+from evohw.hdl.board.readback import Readback
+from evohw.hdl.board.report_mux import ReportMux
 from evohw.hdl.systems.signature import hardware_simulation_signature
 from evohw.params.board import (
-    COMMANDS,
+    ECHO_MAX,
     FINISHED_REPLAYABLE,
     FINISHED_SUCCESS,
     FLAG_REPORT_IMPROVEMENTS,
     command,
-    report,
 )
 from evohw.params.ga import MAX_POINTS, RATE_THRESHOLDS_MS
 from evohw.params.systems import SystemSpec
 
-__all__ = ["ControlUnit", "pack"]
+__all__ = ["ControlUnit", "Return", "CONTROLS", "QUERIES", "QUEUE_DEPTH"]
 
-
-def _sized(value, width):
-    """``value`` as exactly ``width`` bits: cut, or extended (by sign when signed)."""
-    value = Value.cast(value)
-    if len(value) >= width:
-        return value[:width]
-    fill = value[-1] if value.shape().signed else Const(0, 1)
-    return Cat(value, *[fill] * (width - len(value)))
-
-
-def pack(layout, values):
-    """The data bytes of a report (a :class:`evohw.params.board.Field` layout), little-endian, from
-    ``values`` (field name -> Amaranth value), as one value: byte k in bits [8k, 8k + 8)."""
-    return Cat(_sized(values[f.name], 8 * f.size) for f in layout)
-
-
-def _fields(layout, data):
-    """``name -> slice of data`` of a command's fields (little-endian bytes)."""
-    out, offset = {}, 0
-    for f in layout:
-        out[f.name] = data[8 * offset:8 * (offset + f.size)]
-        offset += f.size
-    return out
-
-
-def _size(name):
-    return sum(f.size for f in report(name).layouts[0])
-
-
-# Where the shared states go back to (after the last frame of a replay: leave single-step
-# mode, then go back to where the replay was asked for).
-_RET_IDLE, _RET_PAUSED, _RET_CHECK, _RET_REPLAY, _RET_REPLAY_END = range(5)
-# The report being sent.
-_FITNESS, _IO, _BEAM, _FINISHED, _TEST, _CHROMOSOME = range(6)
 #: Commands that act on the evolution: a flag each (a repeat before it acts is the same).
 CONTROLS = ("start", "pause", "stop", "reset", "graphics_off")
 #: Queries: each one answered, in order of arrival, from a queue of this depth.
 QUERIES = ("get_fitness", "get_io", "test", "get_chromosome", "graphics_on")
 QUEUE_DEPTH = 8
+#: The report that answers a query ("graphics on" is answered by a replay).
+ANSWERS = {"get_fitness": Report.FITNESS, "get_io": Report.IO, "test": Report.TEST,
+           "get_chromosome": Report.CHROMOSOME}
+
+
+class Return(enum.Enum, shape=3):
+    """Where the shared states (send a report, the replay) go back to."""
+    IDLE = 0
+    PAUSED = 1
+    CHECK = 2
+    REPLAY = 3          # the next step of the replay
+    REPLAY_END = 4      # leave single-step mode, then back to where the replay was asked for
 
 
 class ControlUnit(wiring.Component):
     """The control program of the ch.9 system (docs/systems.md, Control program), in gateware.
 
-    Per generation: mutate (rate from the best fitness, :func:`evohw.params.ga.ch9_rate`), simulation
-    reset, wait for done, read the fitness, replace if it is >= the best, report, until the
-    target, the generation limit or a stop. Generation 0 evaluates the random parent of the GA
-    reset. For the same seed it issues the same GA commands in the same order as the Python
-    control program (:class:`evohw.host.control.program.ControlProgram`), so both write the same
-    per-generation log. Between generations (and while idle or paused) it serves the host's
-    commands (:mod:`evohw.params.board`, docs/board.md): the fitness, the chromosome by the serial
-    read-back, the vFPGA's inputs and outputs, the comms test, and the single-step replay with
-    a beam-state packet per step ("graphics on": at once when idle, after the evolution when it
-    arrives during one). Queries wait in a queue and each is answered, in order; a query that
-    finds the queue full is discarded (``overflow``). Reports are produced a byte at a time as
-    the transmitter asks for them.
+    Per generation: mutate (rate from the best fitness, :func:`evohw.params.ga.ch9_rate`),
+    simulation reset, wait for done, read the fitness, replace if it is >= the best, report,
+    until the target, the generation limit or a stop. Generation 0 evaluates the random parent
+    of the GA reset. For the same seed it issues the same GA commands in the same order as the
+    Python control program (:class:`evohw.host.control.program.ControlProgram`), so both write
+    the same per-generation log. Between generations (and while idle or paused) it serves the
+    host's commands (:mod:`evohw.params.board`, docs/board.md): the fitness, the chromosome by
+    the serial read-back, the vFPGA's inputs and outputs, the comms test, and the single-step
+    replay with a beam-state packet per step ("graphics on": at once when idle, after the
+    evolution when it arrives during one). Queries wait in a
+    :class:`~evohw.hdl.board.command_queue.CommandQueue` and each is answered, in order; a
+    query that finds the queue full is discarded (``overflow``). Reports are produced a byte
+    at a time as the transmitter asks for them
+    (:class:`~evohw.hdl.board.report_mux.ReportMux`; the chromosome's by the
+    :class:`~evohw.hdl.board.readback.Readback`).
 
     Parameters
     ----------
@@ -88,11 +75,10 @@ class ControlUnit(wiring.Component):
     -------
     system : In(hardware_simulation_signature())
         The system's control and status lines (connect to the system component).
-    packet, code, length, data : In
-        A command from :class:`evohw.hdl.board.packet_rx.PacketReceiver`.
-    tx_start, tx_code, tx_length : Out; tx_data : Out(stream.Signature(8));
-    tx_index, tx_busy : In
-        A report to :class:`evohw.hdl.board.packet_tx.PacketTransmitter`.
+    commands : In(evohw.hdl.board.protocol.command_signature())
+        The commands, from :class:`evohw.hdl.board.packet_rx.PacketReceiver`.
+    reports : Out(evohw.hdl.board.protocol.report_signature())
+        The reports, to :class:`evohw.hdl.board.packet_tx.PacketTransmitter`.
     framing_errors, bad_packets : In(16)
         The receiver's error counters (sent in the comms-test reply).
     overflow : Out(1)
@@ -108,16 +94,8 @@ class ControlUnit(wiring.Component):
         self._spec = spec
         super().__init__({
             "system":         In(hardware_simulation_signature()),
-            "packet":         In(1),
-            "code":           In(4),
-            "length":         In(range(COMMAND_DATA + 1)),
-            "data":           In(8 * COMMAND_DATA),
-            "tx_start":       Out(1),
-            "tx_code":        Out(4),
-            "tx_length":      Out(range(REPORT_DATA + 1)),
-            "tx_data":        Out(stream.Signature(8)),
-            "tx_index":       In(range(REPORT_DATA + 1)),
-            "tx_busy":        In(1),
+            "commands":       In(command_signature()),
+            "reports":        Out(report_signature()),
             "framing_errors": In(16),
             "bad_packets":    In(16),
             "overflow":       Out(1),
@@ -135,14 +113,19 @@ class ControlUnit(wiring.Component):
         m = Module()
         sys_ = self.system
         settle = self._spec.controller_latency + 1       # clocks a controller needs to answer
-        chrom_bits = self._spec.unit_length
+
+        m.submodules.queue = queue = CommandQueue([command(q).code for q in QUERIES],
+                                                  QUEUE_DEPTH)
+        m.submodules.report = report = ReportMux()
+        m.submodules.readback = readback = Readback(self._spec.unit_length,
+                                                    report_size("chromosome"))
+        wiring.connect(m, wiring.flipped(self.commands), queue.commands)
+        wiring.connect(m, report.data, wiring.flipped(self.reports.data))
+        wiring.connect(m, readback.bytes, report.chromosome)
+        m.d.comb += [sys_.ser_clk.eq(readback.ser_clk), readback.ser_data.eq(sys_.ser_data)]
 
         # --- the evolution's registers --------------------------------------------------------
-        seed = Signal(32, name="seed")
-        target = Signal(32, name="target")
-        max_gen = Signal(32, name="max_generations")
-        report_every = Signal(32, name="report_every")
-        report_improvements = Signal(name="report_improvements")
+        run = Signal.like(self.commands.payload.data.start, name="run")   # the start's fields
         generation = Signal(32, name="generation")
         fitness = Signal(32, name="fitness")           # the last offspring's
         best = Signal(32, name="best")
@@ -154,16 +137,13 @@ class ControlUnit(wiring.Component):
         counting = Signal(name="counting")
         success = Signal(name="success")
         wait = Signal(range(2 * settle + 1), name="wait")   # clocks left in a waiting state
-        ret = Signal(range(5), name="ret")             # where a shared state returns to
-        replay_home = Signal.like(ret, name="replay_home")
-        kind = Signal(range(6), name="kind")           # the report being sent
+        ret = Signal(Return, name="ret")               # where a shared state returns to
+        replay_home = Signal(Return, name="replay_home")
         single = Signal(name="single")
         period = Signal(16, name="period")
         max_ms = Signal(32, name="max_ms")
         until_frame = Signal(16, name="until_frame")
-        bit = Signal(range(8 * REPORT_DATA + 1), name="bit")    # read-back position
-        byte = Signal(8, name="byte")                  # read-back byte being gathered
-        m.d.comb += [sys_.single.eq(single), sys_.seed.eq(seed)]
+        m.d.comb += [sys_.single.eq(single), sys_.seed.eq(run.seed)]
         with m.If(counting):
             m.d.sync += cycles.eq(cycles + 1)
         with m.If(wait != 0):
@@ -174,110 +154,88 @@ class ControlUnit(wiring.Component):
         m.d.comb += next_rate.eq(MAX_POINTS - sum((best >= t) for t in RATE_THRESHOLDS_MS))
         m.d.comb += sys_.rate.eq(next_rate - 1)
 
-        # --- commands: controls as flags (set below, after the states), queries queued -------
-        codes = {c.name: c.code for c in COMMANDS}
-        pending = {name: Signal(name=f"pending_{name}") for name in CONTROLS}
+        # --- the controls: a flag each, set when one arrives (at the end) ---------------------
+        pending = Signal(data.StructLayout({name: 1 for name in CONTROLS}), name="pending")
         start_data = Signal(name="start_data")          # the pending start carries data
-        start_args = Signal.like(self.data, name="start_args")
-        start_fields = _fields(command("start").layout(17), start_args)
-        m.submodules.queries = queue = SyncFIFO(
-            width=len(self.code) + len(self.length) + len(self.data), depth=QUEUE_DEPTH)
-        head_code = queue.r_data[:len(self.code)]
-        head_length = queue.r_data[len(self.code):len(self.code) + len(self.length)]
-        head_data = queue.r_data[len(self.code) + len(self.length):]
-        head = {name: queue.r_rdy & (head_code == codes[name]) for name in QUERIES}
-        echo_tx = Signal(8 * 16, name="echo_tx")        # the echo being sent
-        # "graphics on" taken from the queue: the replay to do, with its period and length.
-        graphics = Signal(name="graphics")
-        graphics_fields = _fields(command("graphics_on").layout(6), head_data)
+        start = Signal.like(run, name="start_args")
 
-        # --- reports: the byte the transmitter asks for -----------------------------------------
-        reports = {
-            _FITNESS: ("fitness", dict(generation=generation, fitness=fitness, best=best,
-                                       accepted=accepted, rate=rate)),
-            _IO: ("io", dict(state=sys_.state.as_value(), motor=sys_.motor, done=sys_.done,
-                             fitness=sys_.fitness)),
-            _BEAM: ("beam", dict(ms=sys_.fitness, x=sys_.x, v=sys_.v, b=sys_.b,
-                                 state=sys_.state.as_value(), motor=sys_.motor,
-                                 done=sys_.done)),
-            _FINISHED: ("finished", dict(generation=generation, best=best, cycles=cycles,
-                                         flags=Cat(success, accepted))),
+        # --- the reports: read where they are, as the transmitter asks ------------------------
+        kind = Signal(Report, name="kind")             # the report being sent
+        echo = Signal(data.ArrayLayout(8, ECHO_MAX), name="echo_tx")    # the echo being sent
+        echo_length = Signal(range(ECHO_MAX + 1), name="echo_length")
+        assert (FINISHED_SUCCESS, FINISHED_REPLAYABLE) == (1, 2)   # the flags' bits below
+        sources = {
+            "fitness":  dict(generation=generation, fitness=fitness, best=best,
+                             accepted=accepted, rate=rate),
+            "io":       dict(state=sys_.state, motor=sys_.motor, done=sys_.done,
+                             fitness=sys_.fitness),
+            "beam":     dict(ms=sys_.fitness, x=sys_.x, v=sys_.v, b=sys_.b, state=sys_.state,
+                             motor=sys_.motor, done=sys_.done),
+            "finished": dict(generation=generation, best=best, cycles=cycles,
+                             flags=Cat(success, accepted)),
+            "test":     dict(framing_errors=self.framing_errors, bad_packets=self.bad_packets,
+                             echo=echo),
         }
-        assert (FINISHED_SUCCESS, FINISHED_REPLAYABLE) == (1, 2)   # the flags' bits above
-        with m.Switch(kind):
-            for k, (name, values) in reports.items():
-                with m.Case(k):
-                    m.d.comb += [self.tx_data.valid.eq(1), self.tx_data.payload.eq(
-                        pack(report(name).layouts[0], values).word_select(self.tx_index, 8))]
-            with m.Case(_TEST):
-                m.d.comb += [self.tx_data.valid.eq(1), self.tx_data.payload.eq(
-                    Cat(self.framing_errors, self.bad_packets, echo_tx)
-                    .word_select(self.tx_index, 8))]
-            # _CHROMOSOME: the read-back states offer each byte as it is gathered
+        m.d.comb += [getattr(report, name)[field].eq(value)
+                     for name, fields in sources.items() for field, value in fields.items()]
+        assert all(set(fields) == set(report_layout(name).members)
+                   for name, fields in sources.items())
+        m.d.comb += [report.kind.eq(kind), report.echo_length.eq(echo_length),
+                     report.index.eq(self.reports.index), self.reports.code.eq(kind),
+                     self.reports.length.eq(report.length),
+                     # the chromosome is read back as the transmitter starts
+                     readback.start.eq(self.reports.start & (kind == Report.CHROMOSOME)),
+                     readback.cancel.eq(~self.reports.busy)]
 
-        def send(k, then):
-            """Send report ``k`` once the transmitter is free, then go to ``then``."""
-            name = {_TEST: "test", _CHROMOSOME: "chromosome", **{
-                key: r[0] for key, r in reports.items()}}[k]
-            m.d.sync += [kind.eq(k), self.tx_code.eq(report(name).code), ret.eq(then)]
-            m.d.sync += self.tx_length.eq(_size(name))
-            m.next = "SEND"
-
-        def serve(home):
-            """Answer the query at the head of the queue (from the idle, paused or check
-            state)."""
-            with m.If(head["get_fitness"]):
-                m.d.comb += queue.r_en.eq(1)
-                send(_FITNESS, home)
-            with m.Elif(head["get_io"]):
-                m.d.comb += queue.r_en.eq(1)
-                send(_IO, home)
-            with m.Elif(head["test"]):
-                m.d.comb += queue.r_en.eq(1)
-                m.d.sync += echo_tx.eq(head_data)
-                send(_TEST, home)
-                m.d.sync += self.tx_length.eq(_size("test") + head_length)
-            with m.Elif(head["get_chromosome"]):         # the parent is stable between
-                m.d.comb += queue.r_en.eq(1)            # generations
-                m.d.sync += [ret.eq(home), kind.eq(_CHROMOSOME),
-                             self.tx_code.eq(report("chromosome").code),
-                             self.tx_length.eq(_size("chromosome"))]
-                m.next = "READBACK"
-            with m.Elif(head["graphics_on"]):
-                m.d.comb += queue.r_en.eq(1)
-                m.d.sync += [graphics.eq(1), period.eq(1), max_ms.eq(0)]
-                with m.If(head_length != 0):
-                    m.d.sync += [period.eq(graphics_fields["period"]),
-                                 max_ms.eq(graphics_fields["max_ms"])]
-            if home != _RET_CHECK:                      # a replay waits for the evolution's end
-                with m.Elif(graphics):
-                    m.d.sync += [graphics.eq(0), replay_home.eq(home)]
-                    with m.If(accepted):                # the vFPGA holds the best
-                        m.next = "REPLAY"
+        # --- the queries: the head of the queue, answered from the idle, paused and check
+        # states (``serve``, returning to ``home``) by a report or, for "graphics on", a replay
+        # (when the evolution is over and the queue is empty).
+        serve = Signal(name="serve")
+        home = Signal(Return, name="home")
+        query = queue.head.payload
+        answer = Signal(name="answer")                  # the head is answered by a report
+        graphics = Signal(name="graphics")              # a replay was asked for
+        replay = Signal(name="replay")                  # ... and begins now
+        m.d.comb += answer.eq(queue.head.valid
+                              & Cat(query.code == command(q).code for q in ANSWERS).any())
+        with m.If(serve & queue.head.valid):
+            m.d.comb += queue.head.ready.eq(1)
+            with m.Switch(query.code):
+                for q, k in ANSWERS.items():
+                    with m.Case(command(q).code):
+                        m.d.sync += [kind.eq(k), ret.eq(home)]
+                        if k is Report.TEST:
+                            m.d.sync += [echo.eq(query.data.bytes), echo_length.eq(query.length)]
+                with m.Case(command("graphics_on").code):
+                    m.d.sync += [graphics.eq(1), period.eq(1), max_ms.eq(0)]
+                    with m.If(query.length != 0):
+                        m.d.sync += [period.eq(query.data.graphics_on.period),
+                                     max_ms.eq(query.data.graphics_on.max_ms)]
+        with m.Elif(serve & graphics):
+            m.d.sync += [graphics.eq(0), replay_home.eq(home)]
+            m.d.comb += replay.eq(accepted)            # the vFPGA holds the best
 
         clear = [generation.eq(0), fitness.eq(0), best.eq(0), accepted.eq(0), rate.eq(0),
                  success.eq(0), single.eq(0), counting.eq(0), graphics.eq(0)]
 
         with m.FSM(name="control") as fsm:
             with m.State("IDLE"):
-                m.d.sync += [pending["pause"].eq(0), pending["stop"].eq(0),
-                             pending["graphics_off"].eq(0)]
-                with m.If(pending["reset"]):
-                    m.d.sync += [pending["reset"].eq(0), *clear, self.finished.eq(0)]
-                with m.Elif(pending["start"]):
-                    m.d.sync += pending["start"].eq(0)
+                m.d.sync += [pending.pause.eq(0), pending.stop.eq(0),
+                             pending.graphics_off.eq(0)]
+                with m.If(pending.reset):
+                    m.d.sync += [pending.reset.eq(0), *clear, self.finished.eq(0)]
+                with m.Elif(pending.start):
+                    m.d.sync += pending.start.eq(0)
                     with m.If(start_data):                # a new evolution; resuming is ignored
                         m.d.sync += [*clear, self.finished.eq(0), cycles.eq(0),
-                                     counting.eq(1), since_report.eq(0),
-                                     seed.eq(start_fields["seed"]),
-                                     target.eq(start_fields["target_ms"]),
-                                     max_gen.eq(start_fields["max_generations"]),
-                                     report_every.eq(start_fields["report_every"]),
-                                     report_improvements.eq(start_fields["flags"]
-                                                            & FLAG_REPORT_IMPROVEMENTS)]
+                                     counting.eq(1), since_report.eq(0), run.eq(start)]
                         m.next = "SEED"
                 with m.Else():
-                    serve(_RET_IDLE)
+                    m.d.comb += [serve.eq(1), home.eq(Return.IDLE)]
+                    with m.If(answer):
+                        m.next = "SEND"
+                    with m.Elif(replay):
+                        m.next = "REPLAY"
 
             # -- one evolution ---------------------------------------------------------------
             with m.State("SEED"):                           # load the LFSR, then the GA reset
@@ -312,28 +270,33 @@ class ControlUnit(wiring.Component):
                 m.next = "REPORT"
             with m.State("REPORT"):
                 # every report_every-th generation (generation 0 starts the count)
-                periodic = (report_every != 0) & (since_report + 1 >= report_every)
+                periodic = (run.report_every != 0) & (since_report + 1 >= run.report_every)
                 with m.If(periodic | (generation == 0)):
                     m.d.sync += since_report.eq(0)
                 with m.Else():
                     m.d.sync += since_report.eq(since_report + 1)
-                with m.If((generation == 0) | periodic | (report_improvements & improved)):
-                    send(_FITNESS, _RET_CHECK)
+                improvements = (run.flags & FLAG_REPORT_IMPROVEMENTS) != 0
+                with m.If((generation == 0) | periodic | (improvements & improved)):
+                    m.d.sync += [kind.eq(Report.FITNESS), ret.eq(Return.CHECK)]
+                    m.next = "SEND"
                 with m.Else():
                     m.next = "CHECK"
             with m.State("CHECK"):
-                with m.If(pending["reset"]):
+                with m.If(pending.reset):
                     m.next = "IDLE"
-                with m.Elif(best >= target):
+                with m.Elif(best >= run.target_ms):
                     m.d.sync += success.eq(1)
                     m.next = "FINISH"
-                with m.Elif(((max_gen != 0) & (generation >= max_gen)) | pending["stop"]):
+                with m.Elif(((run.max_generations != 0) & (generation >= run.max_generations))
+                            | pending.stop):
                     m.next = "FINISH"
-                with m.Elif(pending["pause"]):
-                    m.d.sync += [pending["pause"].eq(0), counting.eq(0)]
+                with m.Elif(pending.pause):
+                    m.d.sync += [pending.pause.eq(0), counting.eq(0)]
                     m.next = "PAUSED"
-                with m.Elif(queue.r_rdy):
-                    serve(_RET_CHECK)
+                with m.Elif(queue.head.valid):           # (a replay waits for the end)
+                    m.d.comb += [serve.eq(1), home.eq(Return.CHECK)]
+                    with m.If(answer):
+                        m.next = "SEND"
                 with m.Else():
                     m.next = "MUTATE"
             with m.State("MUTATE"):
@@ -346,46 +309,25 @@ class ControlUnit(wiring.Component):
                 with m.If((wait == 0) & ~sys_.ga_busy):
                     m.next = "EVALUATE"
             with m.State("PAUSED"):
-                with m.If(pending["reset"]):
+                with m.If(pending.reset):
                     m.next = "IDLE"
-                with m.Elif(pending["stop"]):
+                with m.Elif(pending.stop):
                     m.next = "FINISH"
-                with m.Elif(pending["start"]):
-                    m.d.sync += pending["start"].eq(0)
+                with m.Elif(pending.start):
+                    m.d.sync += pending.start.eq(0)
                     with m.If(~start_data):               # "start" without data resumes
                         m.d.sync += counting.eq(1)
                         m.next = "CHECK"
                 with m.Else():
-                    serve(_RET_PAUSED)
+                    m.d.comb += [serve.eq(1), home.eq(Return.PAUSED)]
+                    with m.If(answer):
+                        m.next = "SEND"
+                    with m.Elif(replay):
+                        m.next = "REPLAY"
             with m.State("FINISH"):
-                m.d.sync += [pending["stop"].eq(0), counting.eq(0), self.finished.eq(1)]
-                send(_FINISHED, _RET_IDLE)
-
-            # -- the serial read-back of the best chromosome, a byte at a time -----------------
-            with m.State("READBACK"):
-                m.d.comb += sys_.ser_reset.eq(1)
-                m.d.sync += [bit.eq(0), byte.eq(0)]
-                with m.If(~self.tx_busy):
-                    m.d.comb += self.tx_start.eq(1)
-                    m.next = "READ_BIT"
-            with m.State("READ_BIT"):                    # bits past the chromosome are 0
-                m.d.sync += byte.bit_select(bit[:3], 1).eq(sys_.ser_data & (bit < chrom_bits))
-                m.next = "SER_CLK"
-            with m.State("SER_CLK"):
-                m.d.comb += sys_.ser_clk.eq(bit < chrom_bits)
-                m.d.sync += bit.eq(bit + 1)
-                m.next = "READ_BIT"
-                with m.If(bit[:3] == 7):
-                    m.next = "OFFER"
-            with m.State("OFFER"):                       # the byte gathered, to the transmitter
-                m.d.comb += [self.tx_data.valid.eq(1), self.tx_data.payload.eq(byte)]
-                with m.If(self.tx_data.ready):
-                    m.d.sync += byte.eq(0)
-                    m.next = "READ_BIT"
-                    with m.If(bit == 8 * _size("chromosome")):
-                        m.next = "SENT"
-                with m.Elif(~self.tx_busy):              # cannot happen; never wait forever
-                    m.next = "SENT"
+                m.d.sync += [pending.stop.eq(0), counting.eq(0), self.finished.eq(1),
+                             kind.eq(Report.FINISHED), ret.eq(Return.IDLE)]
+                m.next = "SEND"
 
             # -- the single-step replay, a beam-state packet per step ----------------------------
             with m.State("REPLAY"):
@@ -399,13 +341,14 @@ class ControlUnit(wiring.Component):
             with m.State("REPLAY_LOOK"):
                 with m.If(wait == 0):
                     last = sys_.done | ((max_ms != 0) & (sys_.fitness >= max_ms)) \
-                        | pending["graphics_off"] | pending["reset"] | pending["stop"]
+                        | pending.graphics_off | pending.reset | pending.stop
                     with m.If(last | (until_frame == 0)):
-                        m.d.sync += until_frame.eq(period - 1)
-                        send(_BEAM, _RET_REPLAY)
+                        m.d.sync += [until_frame.eq(period - 1), kind.eq(Report.BEAM),
+                                     ret.eq(Return.REPLAY)]
+                        m.next = "SEND"
                         with m.If(last):
-                            m.d.sync += [pending["graphics_off"].eq(0),
-                                         ret.eq(_RET_REPLAY_END)]
+                            m.d.sync += [pending.graphics_off.eq(0),
+                                         ret.eq(Return.REPLAY_END)]
                     with m.Else():
                         m.d.sync += until_frame.eq(until_frame - 1)
                         m.next = "REPLAY_STEP"
@@ -415,23 +358,25 @@ class ControlUnit(wiring.Component):
                 m.next = "REPLAY_LOOK"
 
             # -- shared: send the report chosen, then return -----------------------------------
-            with m.State("SEND"):
-                with m.If(~self.tx_busy):
-                    m.d.comb += self.tx_start.eq(1)
+            with m.State("SEND"):                          # once the transmitter is free
+                with m.If(kind == Report.CHROMOSOME):      # the parent is stable between
+                    m.d.comb += sys_.ser_reset.eq(1)       # generations: read it back
+                with m.If(~self.reports.busy):
+                    m.d.comb += self.reports.start.eq(1)
                     m.next = "SENT"
             with m.State("SENT"):                          # until the transmitter is done
-                with m.If(~self.tx_busy & ~self.tx_start):
+                with m.If(~self.reports.busy):
                     with m.Switch(ret):
-                        with m.Case(_RET_CHECK):
+                        with m.Case(Return.CHECK):
                             m.next = "CHECK"
-                        with m.Case(_RET_PAUSED):
+                        with m.Case(Return.PAUSED):
                             m.next = "PAUSED"
-                        with m.Case(_RET_REPLAY):
+                        with m.Case(Return.REPLAY):
                             m.next = "REPLAY_STEP"
-                        with m.Case(_RET_REPLAY_END):
+                        with m.Case(Return.REPLAY_END):
                             m.d.sync += single.eq(0)
                             m.next = "IDLE"
-                            with m.If(replay_home == _RET_PAUSED):
+                            with m.If(replay_home == Return.PAUSED):
                                 m.next = "PAUSED"
                         with m.Default():
                             m.next = "IDLE"
@@ -444,15 +389,13 @@ class ControlUnit(wiring.Component):
 
         # A control arriving sets its flag after the states above have cleared what they
         # acted on, so a control that arrives on the clock its like is acted on is not lost.
-        with m.If(self.packet):
+        received = self.commands.payload
+        with m.If(self.commands.valid):
             for name in CONTROLS:
-                with m.If(self.code == codes[name]):
+                with m.If(received.code == command(name).code):
                     m.d.sync += pending[name].eq(1)
-                    if name == "start":
-                        m.d.sync += [start_data.eq(self.length != 0),
-                                     start_args.eq(self.data)]
-            is_query = Cat(self.code == codes[name] for name in QUERIES).any()
-            m.d.comb += [queue.w_data.eq(Cat(self.code, self.length, self.data)),
-                         queue.w_en.eq(is_query),
-                         self.overflow.eq(is_query & ~queue.w_rdy)]
+            with m.If(received.code == command("start").code):
+                m.d.sync += [start_data.eq(received.length != 0),
+                             start.eq(received.data.start)]
+        m.d.comb += self.overflow.eq(queue.overflow)
         return m

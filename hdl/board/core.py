@@ -66,21 +66,10 @@ class BoardCore(wiring.Component):
 
         wiring.connect(m, control.system, system)
         wiring.connect(m, uart_rx.bytes, packet_rx.bytes)
+        wiring.connect(m, packet_rx.commands, control.commands)
+        wiring.connect(m, control.reports, packet_tx.reports)
         wiring.connect(m, packet_tx.bytes, uart_tx.bytes)
-        m.d.comb += [
-            uart_rx.rx.eq(self.rx),
-            self.tx.eq(uart_tx.tx),
-            control.packet.eq(packet_rx.packet),
-            control.code.eq(packet_rx.code),
-            control.length.eq(packet_rx.length),
-            control.data.eq(packet_rx.data),
-            packet_tx.start.eq(control.tx_start),
-            packet_tx.code.eq(control.tx_code),
-            packet_tx.length.eq(control.tx_length),
-            control.tx_index.eq(packet_tx.index),
-            control.tx_busy.eq(packet_tx.busy),
-        ]
-        wiring.connect(m, control.tx_data, packet_tx.data)
+        m.d.comb += [uart_rx.rx.eq(self.rx), self.tx.eq(uart_tx.tx)]
 
         # Error counters (saturating), reported by the comms test.
         framing_errors = Signal(16, name="framing_errors")

@@ -4,12 +4,10 @@ from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import stream, wiring
 from amaranth.lib.wiring import In, Out
 
+from evohw.hdl.board.protocol import COMMAND_DATA, CommandPacket, command_signature
 from evohw.params.board import COMMANDS, END, HEADER
 
-__all__ = ["PacketReceiver", "COMMAND_DATA"]
-
-#: The longest data of a host -> board packet.
-COMMAND_DATA = max(max(c.lengths) for c in COMMANDS)
+__all__ = ["PacketReceiver"]
 
 
 class PacketReceiver(wiring.Component):
@@ -17,11 +15,12 @@ class PacketReceiver(wiring.Component):
     :class:`evohw.sim.board.packets.PacketParser` (its bit-exact model).
 
     Outside a packet every byte but a header is ignored. After a header come the data length
-    (more than :data:`COMMAND_DATA`: discarded), the instruction (unknown, or a length it does
-    not allow: discarded), the data and the end byte (another byte: discarded). A discarded
-    packet pulses ``bad``; when the byte that broke it is a header, it starts the next packet.
-    When ``timeout`` clocks pass without a byte in the middle of a packet, the packet is
-    abandoned (``bad`` too), so a half-sent packet cannot swallow the next one.
+    (more than :data:`evohw.hdl.board.protocol.COMMAND_DATA`: discarded), the instruction
+    (unknown, or a length it does not allow: discarded), the data and the end byte (another
+    byte: discarded). A discarded packet pulses ``bad``; when the byte that broke it is a
+    header, it starts the next packet. When ``timeout`` clocks pass without a byte in the
+    middle of a packet, the packet is abandoned (``bad`` too), so a half-sent packet cannot
+    swallow the next one.
 
     Parameters
     ----------
@@ -32,13 +31,11 @@ class PacketReceiver(wiring.Component):
     -------
     bytes : In(stream.Signature(8, always_ready=True))
         The received bytes, one per ``valid`` clock.
-    packet : Out(1)
-        One clock: a packet is complete; ``code``, ``length`` and ``data`` hold it on that
-        clock (the next packet's bytes overwrite them: latch what you need).
-    code : Out(4)
-    length : Out(range(COMMAND_DATA + 1))
-    data : Out(8 * COMMAND_DATA)
-        Data byte k in bits [8k, 8k + 8); bytes beyond ``length`` are those of earlier packets.
+    commands : Out(evohw.hdl.board.protocol.command_signature())
+        One ``valid`` clock per complete packet; the payload
+        (:data:`evohw.hdl.board.protocol.CommandPacket`) holds it on that clock only (the next
+        packet's bytes overwrite it: latch what you need). Data bytes beyond ``length`` are
+        those of earlier packets.
     bad : Out(1)
         One clock per discarded packet.
     """
@@ -48,12 +45,9 @@ class PacketReceiver(wiring.Component):
             raise ValueError(f"timeout must be a non-negative integer (clocks), not {timeout!r}")
         self._timeout = timeout
         super().__init__({
-            "bytes":  In(stream.Signature(8, always_ready=True)),
-            "packet": Out(1),
-            "code":   Out(4),
-            "length": Out(range(COMMAND_DATA + 1)),
-            "data":   Out(8 * COMMAND_DATA),
-            "bad":    Out(1),
+            "bytes":    In(stream.Signature(8, always_ready=True)),
+            "commands": Out(command_signature()),
+            "bad":      Out(1),
         })
 
     @property
@@ -63,14 +57,13 @@ class PacketReceiver(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         byte, valid = self.bytes.payload, self.bytes.valid
-        length = Signal.like(self.length, name="length_rx")
-        code = Signal(4, name="code_rx")
-        data = Signal.like(self.data, name="data_rx")
+        packet = Signal(CommandPacket, name="packet_rx")        # the packet being received
         index = Signal(range(COMMAND_DATA + 1), name="index")   # data bytes received
 
         # The byte is a known instruction that allows the length received.
         allowed = Signal(name="allowed")
-        m.d.comb += allowed.eq(Cat((byte == c.code) & Cat(length == n for n in c.lengths).any()
+        m.d.comb += allowed.eq(Cat((byte == c.code)
+                                   & Cat(packet.length == n for n in c.lengths).any()
                                    for c in COMMANDS).any())
 
         # Silence in the middle of a packet abandons it.
@@ -102,7 +95,7 @@ class PacketReceiver(wiring.Component):
                     with m.If(byte > COMMAND_DATA):
                         discard()
                     with m.Else():
-                        m.d.sync += length.eq(byte)
+                        m.d.sync += packet.length.eq(byte)
                         m.next = "CODE"
             with m.State("CODE"):
                 with m.If(timed_out):
@@ -111,27 +104,27 @@ class PacketReceiver(wiring.Component):
                     with m.If(~allowed):
                         discard()
                     with m.Else():
-                        m.d.sync += [code.eq(byte), index.eq(0)]
+                        m.d.sync += [packet.code.eq(byte), index.eq(0)]
                         m.next = "END"
-                        with m.If(length != 0):
+                        with m.If(packet.length != 0):
                             m.next = "DATA"
             with m.State("DATA"):
                 with m.If(timed_out):
                     discard()
                 with m.Elif(valid):
-                    m.d.sync += [data.word_select(index, 8).eq(byte), index.eq(index + 1)]
-                    with m.If(index == length - 1):
+                    m.d.sync += [packet.data.bytes[index].eq(byte), index.eq(index + 1)]
+                    with m.If(index == packet.length - 1):
                         m.next = "END"
             with m.State("END"):
                 with m.If(timed_out):
                     discard()
                 with m.Elif(valid):
                     with m.If(byte == END):
-                        m.d.comb += self.packet.eq(1)
+                        m.d.comb += self.commands.valid.eq(1)
                         m.next = "HUNT"
                     with m.Else():
                         discard()
-        # The outputs follow the packet being received; they are meaningful when ``packet``
-        # pulses, and the control unit latches what it needs then.
-        m.d.comb += [self.code.eq(code), self.length.eq(length), self.data.eq(data)]
+        # The payload follows the packet being received; it is meaningful on the ``valid``
+        # clock, and the control unit latches what it needs then.
+        m.d.comb += self.commands.payload.eq(packet)
         return m

@@ -11,9 +11,9 @@ __all__ = ["SimulatedBoard"]
 
 
 class SimulatedBoard(wiring.Component):
-    """:class:`evohw.hdl.board.core.BoardCore` with its ``sync`` domain made here: clocked by ``clk``,
-    reset for the first clocks by a power-on counter, as a real board's configuration resets
-    it. Without a reset input every register's reset path is internal, so a Verilated model
+    """:class:`evohw.hdl.board.core.BoardCore` with its ``sync`` domain made here: clocked by
+    ``clk``, reset for the first clocks by a power-on counter, as a real board's configuration
+    resets it. Without a reset input every register's reset path is internal, so a Verilated model
     re-evaluates it once per clock instead of on every change of an input (a third fewer
     instructions per clock than the same logic with a top-level reset).
 
