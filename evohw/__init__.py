@@ -25,8 +25,8 @@ __all__ = ["evolve", "resume", "load_run", "ENGINES"]
 
 
 def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=None,
-           vfpga=None, pulse_ms=None, controller=None, step=None, out=None, replay=True,
-           on_generation=None, should_stop=None, **engine_options):
+           vfpga=None, pulse_ms=None, controller=None, step=None, calibration=None, out=None,
+           replay=True, on_generation=None, should_stop=None, **engine_options):
     """Evolve a controller for ``system`` ("ch9" or "ch8") from ``seed`` on ``engine`` (one of
     :data:`ENGINES`: model, rtl, verilator, fast, board) and record the run.
 
@@ -34,7 +34,8 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     ``target_ms`` lowers the target; ``controller`` ("reducing", the default, "fixed" or
     "ram-table") picks what ch9 evolves (docs/systems.md); ``vfpga``
     ("pipelined", the default, or "combinational") applies to ch9's reducing layer,
-    ``pulse_ms`` (1, the default, or 2) to ch8; ``step`` replaces the system's STEP (the
+    ``pulse_ms`` (1, the default, or 2) to ch8; ``step`` replaces the system's STEP;
+    ``calibration`` names the beam constants ("evolution" or "trace"; docs/beam.md) (the
     options are checked by :func:`evohw.params.systems.system_spec`, as on the command line);
     ``out`` names the run directory (default ``runs/evolve-<time>-s<seed>``).
     ``on_generation(entry)`` sees log entries as they come, ``should_stop()`` ends the run
@@ -48,7 +49,7 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     from evohw.params.systems import system_spec
 
     spec = system_spec(system, controller=controller, vfpga=vfpga, pulse_ms=pulse_ms,
-                       step=step, target_ms=target_ms)
+                       step=step, target_ms=target_ms, calibration=calibration)
     runner = make_engine(engine, **engine_options)
     record = create_run(spec, seed, runner, generations=generations, replay=replay, out=out)
     summary, _ = _evolve(record, spec, seed, runner, generations=generations, replay=replay,

@@ -53,6 +53,19 @@ class Design:
         params = self.default if params is None else params
         return dict(design=self.name, params=None if params is None else params.to_dict())
 
+    def calibrated(self, calibration=None):
+        """The design's default parameters with the beam constants of ``calibration`` (a name of
+        :data:`evohw.params.beam.CALIBRATIONS`; None: the default as it is). Designs without a
+        beam (the vFPGAs, the RAM table) are the same under every calibration: None."""
+        params = self.default
+        if calibration is None or params is None:
+            return params
+        if isinstance(params, BeamParams):
+            return params.calibrated(calibration)
+        if isinstance(params, SystemSpec):
+            return params.with_(beam=params.beam.calibrated(calibration))
+        return params.with_(calibration=calibration)           # BoardSpec
+
     def digest(self, params=None):
         """A short digest of :meth:`key` (it names build directories)."""
         text = json.dumps(self.key(params), sort_keys=True)

@@ -2,10 +2,10 @@
 
 Everything a beam simulation needs that is not state lives here, once: the fixed constants of the
 thesis' integer equations (docs/beam.md, Integer model), the sensor discretisation (Sensors), the
-motor's pulse periods (Pulse periods) and the values calibrated to the thesis' Tables 9-3 (free
-roll) and 9-4 (motor driven; Calibration). The calibrated numbers are produced by
-``python -m evohw.sim.beam.calibrate`` and committed below; ``tests/test_calibration.py`` checks that
-the script still reproduces them.
+motor's pulse periods (Pulse periods) and the named calibrations of the unpublished constants,
+fitted to the thesis' Tables 9-3 (free roll) and 9-4 (motor driven; Calibration). The calibrated
+numbers are produced by ``python -m evohw.sim.beam.calibrate`` and committed below;
+``tests/test_calibration.py`` checks that the script still reproduces each of them.
 """
 
 from dataclasses import asdict, dataclass, field, replace
@@ -13,10 +13,8 @@ from dataclasses import asdict, dataclass, field, replace
 from evohw.params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS
 
 __all__ = [
-    "EQ", "PULSE_STEP", "STEPS", "step_for_pulse", "BeamParams", "CALIBRATED_START_X",
-    "CALIBRATED_BALL_EDGES", "CALIBRATED_SPEED_EDGES", "CALIBRATED_BEAM_EDGES", "BEAM_EDGES",
-    "CALIBRATED_STOP_LEFT", "CALIBRATED_STOP_RIGHT",
-    "reachable_bounds",
+    "EQ", "PULSE_STEP", "STEPS", "step_for_pulse", "BeamParams", "Calibration", "CALIBRATIONS",
+    "DEFAULT_CALIBRATION", "get_calibration", "calibration_of", "reachable_bounds",
 ]
 
 
@@ -58,23 +56,99 @@ def step_for_pulse(pulse_ms, choices=tuple(PULSE_STEP)):
     return PULSE_STEP[pulse_ms]
 
 
-# --- Calibrated to thesis Tables 9-3 and 9-4 by `python -m evohw.sim.beam.calibrate` (do not edit by
-# hand; docs/beam.md, Calibration) ----------------------------------------------------------------
-CALIBRATED_START_X = -191_520
-CALIBRATED_BALL_EDGES = (
+@dataclass(frozen=True)
+class Calibration:
+    """One named set of the beam's unpublished constants (start x, sensor edges, end-stops),
+    fitted to the thesis' published tables by ``python -m evohw.sim.beam.calibrate --calibration
+    NAME`` (``make calibrate``; docs/beam.md, Calibration).
+
+    No one set reproduces both of the thesis' facts about its ch.9 plant (docs/thesis-
+    figures.md): fitted to Table 9-3 alone the evolution is as hard as the thesis reports, fitted
+    to Tables 9-3 and 9-4 together every Table 9-4 event is exact but the task gets much easier.
+    So both are kept, by name, and every command that chooses a system takes ``--calibration``.
+    """
+    name: str
+    fitted_to: str
+    why: str
+    start_x: int
+    ball_edges: tuple
+    speed_edges: tuple
+    beam_edges: tuple
+    stop_left: int
+    stop_right: int
+
+    #: The BeamParams fields a calibration sets.
+    FIELDS = ("start_x", "ball_edges", "speed_edges", "beam_edges", "stop_left", "stop_right")
+
+    def constants(self):
+        """``{field: value}`` of the BeamParams fields it sets."""
+        return {name: getattr(self, name) for name in self.FIELDS}
+
+    def to_dict(self):
+        """What a run record keeps of it: the name, what it is fitted to, the constants."""
+        return dict(name=self.name, fitted_to=self.fitted_to,
+                    **{k: list(v) if isinstance(v, tuple) else v
+                       for k, v in self.constants().items()})
+
+
+_BALL_EDGES = (
     -185_000, -165_000, -140_000, -118_000, -97_500, -72_000, -51_500, -31_000, -11_000,
     20_000, 40_000, 61_000, 81_000, 107_000, 127_000, 148_000, 173_000, 194_000,
 )
-CALIBRATED_SPEED_EDGES = (-6_200, 44_800)
-CALIBRATED_BEAM_EDGES = (
-    -719_000, -519_000, -319_000, -119_000, 81_000, 281_000, 481_000, 681_000, 881_000,
-)
-CALIBRATED_STOP_LEFT = -194_400
-CALIBRATED_STOP_RIGHT = 209_000
+
+# --- Fitted by `python -m evohw.sim.beam.calibrate` (do not edit by hand; `make calibrate`
+# prints these entries and `--check` compares them with a new fit) -------------------------------
+CALIBRATIONS = {c.name: c for c in (
+    Calibration(
+        "evolution", "Table 9-3",
+        "the thesis' evolution difficulty (its ~100,000 generations on ch.9); Table 9-4's speed "
+        "row misses by 83 ms",
+        start_x=-191_520,
+        ball_edges=_BALL_EDGES,
+        speed_edges=(-44_799, 44_800),
+        beam_edges=(-720_000, -520_000, -320_000, -120_000, 80_000, 280_000, 480_000, 680_000,
+                    880_000),
+        stop_left=-195_000,
+        stop_right=195_000,
+    ),
+    Calibration(
+        "trace", "Tables 9-3 and 9-4",
+        "every Table 9-4 event exact; evolution on ch.9 is about 15x easier than the thesis "
+        "reports",
+        start_x=-191_520,
+        ball_edges=_BALL_EDGES,
+        speed_edges=(-6_200, 44_800),
+        beam_edges=(-719_000, -519_000, -319_000, -119_000, 81_000, 281_000, 481_000, 681_000,
+                    881_000),
+        stop_left=-194_400,
+        stop_right=209_000,
+    ),
+)}
 # -------------------------------------------------------------------------------------------------
 
-#: Beam-bin edges: 200,000 apart, the top two at 881,000 and 681,000 (docs/beam.md, Sensors).
-BEAM_EDGES = CALIBRATED_BEAM_EDGES
+#: The calibration of every system unless another is named: evolution is what the system is for.
+DEFAULT_CALIBRATION = "trace"
+
+
+def get_calibration(name):
+    """The :class:`Calibration` called ``name``; ValueError naming the known ones."""
+    try:
+        return CALIBRATIONS[name]
+    except KeyError:
+        raise ValueError(f"unknown calibration {name!r}; expected one of "
+                         f"{', '.join(CALIBRATIONS)}") from None
+
+
+def calibration_of(params):
+    """The name of the calibration whose constants ``params`` has, or None (constants of its
+    own)."""
+    for name, cal in CALIBRATIONS.items():
+        if all(getattr(params, k) == v for k, v in cal.constants().items()):
+            return name
+    return None
+
+
+_DEFAULT = CALIBRATIONS[DEFAULT_CALIBRATION]
 
 
 def _check_edges(name, edges, count):
@@ -119,14 +193,14 @@ class BeamParams:
     step: int = 1250
     limit: int = 900_000
     max_fitness: int = 300_000
-    start_x: int = CALIBRATED_START_X
+    start_x: int = _DEFAULT.start_x
     start_v: int = 0
     start_b: int = 900_000
-    ball_edges: tuple = field(default=CALIBRATED_BALL_EDGES)
-    speed_edges: tuple = field(default=CALIBRATED_SPEED_EDGES)
-    beam_edges: tuple = field(default=BEAM_EDGES)
-    stop_left: int = CALIBRATED_STOP_LEFT
-    stop_right: int = CALIBRATED_STOP_RIGHT
+    ball_edges: tuple = field(default=_DEFAULT.ball_edges)
+    speed_edges: tuple = field(default=_DEFAULT.speed_edges)
+    beam_edges: tuple = field(default=_DEFAULT.beam_edges)
+    stop_left: int = _DEFAULT.stop_left
+    stop_right: int = _DEFAULT.stop_right
 
     def __post_init__(self):
         for name in ("step", "limit", "max_fitness", "start_x", "start_v", "start_b",
@@ -171,6 +245,15 @@ class BeamParams:
     def with_(self, **changes):
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
+
+    def calibrated(self, name):
+        """A copy with the constants of calibration ``name`` (:data:`CALIBRATIONS`)."""
+        return replace(self, **get_calibration(name).constants())
+
+    @property
+    def calibration(self):
+        """The name of the calibration these constants are, or None."""
+        return calibration_of(self)
 
     def to_dict(self):
         """Plain dict (JSON-ready) of every field."""

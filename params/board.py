@@ -7,8 +7,9 @@ a packet with another length, an unknown instruction or a wrong end byte is disc
 counted) by the receiver, which then looks for the next header.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS", "command",
@@ -151,10 +152,14 @@ class BoardSpec:
         Clocks of silence that abandon a packet begun (0: never).
     system : str
         The system it evolves: ``"ch9"`` (the combinational vFPGA, a step per clock).
+    calibration : str
+        The beam constants its simulation unit is built with
+        (:data:`evohw.params.beam.CALIBRATIONS`).
     """
     divisor: int = SIM_DIVISOR
     timeout: int = 64 * SIM_DIVISOR
     system: str = "ch9"
+    calibration: str = DEFAULT_CALIBRATION
 
     def __post_init__(self):
         if not isinstance(self.divisor, int) or self.divisor < 4:
@@ -163,19 +168,28 @@ class BoardSpec:
             raise ValueError(f"timeout must be a non-negative integer, not {self.timeout!r}")
         if self.system != "ch9":
             raise ValueError(f"the board evolves the ch9 system, not {self.system!r}")
+        if self.calibration not in CALIBRATIONS:
+            raise ValueError(f"unknown calibration {self.calibration!r}; expected one of "
+                             f"{', '.join(CALIBRATIONS)}")
 
     def system_spec(self):
         """The system's spec: ch.9 with the combinational vFPGA (a step per clock)."""
-        return get_system(self.system).with_(pipelined=False)
+        spec = get_system(self.system).with_(pipelined=False)
+        return spec.with_(beam=spec.beam.calibrated(self.calibration))
+
+    def with_(self, **changes):
+        return replace(self, **changes)
 
     def to_dict(self):
-        return dict(divisor=self.divisor, timeout=self.timeout, system=self.system)
+        return dict(divisor=self.divisor, timeout=self.timeout, system=self.system,
+                    calibration=self.calibration)
 
     @classmethod
     def from_dict(cls, d):
         return cls(**d)
 
 
-def real_board(baud=BAUD, clock_hz=CLOCK_HZ):
+def real_board(baud=BAUD, clock_hz=CLOCK_HZ, calibration=DEFAULT_CALIBRATION):
     """The spec of a real board: the divisor of the baud rate, a packet timeout of 10 ms."""
-    return BoardSpec(divisor=board_divisor(baud, clock_hz), timeout=clock_hz // 100)
+    return BoardSpec(divisor=board_divisor(baud, clock_hz), timeout=clock_hz // 100,
+                     calibration=calibration)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from evohw.params.beam import STEPS, BeamParams, step_for_pulse
+from evohw.params.beam import CALIBRATIONS, STEPS, BeamParams, step_for_pulse
 from evohw.params.controllers import CONTROLLERS, get_controller
 
 __all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "VFPGA_VARIANTS",
@@ -177,7 +177,7 @@ class SpecOptionError(ValueError):
 
 
 #: The options of :func:`system_spec`, in the order the messages and the help list them.
-SPEC_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms")
+SPEC_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms", "calibration")
 #: The variants of the ch.9 reducing-layer vFPGA.
 VFPGA_VARIANTS = ("pipelined", "combinational")
 
@@ -189,7 +189,7 @@ def _positive_int(option, value):
 
 
 def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, step=None,
-                target_ms=None):
+                target_ms=None, calibration=None):
     """The spec of a thesis system from every option a user can give, each checked: the one way
     in for ``evohw evolve``, ``evohw board``, the sweep runners, ``evohw swga`` and
     :func:`evohw.evolve`.
@@ -201,7 +201,8 @@ def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, ste
     controllers are combinational. ``pulse_ms`` (ch.8): the motor pulse period, 1 (default) or
     2 ms, which sets STEP. ``step``: the beam movement per ms at full motor speed (one of
     :data:`params.beam.STEPS`), instead of the system's. ``target_ms``: a lower target (and
-    fitness cap), 1 .. the system's.
+    fitness cap), 1 .. the system's. ``calibration``: the named beam constants
+    (:data:`evohw.params.beam.CALIBRATIONS`; default :data:`~evohw.params.beam.DEFAULT_CALIBRATION`).
 
     Raises :class:`SpecOptionError` (a ValueError) naming the option that is wrong or does not
     apply."""
@@ -236,6 +237,11 @@ def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, ste
                                               f"{', '.join(map(str, CH8_PULSE_MS))} ms, got "
                                               f"{pulse_ms!r}")
         spec = ch8_system(pulse_ms)
+    if calibration is not None:
+        if calibration not in CALIBRATIONS:
+            raise SpecOptionError("calibration", f"unknown calibration {calibration!r}; "
+                                                 f"expected one of {', '.join(CALIBRATIONS)}")
+        spec = spec.with_(beam=spec.beam.calibrated(calibration))
     if step is not None:
         if given["pulse_ms"] is not None:
             raise SpecOptionError("step", "give step or pulse_ms, not both (pulse_ms sets the "

@@ -1,9 +1,9 @@
-"""Calibration: the committed constants are what the fit produces, and they fit thesis Tables 9-3
-and 9-4."""
+"""Calibration: each named calibration's committed constants are what its fit produces, and it
+reproduces the table it is fitted to (``evolution``: Table 9-3; ``trace``: Tables 9-3 and 9-4)."""
 
 import pytest
 
-from evohw.params.beam import BeamParams
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, BeamParams, get_calibration
 from evohw.params.thesis import TABLE_9_3, TABLE_9_4
 from evohw.sim.beam.calibrate import (
     calibrate,
@@ -15,19 +15,35 @@ from evohw.sim.beam.calibrate import (
 )
 from evohw.sim.beam.model import BeamModel
 
+TRACE = BeamParams().calibrated("trace")
+EVOLUTION = BeamParams().calibrated("evolution")
 
-def test_the_fit_reproduces_the_committed_constants():
-    assert calibrate().params() == BeamParams()
+
+@pytest.mark.parametrize("name", CALIBRATIONS)
+def test_the_fit_reproduces_the_committed_constants(name):
+    fit = calibrate(name)
+    assert fit == get_calibration(name)
+    assert BeamParams().calibrated(name).calibration == name
+
+
+def test_the_default_calibration_is_a_named_one_and_an_unknown_name_is_refused():
+    assert BeamParams().calibration == DEFAULT_CALIBRATION
+    with pytest.raises(ValueError, match="unknown calibration 'nope'; expected one of "
+                                         "evolution, trace"):
+        BeamParams().calibrated("nope")
+    assert TRACE.with_(stop_right=200_000).calibration is None
 
 
 def test_calibrate_check_accepts_the_committed_constants(capsys):
     assert main(["--check"]) == 0
     out = capsys.readouterr().out
-    assert "Table 9-3" in out and "Table 9-4" in out
+    assert out.count("Table 9-3: free roll") == 2 and out.count("Table 9-4: from reset") == 2
+    assert "'evolution', fitted to Table 9-3" in out and "'trace', fitted to Tables 9-3" in out
 
 
-def test_every_table_9_3_row_is_within_6_ms_and_the_free_edges_are_exact():
-    rows = residual_table()
+@pytest.mark.parametrize("params", [EVOLUTION, TRACE], ids=["evolution", "trace"])
+def test_every_table_9_3_row_is_within_6_ms_and_the_free_edges_are_exact(params):
+    rows = residual_table(params)
     assert len(rows) == len(TABLE_9_3)
     assert all(got is not None for *_, got, _ in rows)
     assert max(abs(res) for *_, res in rows) <= 6
@@ -35,39 +51,48 @@ def test_every_table_9_3_row_is_within_6_ms_and_the_free_edges_are_exact():
     assert [ball for ball, _, _, _, _, res in rows if res] == [1, 2, 3]
 
 
+def test_the_evolution_calibration_misses_table_9_4s_speed_row():
+    # Fitted to Table 9-3 alone: symmetric speed edges, and the speed leaves the slow bin at
+    # 240 ms, not at the thesis' 157 (docs/thesis-figures.md).
+    lo, hi = EVOLUTION.speed_edges
+    assert lo == 1 - hi
+    events = trace_events(EVOLUTION, motor=0)
+    assert (0, 0, 8, 157) not in events and [e for e in events if e[1] == 0][0][3] == 240
+
+
 def test_motor_held_at_0_shows_exactly_the_table_9_4_events():
     # Beam 9->8 at 16 ms, speed leaves the slow bin at 157 ms, beam 8->7 at 176 ms, the left
     # end-stop at 264 ms, the ball in bin 0 throughout; nothing else changes.
-    assert trace_events(motor=0) == [
+    assert trace_events(TRACE, motor=0) == [
         (0, 1, 9, 0), (0, 1, 8, 16), (0, 0, 8, 157), (0, 0, 7, 176), (None, None, None, 264)]
-    assert trace_events(motor=0) == [tuple(e[1:]) for e in TABLE_9_4 if e[0] == 0]
+    assert trace_events(TRACE, motor=0) == [tuple(e[1:]) for e in TABLE_9_4 if e[0] == 0]
 
 
 def test_the_free_roll_hits_the_right_end_stop_11_ms_after_bin_18():
-    events = trace_events(motor=1)
+    events = trace_events(TRACE, motor=1)
     assert events[-2:] == [(18, 2, 9, 1085), (None, None, None, 1096)]
-    model = BeamModel()
+    model = BeamModel(TRACE)
     while not model.done:
         model.step(1)
-    assert model.fitness == 1096 and model.state.x > BeamParams().stop_right
+    assert model.fitness == 1096 and model.state.x > TRACE.stop_right
 
 
 def test_the_table_9_4_comparison_has_no_difference():
-    rows = table_9_4_rows()
+    rows = table_9_4_rows(TRACE)
     assert len(rows) == len(TABLE_9_4)
     assert [diff for *_, diff in rows] == [0] * len(TABLE_9_4)
 
 
 def test_the_beam_edges_depend_only_on_b():
     # Driving left, b = 900,000 - 1250 t: the beam bin turns 9->8 after 16 steps, 8->7 after 176.
-    p = BeamParams()
+    p = TRACE
     assert p.beam_edges[-1] - p.beam_edges[-2] == 200_000
     for t, bins in ((15, 9), (16, 8), (175, 8), (176, 7)):
         assert sum(900_000 - 1250 * t >= e for e in p.beam_edges) == bins, t
 
 
 def test_the_speed_edges_are_independent_and_slow_contains_rest():
-    lo, hi = BeamParams().speed_edges
+    lo, hi = TRACE.speed_edges
     assert lo < 0 < hi and lo != 1 - hi
 
 

@@ -4,6 +4,8 @@ utilisation and timing; it fails when the clock misses 25 MHz."""
 import json
 
 from evohw.hdl.board.ulx3s import DEVICES
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
+from evohw.params.board import real_board
 from evohw.sim.toolchain.bitstream import build_bitstream
 
 __all__ = ["add_arguments", "run"]
@@ -17,11 +19,14 @@ _SHOWN = (("TRELLIS_COMB", "logic cells (LUT4 + carry)"), ("TRELLIS_FF", "flip-f
 def add_arguments(parser):
     parser.add_argument("--device", choices=tuple(DEVICES), default="85F",
                         help="the ULX3S's ECP5 size")
+    parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
+                        default=DEFAULT_CALIBRATION,
+                        help="the beam constants the board's simulation unit is built with")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args):
-    result = build_bitstream(args.device)
+    result = build_bitstream(args.device, spec=real_board(calibration=args.calibration))
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0

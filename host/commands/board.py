@@ -35,6 +35,10 @@ def add_arguments(parser):
     parser.add_argument("--seed", type=seed, required=True,
                         help=f"seed of the GA's LFSR, 0..{MAX_SEED}")
     # The board's system is its bitstream's; only the target can be lowered.
+    add_system_options(parser, ("calibration",),
+                       help=dict(calibration="the beam constants the bitstream was built with "
+                                             "(--sim: the simulated board is built with them) "
+                                             "(default: the default calibration)"))
     add_system_options(parser, ("target_ms",),
                        help=dict(target_ms="stop when the best fitness reaches T ms (default: "
                                            "the board's cap, 300,000)"))
@@ -58,6 +62,8 @@ def run(args):
     if args.report_every < 0:
         raise ValueError(f"--report-every must be >= 0, got {args.report_every}")
     engine = make_engine("board", port=args.port, sim=args.sim, baud=args.baud,
+                         **({} if args.calibration is None else
+                            dict(calibration=args.calibration)),
                          report_every=args.report_every,
                          report_improvements=not args.no_report_improvements,
                          graphics_period=args.graphics_period)

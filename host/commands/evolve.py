@@ -78,7 +78,8 @@ def _window(text):
 
 
 #: Options that describe a new run: with --resume the run's own are used, so none may be given.
-_NEW_RUN_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms", "engine",
+_NEW_RUN_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms",
+                    "calibration", "engine",
                     "seed", "generations", "simulator", "out", "no_replay", "checkpoint_every",
                     "waves", "waves_window", "waves_max_clocks")
 

@@ -4,7 +4,13 @@ import json
 
 from rich.console import Console
 
-from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
+from evohw.host.commands.options import (
+    add_json,
+    add_run_dir,
+    add_system_options,
+    check_seeds,
+    seed,
+)
 from evohw.host.studies.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
 from evohw.host.records.interrupts import INTERRUPTED_EXIT
 
@@ -21,6 +27,7 @@ def add_arguments(parser):
     parser.add_argument("--seed-base", type=seed, default=1, help="first seed")
     parser.add_argument("--max-generations", type=int, default=5_000_000,
                         help="a run that has not reached the target by then counts as failed")
+    add_system_options(parser, ("calibration",))
     parser.add_argument("--replay", action="store_true",
                         help="also write each run's replay (slow: 300,000 rows per run)")
     add_json(parser, "the summary")
@@ -36,6 +43,7 @@ def run(args):
         out, summary = run_experiment(args.name, runs=args.runs, jobs=args.jobs, out=args.out,
                                       seed_base=args.seed_base,
                                       max_generations=args.max_generations, replay=args.replay,
+                                      calibration=args.calibration,
                                       console=console)
     except ExperimentInterrupted as exc:
         console.print(str(exc))

@@ -4,7 +4,7 @@ import json
 from pathlib import Path
 
 from evohw.host.studies.freeroll import compare_rows, model_trace, plot_against_continuous, rtl_free_roll
-from evohw.params.beam import BeamParams
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, BeamParams
 from evohw.params.thesis import TABLE_9_3
 from evohw.sim.beam.model import freeroll_rows
 from evohw.sim.toolchain.simulators import SIMULATORS
@@ -19,6 +19,9 @@ def add_arguments(parser):
                         help="clear model, or the generated Verilog under cocotb (default: model)")
     parser.add_argument("--simulator", choices=SIMULATORS, default="verilator",
                         help="simulator for --engine rtl (default: verilator)")
+    parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
+                        default=DEFAULT_CALIBRATION,
+                        help="the named beam constants (docs/beam.md, Calibration)")
     parser.add_argument("--plot", metavar="PNG", type=Path,
                         help="also write a plot of the integer free roll against the "
                              "continuous model (with and without the small-angle approximation)")
@@ -37,7 +40,7 @@ def _print_table(rows, notes):
 
 
 def run(args):
-    params = BeamParams()
+    params = BeamParams().calibrated(args.calibration)
     notes = []
     if args.engine == "rtl":
         result = rtl_free_roll(params, args.simulator)

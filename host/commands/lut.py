@@ -14,13 +14,15 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.swga.lut_runs import default_set_dir, make_task, run_set
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.sim.lut.beam import START_DEGREES
 from evohw.sim.lut.pendulum import ANGLE_CHOICES
 from evohw.sim.lut.tables import PULSE_MS, SPEED_CHOICES
 
 __all__ = ["add_arguments", "run"]
 
-_DEFAULTS = dict(speeds=2, pulse_ms=4, start="lut", spread=max(START_DEGREES), angles=18)
+_DEFAULTS = dict(speeds=2, pulse_ms=4, start="lut", spread=max(START_DEGREES), angles=18,
+                 calibration=DEFAULT_CALIBRATION)
 
 
 def add_arguments(parser):
@@ -40,6 +42,9 @@ def add_arguments(parser):
     parser.add_argument("--spread", type=float, metavar="DEG",
                         help=f"beam: the 7 start positions spread evenly over +-DEG degrees "
                              f"of ball angle from the top (default: {_DEFAULTS['spread']:g})")
+    parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
+                        help=f"beam: the named beam constants (docs/beam.md, Calibration) "
+                             f"(default: {_DEFAULTS['calibration']})")
     parser.add_argument("--angles", type=int, choices=ANGLE_CHOICES,
                         help=f"pendulum: start angles +-3 ... +-ANGLES degrees "
                              f"(12 or 8 starts) (default: {_DEFAULTS['angles']})")
@@ -63,7 +68,8 @@ def add_arguments(parser):
 def _options(args):
     """The plant's options with defaults filled in; options of the other plant are refused."""
     given = {k: getattr(args, k) for k in _DEFAULTS if getattr(args, k) is not None}
-    other = {"beam": ("angles",), "pendulum": ("speeds", "pulse_ms", "start", "spread")}
+    other = {"beam": ("angles",),
+             "pendulum": ("speeds", "pulse_ms", "start", "spread", "calibration")}
     wrong = [k for k in other[args.plant] if k in given]
     if wrong:
         flags = ", ".join("--" + k.replace("_", "-") for k in wrong)
@@ -76,7 +82,8 @@ def _options(args):
         raise ValueError(f"--spread must be more than 0 and less than 90 degrees, got "
                          f"{args.spread:g}")
     check_seeds("--seed", args.seed, args.runs)
-    keys = ("speeds", "pulse_ms", "start", "spread") if args.plant == "beam" else ("angles",)
+    keys = ("speeds", "pulse_ms", "start", "spread", "calibration") if args.plant == "beam" \
+        else ("angles",)
     options = {k: given.get(k, _DEFAULTS[k]) for k in keys}
     if options.get("start") == "hardware":
         del options["spread"]

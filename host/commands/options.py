@@ -3,7 +3,7 @@
 import argparse
 from pathlib import Path
 
-from evohw.params.beam import STEPS
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, STEPS
 from evohw.params.ga import PERIOD
 from evohw.params.systems import (
     CH8_PULSE_MS,
@@ -104,6 +104,11 @@ _SYSTEM_HELP = {
     "step": dict(type=int, choices=STEPS,
                  help="beam movement per ms at full motor speed, instead of the system's "
                       "(ch9: 1250; ch8: set by --pulse-ms)"),
+    "calibration": dict(choices=tuple(CALIBRATIONS),
+                        help=f"the named beam constants: "
+                             + "; ".join(f"{c.name}: fitted to {c.fitted_to}, {c.why}"
+                                         for c in CALIBRATIONS.values())
+                             + f" (default: {DEFAULT_CALIBRATION})"),
     "target_ms": dict(type=positive, metavar="T",
                       help="fitness cap and target in ms (default: the system's, 300,000 for "
                            "ch9, 500,000 for ch8)"),

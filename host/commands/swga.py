@@ -33,7 +33,7 @@ def _population(text):
 
 
 def add_arguments(parser):
-    add_system_options(parser, ("controller", "step", "target_ms"),
+    add_system_options(parser, ("controller", "step", "target_ms", "calibration"),
                        help=dict(controller="the chromosome: reducing-layer vFPGA (383 bits), "
                                             "fixed-layer vFPGA (704) or RAM table (570) "
                                             "(default: reducing)"))
@@ -68,7 +68,7 @@ def run(args):
                                  best=int(round(entry["best_s"] * 1000))))
 
         result = run_software_ga(args.seed, controller=args.controller, step=args.step,
-                                 target_ms=args.target_ms, population=args.population,
+                                 target_ms=args.target_ms, calibration=args.calibration, population=args.population,
                                  gene_rate=args.gene_rate, generations=args.generations,
                                  out=out, on_generation=on_generation, should_stop=stop.is_set)
     if result["interrupted"]:

@@ -4,6 +4,7 @@ and optionally nextpnr-ecp5 place-and-route with Fmax."""
 import json
 import sys
 
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.hdl.designs import DESIGNS
 from evohw.sim.toolchain.synth import CELL_GROUPS, THESIS_FIGURES, place_and_route, synthesize
 
@@ -16,6 +17,9 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true",
                         help="print a JSON list of results instead of the table")
     parser.add_argument("--list", action="store_true", help="list the designs and exit")
+    parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
+                        help=f"the beam constants the gateware is built with (default: "
+                             f"{DEFAULT_CALIBRATION})")
     parser.add_argument("--pnr", action="store_true",
                         help="also place and route (nextpnr-ecp5, LFE5U-25F) for Fmax")
     parser.add_argument("--seeds", type=int, default=3, metavar="N",
@@ -35,7 +39,7 @@ def run(args):
     for name in names:
         if not args.json:
             print(f"# synth_ecp5 {name} ...", file=sys.stderr, flush=True)
-        result = synthesize(name)
+        result = synthesize(name, calibration=args.calibration)
         if args.pnr:
             if not args.json:
                 print(f"# nextpnr-ecp5 {name}, {args.seeds} seeds ...", file=sys.stderr,

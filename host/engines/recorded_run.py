@@ -18,7 +18,8 @@ def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
     :class:`evohw.host.engines.registry.Engine`), its configuration written."""
     config = dict(system=spec.name, engine=engine.name,
                   **{k: getattr(engine, k) for k in engine.options},
-                  generations=generations, replay=replay, spec=spec.to_dict())
+                  generations=generations, replay=replay, spec=spec.to_dict(),
+                  calibration=spec.beam.calibration)
     return RunRecord.create("evolve", config, seed=seed, out=out)
 
 
@@ -63,11 +64,25 @@ def resume_or_create(out, spec, seed, engine, *, generations=None, replay=True):
         if record.config.get("seed") != seed:
             raise ValueError(f"{out}: holds a run of seed {record.config.get('seed')}, not "
                              f"{seed}")
+        recorded = SystemSpec.from_dict(record.config["config"]["spec"])
+        if recorded != spec:
+            raise ValueError(f"{out}: holds a run of another system ("
+                             + _spec_difference(recorded, spec) + "); choose another directory")
         if record.checkpoint_path.exists():
             return None, (*open_run(out), True)
         shutil.rmtree(out)                     # stopped before its first checkpoint
     record = create_run(spec, seed, engine, generations=generations, replay=replay, out=out)
     return None, (record, spec, seed, engine, generations, replay, False)
+
+
+def _spec_difference(before, now):
+    """What differs between two specs, the calibration named when that is it."""
+    if before.beam.calibration != now.beam.calibration:
+        return (f"calibration {before.beam.calibration or 'of its own'} there, "
+                f"{now.beam.calibration or 'of its own'} now")
+    a, b = before.to_dict(), now.to_dict()
+    keys = [k for k in a if a[k] != b[k]]
+    return ", ".join(f"{k} {a[k]!r} there, {b[k]!r} now" for k in keys)
 
 
 def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,

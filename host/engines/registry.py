@@ -26,6 +26,7 @@ from evohw.host.board.program import run_on_board
 from evohw.host.records.columns import columns_to_entries, read_columns
 from evohw.host.engines.program_run import run_evolution, run_fast
 from evohw.host.records.record import LOG, STOP_FILE, read_replay
+from evohw.params.beam import DEFAULT_CALIBRATION
 from evohw.params.board import BAUD, CLOCK_HZ, BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.cocotb_runner import run_bench
@@ -238,10 +239,11 @@ class BoardEngine(Engine):
     description = "a board running the control unit in gateware (--port URL, or the simulated " \
                   "one)"
     options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
-               "live_beam")
+               "live_beam", "calibration")
 
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=1,
-                 report_improvements=True, graphics_period=1, live_beam=False):
+                 report_improvements=True, graphics_period=1, live_beam=False,
+                 calibration=DEFAULT_CALIBRATION):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
                              "(--sim), not both")
@@ -249,16 +251,23 @@ class BoardEngine(Engine):
         self.report_every, self.report_improvements = report_every, report_improvements
         self.graphics_period = graphics_period
         self.live_beam = live_beam           # the replay's states also to live_beam.jsonl
-        self.board = BoardSpec()
+        self.calibration = calibration       # the bitstream's (a real board: as it was built)
+        self.board = BoardSpec(calibration=calibration)
         self.bridge_log = None
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
+        calibration = spec.beam.calibration
+        if self.sim and calibration is not None and calibration != self.board.calibration:
+            self.board = self.board.with_(calibration=calibration)    # a bridge built for it
         board_spec = self.board.system_spec()
         if spec.with_(beam=spec.beam.with_(max_fitness=board_spec.beam.max_fitness)) \
                 != board_spec:
             raise ValueError(f"the board evolves {board_spec.name} with the combinational vFPGA "
-                             f"(--vfpga combinational), not this {spec.name}")
+                             f"(--vfpga combinational) and the {self.board.calibration} "
+                             f"calibration, not this {spec.name}"
+                             + (f" ({calibration or 'own'} calibration)"
+                                if calibration != self.board.calibration else ""))
         on_beam = None
         if self.live_beam:
             def on_beam(row):

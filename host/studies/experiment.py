@@ -22,6 +22,7 @@ from evohw.host.plots.evolution import plot_evolution, plot_fitness_vs_time
 from evohw.host.records.interrupts import stop_requests
 from evohw.host.records.record import RunRecord
 from evohw.host.studies.stats import quartiles
+from evohw.params.beam import DEFAULT_CALIBRATION
 
 __all__ = ["EXPERIMENTS", "ExperimentInterrupted", "experiment_sweep", "run_experiment"]
 
@@ -40,7 +41,8 @@ EXPERIMENTS = {
 }
 
 
-def experiment_sweep(name, *, runs, seed_base=1, max_generations=5_000_000, replay=False):
+def experiment_sweep(name, *, runs, seed_base=1, max_generations=5_000_000, replay=False,
+                     calibration=None):
     """The sweep an experiment is: its variants (each run's control quality measured, its
     plots left to the experiment's own) over seeds ``seed_base`` .. ``seed_base + runs - 1``."""
     from evohw.host.sweeps.sweep import make_sweep
@@ -49,7 +51,8 @@ def experiment_sweep(name, *, runs, seed_base=1, max_generations=5_000_000, repl
         raise ValueError(f"unknown experiment {name!r}; expected one of "
                          f"{', '.join(EXPERIMENTS)}")
     _, variants = EXPERIMENTS[name]
-    common = dict(generations=max_generations, replay=replay, control_quality=True, plots=False)
+    common = dict(generations=max_generations, replay=replay, control_quality=True, plots=False,
+                  **({} if calibration is None else dict(calibration=calibration)))
     return make_sweep({label: {**options, **common} for label, options in variants.items()},
                       list(range(seed_base, seed_base + runs)))
 
@@ -87,17 +90,19 @@ def _markdown(name, description, variants):
 
 
 def run_experiment(name, *, runs, jobs=1, out=None, seed_base=1, max_generations=5_000_000,
-                   replay=False, console=None, backend="local", address=None):
+                   replay=False, console=None, backend="local", address=None, calibration=None):
     """Run an experiment (on the sweep's ``backend``: local processes or dask); returns
     ``(directory, summary dict)``."""
     from evohw.host.sweeps.sweep import SweepInterrupted, read_results, run_sweep
 
     sweep = experiment_sweep(name, runs=runs, seed_base=seed_base,
-                             max_generations=max_generations, replay=replay)
+                             max_generations=max_generations, replay=replay,
+                             calibration=calibration)
     description, _ = EXPERIMENTS[name]
     out = Path(out) if out else Path("runs") / f"experiment-{name}-{time.strftime('%Y%m%dT%H%M%S')}"
     settings = dict(experiment=name, runs=runs, seed_base=seed_base,
-                    max_generations=max_generations, replay=replay)
+                    max_generations=max_generations, replay=replay,
+                    calibration=calibration or DEFAULT_CALIBRATION)
     _check_settings(out, settings)
     console = console or Console()
     t0 = time.perf_counter()

@@ -60,6 +60,8 @@ EVOLVE_OPTIONS = {
     "pulse_ms": "ch8: motor pulse period, 1 (default) or 2",
     "step": f"beam movement per ms at full motor speed, one of {', '.join(map(str, STEPS))}",
     "target_ms": "fitness cap and target in ms (at most the system's)",
+    "calibration": "the named beam constants (evohw.params.beam.CALIBRATIONS; default: the "
+                   "default calibration)",
     "generations": "stop after this many generations after generation 0 (counts as failed)",
     "replay": "also replay and record the final controller (default false: slow)",
     "checkpoint_every": "checkpoint every N generations (default 100,000)",

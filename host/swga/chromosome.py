@@ -36,16 +36,18 @@ def software_ga(length, *, population=POPULATION, gene_rate=None, generations=20
                     mutation="flip")
 
 
-def run_software_ga(seed, *, controller="reducing", step=None, target_ms=None,
+def run_software_ga(seed, *, controller="reducing", step=None, target_ms=None, calibration=None,
                     population=POPULATION, gene_rate=None, generations=2000, out=None,
                     on_generation=None, should_stop=None):
     """One software-GA run on the ch.9 task with ``controller`` ("reducing", "fixed",
-    "ram-table"), the beam's ``step`` per ms (default the system's 1250) and ``target_ms``,
+    "ram-table"), the beam's ``step`` per ms (default the system's 1250), ``target_ms`` and
+    ``calibration`` (the named beam constants),
     recorded in ``out`` (a run directory; an interrupted one resumes) when given.
 
     Returns the summary: ``generations`` (bred), ``evaluations``, ``success``,
     ``best_fitness_ms``, ``wall_s``, and ``dir``."""
-    spec = system_spec("ch9", controller=controller, step=step, target_ms=target_ms)
+    spec = system_spec("ch9", controller=controller, step=step, target_ms=target_ms,
+                       calibration=calibration)
     task = ChromosomeTask(spec)
     ga = software_ga(task.shape[0], population=population, gene_rate=gene_rate,
                      generations=generations)
@@ -66,7 +68,8 @@ def run_software_ga(seed, *, controller="reducing", step=None, target_ms=None,
 
 
 #: The options of a sweep's "software-ga" runner (:mod:`evohw.host.sweeps.runners`).
-SWEEP_OPTIONS = ("controller", "step", "target_ms", "population", "gene_rate", "generations")
+SWEEP_OPTIONS = ("controller", "step", "target_ms", "calibration", "population", "gene_rate",
+                 "generations")
 
 
 def check_sweep_options(options):
@@ -77,8 +80,8 @@ def check_sweep_options(options):
         raise ValueError(f"unknown key {unknown[0]!r} (the software-ga runner takes: "
                          f"{', '.join(SWEEP_OPTIONS)})")
     try:
-        spec = system_spec("ch9", **{k: options[k] for k in ("controller", "step", "target_ms")
-                                     if k in options})
+        spec = system_spec("ch9", **{k: options[k] for k in ("controller", "step", "target_ms",
+                                                             "calibration") if k in options})
         software_ga(ChromosomeTask(spec).shape[0],
                     population=options.get("population", POPULATION),
                     gene_rate=options.get("gene_rate"),

@@ -20,17 +20,21 @@ import numpy as np
 from evohw.host.swga.ga import BEAM_GA, PENDULUM_GA, evolve
 from evohw.host.plots import lut as lut_plots
 from evohw.host.records.record import DEFAULT_RUNS_DIR, RunRecord, read_checkpoint, write_checkpoint
+from evohw.params.beam import BeamParams
 from evohw.sim.lut.beam import BeamTask
 from evohw.sim.lut.pendulum import PendulumTask
 
 __all__ = ["make_task", "run_one", "run_set", "default_set_dir"]
 
 
-def make_task(plant, speeds=2, pulse_ms=4, start="lut", spread=12.0, angles=18):
-    """The task and GA settings of an experiment. Returns ``(task, GAConfig)``."""
+def make_task(plant, speeds=2, pulse_ms=4, start="lut", spread=12.0, angles=18,
+              calibration=None):
+    """The task and GA settings of an experiment. Returns ``(task, GAConfig)``. ``calibration``
+    names the beam constants (default: the default calibration)."""
     if plant == "beam":
         starts = tuple(spread * k / 3 for k in range(-3, 4))
-        return BeamTask(speeds, pulse_ms, starts_deg=starts, start=start), BEAM_GA
+        params = BeamParams() if calibration is None else BeamParams().calibrated(calibration)
+        return BeamTask(speeds, pulse_ms, params, starts_deg=starts, start=start), BEAM_GA
     if plant == "pendulum":
         return PendulumTask(angles), PENDULUM_GA
     raise ValueError(f"plant must be 'pendulum' or 'beam', got {plant!r}")

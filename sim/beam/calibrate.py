@@ -1,8 +1,10 @@
-"""Fit the unpublished beam constants to the thesis' Tables 9-3 and 9-4 together.
+"""Fit the unpublished beam constants to the thesis' tables: each named calibration of
+:data:`evohw.params.beam.CALIBRATIONS` from the tables it is fitted to.
 
-Run ``python -m evohw.sim.beam.calibrate`` (``make calibrate``) to print the fitted constants (in the
-form committed in :mod:`evohw.params.beam`) and both tables, thesis ms against evohw ms. Table 9-3 is
-the free roll from reset (motor held at 1, the beam still at +limit); Table 9-4 is the trace
+Run ``python -m evohw.sim.beam.calibrate`` (``make calibrate``) to print each fit (in the form
+committed in :mod:`evohw.params.beam`) and both tables, thesis ms against evohw ms;
+``--calibration NAME`` for one of them, ``--check`` to fail unless the committed constants equal
+the fit. Table 9-3 is the free roll from reset (motor held at 1, the beam still at +limit); Table 9-4 is the trace
 with the motor driven (:data:`evohw.params.thesis.TABLE_9_4`): held at 0 (the beam falls ``step``
 per ms) the beam bin turns 9->8 at 16 ms and 8->7 at 176 ms, the ball's speed leaves the slow
 bin at 157 ms and the ball hits the left end-stop at 264 ms; held at 1 it hits the right
@@ -28,6 +30,12 @@ end-stop at 1096 ms. The fit is deterministic:
 The fit then checks that the motor-0 trace shows exactly Table 9-4's events (the ball in bin 0
 throughout) and that the free roll ends at 1096 ms, after Table 9-3's last row.
 
+That is the ``trace`` calibration. The ``evolution`` calibration is fitted to Table 9-3 alone
+(the project's calibration until 2026-12-15): steps 1 and 2 as above, then the speed edges
+symmetric about 0 (the lower one ``1 - upper``), the beam edges at their nominal 200,000
+spacing with the top one at 880,000, and both end-stops at the roundest ``±s`` that the ball
+driven left from reset (motor 0) crosses between 250 and 300 ms.
+
 "Roundest" is the number divisible by the largest step of the 1-2-5 series (1, 2, 5, 10, 20, 50,
 ...); ties go to the number nearest the middle of the interval.
 """
@@ -37,12 +45,14 @@ import sys
 
 import numpy as np
 
-from evohw.params.beam import BeamParams
+from dataclasses import replace
+
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, BeamParams, get_calibration
 from evohw.params.thesis import TABLE_9_3, TABLE_9_4
 from evohw.sim.beam.fast import BeamBatch
 from evohw.sim.beam.model import BeamModel, freeroll_rows
 
-__all__ = ["Calibration", "calibrate", "residual_table", "trace_events", "table_9_4_rows",
+__all__ = ["calibrate", "source", "residual_table", "trace_events", "table_9_4_rows",
            "roundest_in"]
 
 _FIXED_EDGES = (-185_000, -165_000, -140_000)
@@ -97,35 +107,17 @@ def _first_at_or_above(trace, edge):
     return np.where(hit.any(axis=1), hit.argmax(axis=1), -1)
 
 
-class Calibration:
-    """Result of :func:`calibrate`: the fitted constants and the rows they reproduce."""
+def source(cal):
+    """A calibration's entry as it is committed in params/beam.py."""
+    def num(n):
+        return f"{n:_}"
 
-    def __init__(self, start_x, ball_edges, speed_edges, beam_edges, stop_left, stop_right):
-        self.start_x = start_x
-        self.ball_edges = tuple(ball_edges)
-        self.speed_edges = tuple(speed_edges)
-        self.beam_edges = tuple(beam_edges)
-        self.stop_left = stop_left
-        self.stop_right = stop_right
-
-    def params(self, **overrides):
-        return BeamParams(start_x=self.start_x, ball_edges=self.ball_edges,
-                          speed_edges=self.speed_edges, beam_edges=self.beam_edges,
-                          stop_left=self.stop_left, stop_right=self.stop_right, **overrides)
-
-    def as_source(self):
-        """The constants as they are committed in params/beam.py."""
-        def num(n):
-            return f"{n:_}"
-
-        def tup(values):
-            return "(" + ", ".join(num(e) for e in values) + ")"
-        return (f"CALIBRATED_START_X = {num(self.start_x)}\n"
-                f"CALIBRATED_BALL_EDGES = {tup(self.ball_edges)}\n"
-                f"CALIBRATED_SPEED_EDGES = {tup(self.speed_edges)}\n"
-                f"CALIBRATED_BEAM_EDGES = {tup(self.beam_edges)}\n"
-                f"CALIBRATED_STOP_LEFT = {num(self.stop_left)}\n"
-                f"CALIBRATED_STOP_RIGHT = {num(self.stop_right)}\n")
+    def tup(values):
+        return "(" + ", ".join(num(e) for e in values) + ")"
+    return (f"    Calibration(\n        {cal.name!r}, {cal.fitted_to!r},\n        {cal.why!r},\n"
+            + "".join(f"        {k}={tup(v) if isinstance(v, tuple) else num(v)},\n"
+                      for k, v in cal.constants().items())
+            + "    ),\n")
 
 
 def _table_9_4(motor):
@@ -138,8 +130,10 @@ def _event_ms(motor, bins):
     return next(ms for ball, speed, beam, ms in _table_9_4(motor) if (ball, speed, beam) == bins)
 
 
-def calibrate():
-    """Run the fit described in the module docstring; returns a :class:`Calibration`."""
+def calibrate(name=DEFAULT_CALIBRATION):
+    """Run the fit of calibration ``name`` described in the module docstring; returns a
+    :class:`evohw.params.beam.Calibration` (its name and descriptions the committed entry's)."""
+    committed = get_calibration(name)
     table = {(ball, speed, beam): ms for ball, speed, beam, ms in TABLE_9_3}
     fixed_times = [table[(k + 1, 2, 9)] for k in range(len(_FIXED_EDGES))]
 
@@ -166,6 +160,8 @@ def calibrate():
         ball_edges.append(roundest_in(int(x[t - 1]), int(x[t])))
     t = table[(0, 2, 9)]
     speed_hi = roundest_in(int(v[t - 1]), int(v[t]))
+    if name == "evolution":
+        return _fit_from_table_9_3_alone(committed, start_x, ball_edges, speed_hi, x)
 
     # 3. Table 9-4, motor 0. A falling value leaves the bin above edge e at t: x[t] < e <= x[t-1].
     left = _free_roll_traces([start_x], horizon=400, motor=0)
@@ -183,14 +179,31 @@ def calibrate():
     t = _event_ms(1, (None, None, None))
     stop_right = roundest_in(int(x[t - 1]) - 1, int(x[t]) - 1)
 
-    cal = Calibration(start_x, ball_edges, (speed_lo, speed_hi), beam_edges, stop_left,
-                      stop_right)
-    params = cal.params()
+    cal = replace(committed, start_x=start_x, ball_edges=tuple(ball_edges),
+                  speed_edges=(speed_lo, speed_hi), beam_edges=tuple(beam_edges),
+                  stop_left=stop_left, stop_right=stop_right)
+    params = BeamParams().calibrated(name).with_(**cal.constants())
     if trace_events(params, 0) != _table_9_4(0):
         raise RuntimeError(f"the fit misses Table 9-4 (motor 0): {trace_events(params, 0)}")
     if not set(_table_9_4(1)) <= set(trace_events(params, 1)):
         raise RuntimeError("the fit misses Table 9-4 (motor 1)")
     return cal
+
+
+def _fit_from_table_9_3_alone(committed, start_x, ball_edges, speed_hi, x):
+    """The rest of the ``evolution`` fit: symmetric speed edges, nominal beam edges, symmetric
+    end-stops from the ball driven left (module docstring)."""
+    left = _free_roll_traces([start_x], horizon=300, motor=0)["x"][0]
+    # x falls monotonically here; a stop s is hit at the first t with x[t] < s.
+    stop = roundest_in(-int(left[250]), -int(left[300]))
+    last_ms = max(ms for *_, ms in TABLE_9_3)
+    if int(x[last_ms]) > stop:
+        raise RuntimeError("the right end-stop would end the free roll before Table 9-3's last "
+                           "row")
+    return replace(committed, start_x=start_x, ball_edges=tuple(ball_edges),
+                   speed_edges=(1 - speed_hi, speed_hi),
+                   beam_edges=tuple(880_000 - 200_000 * k for k in reversed(range(9))),
+                   stop_left=-stop, stop_right=stop)
 
 
 def trace_events(params=None, motor=1):
@@ -259,34 +272,39 @@ def _signed(n):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m evohw.sim.beam.calibrate", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m evohw.sim.beam.calibrate",
+                                     description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
+                        help="fit this calibration only (default: every one)")
     parser.add_argument("--check", action="store_true",
                         help="exit non-zero unless the committed constants equal the fit")
     args = parser.parse_args(argv)
-    cal = calibrate()
-    params = cal.params()
-    print("# fitted constants (params/beam.py)")
-    print(cal.as_source())
-    print("Table 9-3: free roll from reset, motor held at 1 (the beam still at +limit)\n")
-    print("| ball | speed | beam | thesis ms | evohw ms | difference |")
-    print("|---|---|---|---|---|---|")
-    worst = 0
-    for ball, speed, beam, ms, got, res in residual_table(params):
-        print(f"| {ball} | {speed} | {beam} | {ms} | {got} | {_signed(res)} |")
-        worst = max(worst, abs(res))
-    print(f"\nworst difference: {worst} ms\n")
-    print("Table 9-4: from reset with the motor held (0: the beam falls, 1: the free roll)\n")
-    print("| motor | event | thesis ms | evohw ms | difference |")
-    print("|---|---|---|---|---|")
-    for motor, name, ms, got, res in table_9_4_rows(params):
-        print(f"| {motor} | {name} | {ms} | {got} | {_signed(res)} |")
-    if args.check:
-        committed = BeamParams()
-        if params != committed:
-            print("committed constants differ from the fit", file=sys.stderr)
-            return 1
-    return 0
+    code = 0
+    for name in [args.calibration] if args.calibration else CALIBRATIONS:
+        cal = calibrate(name)
+        params = BeamParams().with_(**cal.constants())
+        print(f"# calibration {name!r}, fitted to {cal.fitted_to} (params/beam.py)")
+        print(source(cal))
+        print("Table 9-3: free roll from reset, motor held at 1 (the beam still at +limit)\n")
+        print("| ball | speed | beam | thesis ms | evohw ms | difference |")
+        print("|---|---|---|---|---|---|")
+        worst = 0
+        for ball, speed, beam, ms, got, res in residual_table(params):
+            print(f"| {ball} | {speed} | {beam} | {ms} | {got} | {_signed(res)} |")
+            worst = max(worst, abs(res))
+        print(f"\nworst difference: {worst} ms\n")
+        print("Table 9-4: from reset with the motor held (0: the beam falls, 1: the free "
+              "roll)\n")
+        print("| motor | event | thesis ms | evohw ms | difference |")
+        print("|---|---|---|---|---|")
+        for motor, event, ms, got, res in table_9_4_rows(params):
+            print(f"| {motor} | {event} | {ms} | {got} | {_signed(res)} |")
+        print()
+        if args.check and cal.constants() != get_calibration(name).constants():
+            print(f"committed constants of {name!r} differ from the fit", file=sys.stderr)
+            code = 1
+    return code
 
 
 if __name__ == "__main__":
