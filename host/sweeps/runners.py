@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from evohw.host.studies import random_search
 from evohw.host.swga import chromosome as swga
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import evolve, resume_or_create
@@ -172,3 +173,5 @@ def run_task(runner, options, seed, run_dir, stop_file):
 register_runner("evolve", run_evolve, check=evolve_spec, warm=warm_evolve)
 register_runner("software-ga", swga.sweep_run, check=swga.check_sweep_options,
                 warm=swga.sweep_warm)
+register_runner("random-search", random_search.sweep_run,
+                check=random_search.check_sweep_options)
