@@ -186,11 +186,12 @@ def test_lookup_table_pages_trace_the_recorded_table(runs):
 def test_experiment_page_lists_its_runs_with_their_curves(runs):
     data = page_data(runs / "exp")
     assert data["kind"] == "experiment" and data["config"] is None
-    assert [c["path"] for c in data["children"]] == ["reducing/seed-1", "reducing/seed-2"]
+    assert [c["path"] for c in data["children"]] == ["runs/reducing/seed-1",
+                                                     "runs/reducing/seed-2"]
     for child in data["children"]:
         log = RunRecord.open(runs / "exp" / child["path"]).read_log_columns()
         assert child["curve"]["steps"]["best"] == log["best"][_steps(log["best"])].tolist()
-    run = page_data(runs / "exp" / "reducing" / "seed-1")
+    run = page_data(runs / "exp" / "runs" / "reducing" / "seed-1")
     assert run["motions"] == [] and "recorded without one" in run["notes"][0]
 
 
@@ -302,7 +303,8 @@ def test_gif_timing_that_does_not_fit_is_refused(runs, tmp_path, capsys):
     assert main(["view", str(runs / "ch9"), "--gif", out, "--duration", "10", "--speed", "1"]) \
         == 1
     assert "ends at 3 s" in capsys.readouterr().err
-    assert main(["view", str(runs / "exp" / "reducing" / "seed-1"), "--gif", out]) == 1
+    assert main(["view", str(runs / "exp" / "runs" / "reducing" / "seed-1"), "--gif",
+                 out]) == 1
     assert "nothing to animate" in capsys.readouterr().err
 
 

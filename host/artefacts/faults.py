@@ -33,7 +33,7 @@ def system_for(arch, system=None):
     arch = get_architecture(arch)
     spec = get_system(system or DEFAULT_SYSTEM[arch.name])
     if spec.controller != arch.name:
-        fits = ", ".join(n for n, s in SYSTEMS.items() if s.arch == arch.name)
+        fits = ", ".join(n for n, s in SYSTEMS.items() if s.controller == arch.name)
         raise ValueError(f"system {spec.name} has a {spec.controller}-layer vFPGA, the chromosome is "
                          f"{arch.name}-layer; use one of {fits}")
     return spec

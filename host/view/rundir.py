@@ -8,8 +8,8 @@ Kinds (from ``config.json``'s ``kind``, docs/systems.md and docs/lookup-tables.m
 * ``lut`` - one lookup-table run (``lut-beam``, ``lut-pendulum``);
 * ``set`` - a lookup-table run set (``lut-beam-set``, ``lut-pendulum-set``) with its runs in
   ``s<seed>/``;
-* ``experiment`` - an ``evohw experiment`` directory (no ``config.json``; ``summary.json`` and
-  the runs in ``<variant>/seed-<n>/``).
+* ``experiment`` - an ``evohw experiment`` (or ``evohw sweep``) directory (no ``config.json``;
+  ``summary.json`` and the runs in ``runs/<variant>/seed-<n>/``).
 
 Anything else is refused with a message that names the directory and what is missing.
 """
@@ -94,8 +94,11 @@ def _set_children(path):
 
 
 def _experiment_children(path):
+    # An experiment is a sweep: its runs are in runs/<variant>/seed-<n>/ (experiments recorded
+    # before 2026-12-18 kept them in <variant>/seed-<n>/).
+    base = path / "runs" if (path / "runs").is_dir() else path
     found = []
-    for variant in sorted(p for p in path.iterdir() if p.is_dir()):
+    for variant in sorted(p for p in base.iterdir() if p.is_dir()):
         for child in variant.iterdir():
             m = _EXPERIMENT_RUN.match(child.name)
             if m and (child / "config.json").exists():
