@@ -22,15 +22,23 @@ __all__ = ["study_rows", "study_markdown", "comparisons", "write_report", "main"
 #: (label of a, label of b): the questions the study answers, at each STEP
 QUESTIONS = (("fixed, hardware GA", "reducing, hardware GA"),
              ("ram-table, hardware GA", "reducing, hardware GA"),
-             ("reducing, software GA", "reducing, hardware GA"))
+             ("reducing, software GA", "reducing, hardware GA"),
+             # does the hardware GA beat drawing controllers at random?
+             ("ram-table, random search", "ram-table, hardware GA"),
+             ("fixed, random search", "fixed, hardware GA"),
+             ("reducing, random search", "reducing, hardware GA"))
 
 _DEFAULT_STEP = 1250
 
 
+#: runner -> the method's name in the labels
+_METHODS = {"software-ga": "software GA", "random-search": "random search"}
+
+
 def _label(variant):
     options = variant["options"]
-    ga = "software GA" if variant["runner"] == "software-ga" else "hardware GA"
-    return f"{options.get('controller', 'reducing')}, {ga}"
+    method = _METHODS.get(variant["runner"], "hardware GA")
+    return f"{options.get('controller', 'reducing')}, {method}"
 
 
 def study_rows(out):
@@ -50,7 +58,11 @@ def study_rows(out):
                                           for r in runs],
                          generations=sorted(r["generations"] for r in done),
                          wall_s=sorted(r["wall_s"] for r in done),
-                         best_ms=[r["best_fitness_ms"] for r in runs]))
+                         best_ms=[r["best_fitness_ms"] for r in runs],
+                         # random search: the share of random controllers that reach the
+                         # target (successes over every draw, the geometric count's estimate)
+                         share=(len(done) / max(1, sum(r["evaluations"] for r in runs))
+                                if variant["runner"] == "random-search" else None)))
     return rows
 
 
@@ -62,13 +74,15 @@ def _stats(values, spec):
 
 
 def study_markdown(rows):
-    lines = ["| STEP | controller, GA | success | evaluations to success: median / mean / "
+    lines = ["| STEP | controller, method | success | evaluations to success: median / mean / "
              "range | wall s to success: median / mean |", "|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["step"], r["name"])):
         med, mean, rng = _stats(r["evaluations"], ",.0f")
         wmed, wmean, _ = _stats(r["wall_s"], ".2f")
         runs = f"{r['runs']}" + (f" of {r['planned']}" if r["runs"] < r["planned"] else "")
-        lines.append(f"| {r['step']:,} | {r['label']} | {r['successes']}/{runs} | "
+        share = "" if r.get("share") is None else \
+            f" (share of random controllers reaching the target: {r['share']:.2e})"
+        lines.append(f"| {r['step']:,} | {r['label']}{share} | {r['successes']}/{runs} | "
                      f"{med} / {mean} / {rng} | {wmed} / {wmean} |")
     return "\n".join(lines) + "\n"
 
