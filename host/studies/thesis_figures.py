@@ -22,7 +22,8 @@ import numpy as np
 
 from evohw.host.swga.lut_runs import make_task, run_one
 from evohw.host.records.record import RunRecord
-from evohw.params.systems import SYSTEMS
+from evohw.params.beam import CALIBRATIONS
+from evohw.params.systems import system_spec
 from evohw.params.thesis import CH9_GENERATIONS, TABLE_7_4
 from evohw.sim.engine.compiled import CompiledEvolution
 
@@ -68,7 +69,7 @@ def _summarise(speeds, pulse_ms, runs, generations_cap):
                 per_run=runs, thesis=TABLE_7_4.get((pulse_ms, speeds)))
 
 
-def lut_cell(speeds, pulse_ms, runs, seed=1, generations=500):
+def lut_cell(speeds, pulse_ms, runs, seed=1, generations=500, calibration=None):
     """Table 7-4's figures of one cell from ``runs`` GA runs (seeds ``seed`` ... ``seed + runs
     - 1``, at most ``generations`` bred generations each; evohw's own stop rule, every
     catchable start held, ends a run as ``evohw lut`` does). Returns a dict: ``reached`` (runs
@@ -79,7 +80,7 @@ def lut_cell(speeds, pulse_ms, runs, seed=1, generations=500):
     got there, over all runs), ``final_best_s_mean``, ``evohw_solved`` (runs solved under
     evohw's rule) with ``evohw_generations_mean`` and ``evohw_wall_s_mean`` over those runs,
     ``per_run``."""
-    task, ga = make_task("beam", speeds=speeds, pulse_ms=pulse_ms)
+    task, ga = make_task("beam", speeds=speeds, pulse_ms=pulse_ms, calibration=calibration)
     ga = ga.with_(generations=generations)
     task.evaluate(np.zeros((1, *task.shape), np.uint8))      # load the compiled kernels first
     rows = []
@@ -110,14 +111,16 @@ def lut_cell_from_runs(set_dir):
                       config["ga"]["generations"])
 
 
-def table_7_4(runs=10, seed=1, generations=500, cells=None, runs_for=None, on_cell=None):
+def table_7_4(runs=10, seed=1, generations=500, cells=None, runs_for=None, on_cell=None,
+              calibration=None):
     """Every cell of Table 7-4 (or ``cells``, a list of (pulse ms, speeds)); ``runs_for`` maps a
     cell to its own number of runs. Returns the :func:`lut_cell` dicts, with ``cpu_s``."""
     out = []
     for pulse_ms, speeds in cells or TABLE_7_4:
         n = (runs_for or {}).get((pulse_ms, speeds), runs)
         t0 = time.process_time()
-        cell = lut_cell(speeds, pulse_ms, n, seed=seed, generations=generations)
+        cell = lut_cell(speeds, pulse_ms, n, seed=seed, generations=generations,
+                        calibration=calibration)
         cell["cpu_s"] = time.process_time() - t0
         out.append(cell)
         if on_cell is not None:
@@ -161,14 +164,14 @@ def table_7_4_markdown(cells):
     return "\n".join(lines)
 
 
-def ch9_generations(seeds, max_generations=5_000_000):
+def ch9_generations(seeds, max_generations=5_000_000, calibration=None):
     """Generations to 300 s of the ch.9 system on the fast engine for each seed (the same as
     ``evohw evolve --system ch9 --engine fast --seed N``); a dict with ``generations`` (per
     seed, None for a run that did not get there), ``median``, ``mean``, ``min``, ``max``,
     ``wall_s``."""
     gens, t0 = {}, time.perf_counter()
     for seed in seeds:
-        engine = CompiledEvolution(SYSTEMS["ch9"], seed)
+        engine = CompiledEvolution(system_spec(calibration=calibration), seed)
         engine.run(max_generations)
         gens[seed] = engine.generation if engine.success else None
     ok = [g for g in gens.values() if g is not None]
@@ -198,15 +201,19 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=1, help="first seed")
     parser.add_argument("--generations", type=int, default=500,
                         help="table-7-4: bred generations at most per run")
+    parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
+                        help="the named beam constants (default: the default calibration)")
     parser.add_argument("--cell", action="append", default=[], metavar="PULSE:SPEEDS",
                         help="table-7-4: only these cells, e.g. 4:2 (repeatable)")
     args = parser.parse_args(argv)
     if args.figure == "ch9":
-        stats = ch9_generations(range(args.seed, args.seed + args.runs))
+        stats = ch9_generations(range(args.seed, args.seed + args.runs),
+                                calibration=args.calibration)
         print(ch9_markdown(stats))
         return 0
     cells = [tuple(int(v) for v in c.split(":")) for c in args.cell] or None
     done = table_7_4(args.runs, args.seed, args.generations, cells,
+                     calibration=args.calibration,
                      on_cell=lambda c: print(f"{c['pulse_ms']} ms, {c['speeds']} speeds: "
                                              f"{c['cpu_s']:.0f} s CPU", file=sys.stderr))
     print(table_7_4_markdown(done))
