@@ -5,7 +5,16 @@ import numpy as np
 import pytest
 
 from evohw.host.board.link import BoardLink, BoardTimeout
-from evohw.params.board import COMMANDS, END, HEADER, MAX_DATA, REPORTS, board_divisor, command, report
+from evohw.params.board import (
+    COMMANDS,
+    END,
+    HEADER,
+    MAX_DATA,
+    REPORTS,
+    board_divisor,
+    command,
+    report,
+)
 from evohw.sim.board.packets import (
     PacketParser,
     command_parser,

@@ -1,5 +1,5 @@
-"""The evidence behind the ch.8 generation-count comparison (evohw.host.studies.ch8_generations): each figure
-is checked against an independent model or the lockstep-tested fast engine."""
+"""The evidence behind the ch.8 generation-count comparison (evohw.host.studies.ch8_generations):
+each figure is checked against an independent model or the lockstep-tested fast engine."""
 
 import numpy as np
 import pytest

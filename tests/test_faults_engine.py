@@ -49,7 +49,8 @@ def _reference(spec, seed, generations, classes=("stuck0", "stuck1", "flip"), pe
         fitness = table_fitness(spec.beam, equivalent_table(spec.controller, bits))
         for _ in range(per_evaluation):
             fault = faults[stream.draw() % len(faults)]
-            fitness = min(fitness, table_fitness(spec.beam, faulty_table(spec.controller, bits, fault)))
+            fitness = min(fitness,
+                          table_fitness(spec.beam, faulty_table(spec.controller, bits, fault)))
         return fitness
 
     unit.reset()

@@ -673,8 +673,8 @@ def test_a_live_run_updates_its_page(tmp_path, page):
 
 def _serving(argv, stream_name):
     """Start an evohw command; return (process, URL) once it prints the page's URL."""
-    process = subprocess.Popen([sys.executable, "-m", "evohw.host.cli", *argv], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    process = subprocess.Popen([sys.executable, "-m", "evohw.host.cli", *argv],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
     stream = getattr(process, stream_name)
     for line in stream:
         found = re.search(r"(http://127\.0\.0\.1:\d+/)", line)

@@ -26,7 +26,8 @@ class BeamSimulator(wiring.Component):
     ----------
     params : BeamParams
     period : int
-        System clocks per step in fast mode (see :class:`evohw.hdl.beam.clock_speed.ClockSpeedUnit`).
+        System clocks per step in fast mode (see
+        :class:`evohw.hdl.beam.clock_speed.ClockSpeedUnit`).
 
     Members
     -------

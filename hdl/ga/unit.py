@@ -25,8 +25,8 @@ class GAUnit(wiring.Component):
     * serial read-back: ``ser_data`` is parent bit ``index``; ``ser_reset`` (level) sets the index
       to 0 and each rising edge of ``ser_clk`` advances it (bit 0 is read first).
 
-    Random bits come from an :class:`evohw.hdl.ga.lfsr.LFSR` (``rand``, consumed on clocks with ``take``),
-    so that several units can share one generator.
+    Random bits come from an :class:`evohw.hdl.ga.lfsr.LFSR` (``rand``, consumed on clocks with
+    ``take``), so that several units can share one generator.
 
     Parameters
     ----------

@@ -1,9 +1,9 @@
 """The ports of the two kinds of system, as ``wiring.Signature``: what the control program sees.
 
 The system components are built on these signatures, and the host's control-line protocol
-(:mod:`evohw.host.control.lines`) reads its lines from them, so the list of lines exists once. A system
-spec without a gateware top level (the fixed layer on the ch.9 task) still has a signature: the
-one its kind of system would have, which the bit-exact model backend presents.
+(:mod:`evohw.host.control.lines`) reads its lines from them, so the list of lines exists once. A
+system spec without a gateware top level (the fixed layer on the ch.9 task) still has a signature:
+the one its kind of system would have, which the bit-exact model backend presents.
 """
 
 from amaranth.hdl import signed

@@ -3,8 +3,8 @@
 A backend only moves bits: it sets an input port, reads a port (unsigned, as on the wire),
 lets clocks pass and waits until an output shows a value. Everything the control program means
 by those bits (pulses, the rate encoding, the read-back unit, signed observation ports) is
-written once, in :class:`evohw.host.control.lines.SystemLines`. Glasgow's ``access`` backends are the
-model for this split.
+written once, in :class:`evohw.host.control.lines.SystemLines`. Glasgow's ``access`` backends are
+the model for this split.
 """
 
 import abc

@@ -3,9 +3,10 @@
 :func:`export_chromosome` writes the optimised module and its gate netlist
 (:func:`evohw.sim.toolchain.formal.export_controller`), proves both equal to the generic vFPGA with
 that configuration on all 2^32 words and to the model's equivalent table on the 570 reachable
-words (:func:`~evohw.sim.toolchain.formal.prove_equivalent`, :func:`~evohw.sim.toolchain.formal.prove_table`),
-and writes a JSON report beside them: sizes (Yosys cells, gates, ECP5 LUT4 of the specialised
-module beside the generic vFPGA's) and the proofs' verdicts.
+words (:func:`~evohw.sim.toolchain.formal.prove_equivalent`,
+:func:`~evohw.sim.toolchain.formal.prove_table`), and writes a JSON report beside them: sizes (Yosys
+cells, gates, ECP5 LUT4 of the specialised module beside the generic vFPGA's) and the proofs'
+verdicts.
 """
 
 import json

@@ -34,8 +34,8 @@ def system_for(arch, system=None):
     spec = get_system(system or DEFAULT_SYSTEM[arch.name])
     if spec.controller != arch.name:
         fits = ", ".join(n for n, s in SYSTEMS.items() if s.controller == arch.name)
-        raise ValueError(f"system {spec.name} has a {spec.controller}-layer vFPGA, the chromosome is "
-                         f"{arch.name}-layer; use one of {fits}")
+        raise ValueError(f"system {spec.name} has a {spec.controller}-layer vFPGA, the "
+                         f"chromosome is {arch.name}-layer; use one of {fits}")
     return spec
 
 

@@ -59,7 +59,8 @@ def run(quick):
     cycles = 20_000 if quick else 200_000
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "throughput.json"
-        run_bench(DESIGNS["beam_simulator"], params, bench_module="evohw.sim.testbenches.throughput",
+        run_bench(DESIGNS["beam_simulator"], params,
+                  bench_module="evohw.sim.testbenches.throughput",
                   config=dict(out=str(out), cycles=cycles))
         cocotb = json.loads(out.read_text())
     return [

@@ -68,5 +68,6 @@ def run(quick=False):
             cold_clone = _clone(Path(tmp) / "cold")
             cold_s, cold = _first_run(cold_clone, seed)
             figures.append(Figure("the same first run without the warm-up", cold_s, "s",
-                                  f"numba compiles first (compile_s {cold.get('compile_s', 0):.1f})"))
+                                  "numba compiles first "
+                                  f"(compile_s {cold.get('compile_s', 0):.1f})"))
     return figures

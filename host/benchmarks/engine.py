@@ -9,7 +9,11 @@ import numpy as np
 from evohw.host.benchmarks.figure import Figure
 from evohw.params.systems import get_system
 from evohw.sim.beam.reference import linear_table
-from evohw.sim.engine.compiled import CompiledEvolution, _clear, _simulate  # the inner loop, timed alone
+from evohw.sim.engine.compiled import (  # the inner loop, timed alone
+    CompiledEvolution,
+    _clear,
+    _simulate,
+)
 from evohw.sim.engine.planes import ARCH_CODES, decoded_buffers, input_planes, motor_plane
 
 THESIS_SECONDS = 110          # the thesis' ch.9 evolution to 300 s on its 50 MHz FPGA

@@ -1,8 +1,8 @@
 """The benchmarks of ``evohw bench`` (``make bench``): measured figures, printed. Speed targets
 live here, not in timed tests.
 
-Each benchmark is a module of :mod:`evohw.host.benchmarks` with ``run(quick) -> list[Figure]``; it is
-imported by name when it runs, so listing the benchmarks loads none of them.
+Each benchmark is a module of :mod:`evohw.host.benchmarks` with ``run(quick) -> list[Figure]``; it
+is imported by name when it runs, so listing the benchmarks loads none of them.
 """
 
 import importlib
@@ -14,19 +14,24 @@ __all__ = ["BENCHMARKS", "run_benchmark", "figure_table"]
 
 #: name -> (module, what it measures)
 BENCHMARKS = {
-    "beam": ("evohw.host.benchmarks.beam", "beam simulator: scalar and numba models, amaranth.sim, cocotb"),
+    "beam": ("evohw.host.benchmarks.beam",
+             "beam simulator: scalar and numba models, amaranth.sim, cocotb"),
     "systems": ("evohw.host.benchmarks.systems", "whole systems: RTL and model speed, hardware vs "
                                       "software simulation, lockstep"),
-    "engine": ("evohw.host.benchmarks.engine", "fast engine: inner loop, time to 300 s, its shortcuts"),
+    "engine": ("evohw.host.benchmarks.engine",
+               "fast engine: inner loop, time to 300 s, its shortcuts"),
     "lut": ("evohw.host.benchmarks.lut", "lookup tables: evaluation speed, GA time to solve"),
     "vfpga": ("evohw.host.benchmarks.vfpga", "vFPGA models: equivalent tables, word throughput"),
-    "board": ("evohw.host.benchmarks.board", "the simulated board's evolution to 300 s beside make sim's"),
+    "board": ("evohw.host.benchmarks.board",
+              "the simulated board's evolution to 300 s beside make sim's"),
     "faults": ("evohw.host.benchmarks.faults", "fault analysis: every single fault of an evolved "
                                     "controller (evohw vfpga faults)"),
-    "view": ("evohw.host.benchmarks.view", "evohw view: a 5-million-generation log's page, ready in "
-                                "a browser"),
-    "coldstart": ("evohw.host.benchmarks.coldstart", "a new user's first fast run on a fresh clone, "
-                                          "after make setup's warm-up"),
+    "view": ("evohw.host.benchmarks.view",
+             "evohw view: a 5-million-generation log's page, ready in "
+             "a browser"),
+    "coldstart": ("evohw.host.benchmarks.coldstart",
+                  "a new user's first fast run on a fresh clone, "
+                  "after make setup's warm-up"),
 }
 
 

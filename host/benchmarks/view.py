@@ -3,11 +3,11 @@ ready, and where the time goes (reading the log, the rest of the page data, the 
 
 The run directory is made here: a real fast-engine run of ch9 seed 3 (its config, best.chrom,
 300 s replay and summary), whose log is then replaced through the record's own writing method
-(:meth:`evohw.host.records.record.RunRecord.log_columns`) by a synthetic one of N generations in the log's format:
-a best fitness that climbs in 2,000 steps from 273 ms to 300,000 ms, offspring that are neutral
-half of the time, the ch.9 rate schedule. The log is only ever read back through
-:meth:`evohw.host.records.record.RunRecord.read_log_columns`, so the figures follow its format; to measure the
-rest of the work alone, the same method is made to answer from the columns already read.
+(:meth:`evohw.host.records.record.RunRecord.log_columns`) by a synthetic one of N generations in the
+log's format: a best fitness that climbs in 2,000 steps from 273 ms to 300,000 ms, offspring that
+are neutral half of the time, the ch.9 rate schedule. The log is only ever read back through
+:meth:`evohw.host.records.record.RunRecord.read_log_columns`, so the figures follow its format; to
+measure the rest of the work alone, the same method is made to answer from the columns already read.
 """
 
 import json

@@ -1,5 +1,5 @@
-"""The control-line protocol of a system, written once over an :class:`evohw.host.access.base.Access`
-(docs/systems.md, Control lines).
+"""The control-line protocol of a system, written once over an
+:class:`evohw.host.access.base.Access` (docs/systems.md, Control lines).
 
 The lines come from the system's ``wiring.Signature``; a line the system does not have, or one
 used in the wrong direction, is refused with its name. Pulse shapes: a command line is high for

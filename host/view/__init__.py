@@ -11,10 +11,10 @@ run's configuration and summary; it follows a run that is still going. One job p
 * :mod:`evohw.host.view.circuit` - a virtual FPGA's active cone and equivalent table;
 * :mod:`evohw.host.view.page` - the page data (JSON) of a run directory;
 * :mod:`evohw.host.view.live_beam` - the ``live_beam.jsonl`` contract of a board's beam states;
-* :mod:`evohw.host.view.follow`, :mod:`evohw.host.view.server`, :mod:`evohw.host.view.live` - the local server
-  (aiohttp) and its server-sent events;
-* :mod:`evohw.host.view.template`, :mod:`evohw.host.view.html` - the page itself (``static/``), served or
-  written as one self-contained file;
+* :mod:`evohw.host.view.follow`, :mod:`evohw.host.view.server`, :mod:`evohw.host.view.live` - the
+  local server (aiohttp) and its server-sent events;
+* :mod:`evohw.host.view.template`, :mod:`evohw.host.view.html` - the page itself (``static/``),
+  served or written as one self-contained file;
 * :mod:`evohw.host.view.gif` - an animated GIF of a motion (matplotlib + Pillow);
 * :mod:`evohw.host.view.browser` - the system Chromium (screenshots, the benchmark, the tests).
 """

@@ -15,7 +15,8 @@ Two parts, both exact where it matters:
 
 Two kinds of log are known: the systems' (``generation, fitness, accepted, best, rate``, ms;
 docs/systems.md, Run records) and the lookup-table GA's (``generation, best_s, mean_s``, s;
-docs/lookup-tables.md). The columns come from :meth:`evohw.host.records.record.RunRecord.read_log_columns`.
+docs/lookup-tables.md). The columns come from
+:meth:`evohw.host.records.record.RunRecord.read_log_columns`.
 """
 
 import numpy as np

@@ -4,8 +4,8 @@ One :class:`Follower` per directory polls it (every :data:`INTERVAL` s) and hand
 every subscribed page:
 
 * ``curve`` - the fitness curve, when the log changed (read through
-  :meth:`evohw.host.records.record.RunRecord.read_log_columns`; a slow read is not repeated sooner than twice
-  its own duration, so a long log costs at most a third of a core);
+  :meth:`evohw.host.records.record.RunRecord.read_log_columns`; a slow read is not repeated sooner
+  than twice its own duration, so a long log costs at most a third of a core);
 * ``changed`` - the ``summary.json`` files in the directory (and its sub-runs), sent first to
   every new page and again whenever one appears or changes: when the run finished, the page
   reloads its data (replay, circuit, table);

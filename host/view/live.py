@@ -24,8 +24,8 @@ def start_live_server(run_dir, port=0):
 
 def open_view(run_dir, port=0):
     """``evohw view``: read ``run_dir`` once (a run that cannot be shown raises its
-    :class:`evohw.host.records.record.RunFileError` here, before anything is served), then serve its page with
-    that reading; returns ``(url, stop)`` like :func:`start_live_server`."""
+    :class:`evohw.host.records.record.RunFileError` here, before anything is served), then serve its
+    page with that reading; returns ``(url, stop)`` like :func:`start_live_server`."""
     signature = directory_signature(run_dir)
     loaded = load_run(run_dir)
     server = ViewServer(run_dir, port=port, preloaded=(signature, loaded))

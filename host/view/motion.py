@@ -1,8 +1,8 @@
 """The motions a page replays, taken only from what a run recorded, and checked against it.
 
-* A system run's motion is its replay (:func:`evohw.host.records.record.read_replay`), checked row by row: the
-  fields are there and are integers, ``ms`` counts 0, 1, 2, ..., the first row is the system's
-  reset state, every row's sensor bins are those of its ``x``, ``v``, ``b`` under the run's
+* A system run's motion is its replay (:func:`evohw.host.records.record.read_replay`), checked row
+  by row: the fields are there and are integers, ``ms`` counts 0, 1, 2, ..., the first row is the
+  system's reset state, every row's sensor bins are those of its ``x``, ``v``, ``b`` under the run's
   edges, only the last row is ``done``, the length matches the summary's best fitness and,
   when the run's circuit is known, every motor bit is the circuit's answer to the row's bins.
   A replay that fails a check belongs to another run (or was cut short): it is refused with a
@@ -165,7 +165,8 @@ def _task_config(record):
 
 
 def beam_task(record):
-    """The :class:`evohw.sim.lut.beam.BeamTask` of a lookup-table run, checked against its record."""
+    """The :class:`evohw.sim.lut.beam.BeamTask` of a lookup-table run, checked against its
+    record."""
     task = _task_config(record)
     where = record.path("config.json")
     try:

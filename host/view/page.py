@@ -18,10 +18,10 @@
                              flat), labels (bits or levels, flat), source; None if there is none
     circuit                  evohw.host.view.circuit.circuit_data's circuit, or None
 
-Everything is read from the run's files through :mod:`evohw.host.records.record` (the log only through
-``read_log_columns``, the replay only through ``read_replay``); motions of lookup-table runs
-are traced from the recorded best table. A damaged file raises :class:`evohw.host.records.record.RunFileError`
-naming it.
+Everything is read from the run's files through :mod:`evohw.host.records.record` (the log only
+through ``read_log_columns``, the replay only through ``read_replay``); motions of lookup-table runs
+are traced from the recorded best table. A damaged file raises
+:class:`evohw.host.records.record.RunFileError` naming it.
 """
 
 import numpy as np

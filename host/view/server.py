@@ -5,9 +5,9 @@ outside the root is served):
 
 * ``GET /`` - the page (:func:`evohw.host.view.template.render`);
 * ``GET /static/NAME`` - its scripts and style;
-* ``GET /api/run?run=`` - the page data (:func:`evohw.host.view.page.load_run`), motions without their
-  columns; re-read when the directory changed; ``422 {"error": message}`` when the run cannot be
-  shown;
+* ``GET /api/run?run=`` - the page data (:func:`evohw.host.view.page.load_run`), motions without
+  their columns; re-read when the directory changed; ``422 {"error": message}`` when the run cannot
+  be shown;
 * ``GET /api/motion?run=&k=`` - motion ``k``'s columns (``{"columns": ...}``);
 * ``GET /api/events?run=`` - server-sent events of :class:`evohw.host.view.follow.Follower`.
 

@@ -1,4 +1,5 @@
-"""numba model of many independent ball-beam simulators, tested equal to :mod:`evohw.sim.beam.model`.
+"""numba model of many independent ball-beam simulators, tested equal to
+:mod:`evohw.sim.beam.model`.
 
 The kernels here (:func:`next_state`, :func:`bin_index`, :func:`sensor_word`) are the building
 blocks of every compiled loop in the project (calibration search, fast evolution engine). They

@@ -22,8 +22,8 @@ explicit, so it can be checkpointed and resumed exactly (:meth:`CompiledEvolutio
 **Evolving under faults** (``CompiledEvolution(..., faults=FaultInjection())``, docs/artefacts.md):
 every evaluation also runs the chromosome with one single fault (or ``per_evaluation`` of them,
 one per run) drawn at random (a stuck-at LE output bit or a flipped configuration bit,
-:mod:`evohw.sim.vfpga.faults`) from the engine's own seeded generator, and scores the smallest of the
-fault-free and the faulty fitnesses. The shortcuts stay exact: a run depends only on the motor
+:mod:`evohw.sim.vfpga.faults`) from the engine's own seeded generator, and scores the smallest of
+the fault-free and the faulty fitnesses. The shortcuts stay exact: a run depends only on the motor
 plane it uses, so a faulty run is compared with the same chromosome's fault-free run like an
 offspring with its parent. Without faults nothing changes.
 """

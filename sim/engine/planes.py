@@ -8,8 +8,8 @@ in preallocated buffers on a decoded chromosome, and returns the motor bits as a
 ``c`` of lane ``c // 64`` is the motor bit of flat cell ``c``) that the engine compares and looks
 up without unpacking.
 
-Decoded form (bit orders of :mod:`evohw.sim.vfpga.codec`), as int64 arrays ``sel`` (64, 3) and ``func``
-(64,): the reducing layer uses rows 0-15 for layer 1 (three input selections each) and rows
+Decoded form (bit orders of :mod:`evohw.sim.vfpga.codec`), as int64 arrays ``sel`` (64, 3) and
+``func`` (64,): the reducing layer uses rows 0-15 for layer 1 (three input selections each) and rows
 16-30 for layers 2-5 (8, 4, 2, 1 LEs; selections A, B of groups of the layer before); the fixed
 layer uses rows ``16 * (layer - 1) + j``.
 

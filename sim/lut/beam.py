@@ -7,18 +7,20 @@ step is taken while the ball is within the end-stops and the cap is not reached,
 step taken counts one ms of fitness (so the step that carries the ball past an end-stop counts).
 
 A controller here is a **move table**: int64 array (..., 19, 10, 3) of beam moves per ms,
-indexed ``[ball, beam, speed]`` (:mod:`evohw.params.sensors`). :func:`evohw.sim.lut.tables.level_moves`
-makes one from an evolved level table, :func:`evohw.sim.lut.tables.bit_moves` from any 1-bit motor
-table (such as a virtual FPGA's equivalent table).
+indexed ``[ball, beam, speed]`` (:mod:`evohw.params.sensors`).
+:func:`evohw.sim.lut.tables.level_moves` makes one from an evolved level table,
+:func:`evohw.sim.lut.tables.bit_moves` from any 1-bit motor table (such as a virtual FPGA's
+equivalent table).
 
 Two fitness definitions:
 
 * :func:`lut_fitness_ms` - thesis ch. 7 (docs/lookup-tables.md): beam horizontal (b = 0), ball at
   rest, 7 start positions spread evenly over +-12 degrees of ball angle from the top; each run ends
   at an end-stop or after 60 s; fitness = total ms, at most 420,000. Degrees map to x through the
-  plant's own scale (:data:`evohw.sim.beam.continuous.K_X` sensor spacings per radian of ball angle): ``x
-  = round(radians(deg) * K_X * 10_000)``, so +-4, +-8, +-12 degrees are +-42,424, +-84,848,
-  +-127,273 (0 degrees, x = 0, is the unstable top; the end-stops +-195,000 are +-18.4 degrees).
+  plant's own scale (:data:`evohw.sim.beam.continuous.K_X` sensor spacings per radian of ball
+  angle): ``x = round(radians(deg) * K_X * 10_000)``, so +-4, +-8, +-12 degrees are +-42,424,
+  +-84,848, +-127,273 (0 degrees, x = 0, is the unstable top; the end-stops +-195,000 are +-18.4
+  degrees).
 * :func:`hardware_fitness_ms` - thesis ch. 9 (docs/beam.md): the :class:`BeamParams` reset state
   (ball at rest near the left end, beam at +limit), cap ``params.max_fitness`` (300,000 ms).
 """

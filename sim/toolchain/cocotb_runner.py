@@ -44,8 +44,8 @@ def build_dir_for(design, params, simulator, waves=False):
 def run_bench(design, params=None, *, bench_module, config=None, simulator="verilator",
               testcase=None, waves=False, build_args=(), extra_env=None, sources=(),
               quiet=True):
-    """Build ``design`` (a :class:`evohw.hdl.designs.Design` or its name) with ``params`` as Verilog,
-    build it in the simulator and run the cocotb bench on it.
+    """Build ``design`` (a :class:`evohw.hdl.designs.Design` or its name) with ``params`` as
+    Verilog, build it in the simulator and run the cocotb bench on it.
 
     Parameters
     ----------

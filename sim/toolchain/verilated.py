@@ -262,8 +262,8 @@ def _harness_source(ports):
 
 
 def verilate(design, params, *, kind, source, shared, on_build=None, trace=False):
-    """Verilate ``design`` (a :class:`evohw.hdl.designs.Design` or its name) built with ``params`` and
-    link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
+    """Verilate ``design`` (a :class:`evohw.hdl.designs.Design` or its name) built with ``params``
+    and link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
     C++ text, or a function of the component returning it. ``trace`` builds in Verilator's VCD
     tracing (``EVOHW_TRACE`` is defined for the C++ code): a separate, slower build.
 

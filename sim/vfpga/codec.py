@@ -1,5 +1,6 @@
 """Chromosome codec of the two virtual FPGAs: decode/encode, per-layer parts, files
-(docs/vfpga.md, Chromosome bit order and Chromosome files; the layouts are :mod:`evohw.params.vfpga`).
+(docs/vfpga.md, Chromosome bit order and Chromosome files; the layouts are
+:mod:`evohw.params.vfpga`).
 
 A chromosome is a numpy ``uint8`` array of 0/1 of length ``L`` (704 for the fixed-layer design,
 383 for the reducing-layer one). Element ``i`` is *chromosome bit i*; in hardware it is bit ``i``

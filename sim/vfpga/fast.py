@@ -1,4 +1,5 @@
-"""Fast (numba, bit-sliced) evaluators of the virtual FPGAs, tested equal to :mod:`evohw.sim.vfpga.model`.
+"""Fast (numba, bit-sliced) evaluators of the virtual FPGAs, tested equal to
+:mod:`evohw.sim.vfpga.model`.
 
 The sensor words are transposed into bit planes: plane ``i`` holds input ``i`` of 64 words per
 ``uint64`` lane, so one LE is evaluated for 64 words with one bitwise operation (the 3-bit sum

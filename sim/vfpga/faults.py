@@ -3,16 +3,17 @@
 
 Three fault classes, each a list of single faults:
 
-* ``stuck0`` / ``stuck1`` — one LE output bit (a *site*, :mod:`evohw.sim.vfpga.sites`) held at 0 / 1:
-  64 sites on the fixed layer, 93 on the reducing layer;
+* ``stuck0`` / ``stuck1`` — one LE output bit (a *site*, :mod:`evohw.sim.vfpga.sites`) held at
+  0 / 1: 64 sites on the fixed layer, 93 on the reducing layer;
 * ``flip`` — one configuration bit inverted, an upset in configuration memory: 704 / 383.
 
 :func:`single_faults` lists them in that order (stuck0 sites, stuck1 sites, flipped bits), which
 is also the order of the fast engine's random draws (:func:`fault_codes`). :func:`analyse_faults`
 evaluates every single fault of a chromosome with the fast fitness: the faulty circuit's
-equivalent table (bit-sliced, :func:`evohw.sim.vfpga.fast.equivalent_table` with the fault masks or the
-flipped bit) run from the system's reset (:func:`evohw.sim.beam.fast.table_fitness`). Faults that leave
-the table unchanged keep the fault-free fitness without a run, and equal tables are run once.
+equivalent table (bit-sliced, :func:`evohw.sim.vfpga.fast.equivalent_table` with the fault masks or
+the flipped bit) run from the system's reset (:func:`evohw.sim.beam.fast.table_fitness`). Faults
+that leave the table unchanged keep the fault-free fitness without a run, and equal tables are run
+once.
 """
 
 import time

@@ -1,9 +1,9 @@
 """Clear reference evaluators of the two virtual FPGAs: sensor word + chromosome -> output.
 
-Written for clarity, one LE at a time; :mod:`evohw.sim.vfpga.fast` is the fast engine, tested equal to
-this. The bit orders are those of :mod:`evohw.sim.vfpga.codec`. The evaluators take optional stuck-at
-fault masks (``stuck0``, ``stuck1``; the sites of :mod:`evohw.sim.vfpga.sites`): the model of the
-fault-injection gateware.
+Written for clarity, one LE at a time; :mod:`evohw.sim.vfpga.fast` is the fast engine, tested equal
+to this. The bit orders are those of :mod:`evohw.sim.vfpga.codec`. The evaluators take optional
+stuck-at fault masks (``stuck0``, ``stuck1``; the sites of :mod:`evohw.sim.vfpga.sites`): the model
+of the fault-injection gateware.
 """
 
 import numpy as np

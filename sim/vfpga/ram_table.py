@@ -1,9 +1,9 @@
-"""The bit-exact model of the RAM-table controller (:class:`evohw.hdl.vfpga.ram_table.RamTable`), and
-the equivalent table of any controller by name.
+"""The bit-exact model of the RAM-table controller (:class:`evohw.hdl.vfpga.ram_table.RamTable`),
+and the equivalent table of any controller by name.
 
 The RAM table is not a virtual FPGA: its configuration *is* its table, 570 motor bits, bit ``i``
-the motor bit of flat cell ``i`` (:func:`evohw.params.sensors.flat_index`). A sensor word is looked up
-by decoding each field to a bin, the field's lowest set bit (bin 0 if none is set:
+the motor bit of flat cell ``i`` (:func:`evohw.params.sensors.flat_index`). A sensor word is looked
+up by decoding each field to a bin, the field's lowest set bit (bin 0 if none is set:
 :func:`evohw.params.controllers.field_bin`), so a reachable (one-hot) word reads exactly its cell.
 """
 

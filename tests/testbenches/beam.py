@@ -1,4 +1,5 @@
-"""cocotb bench: the generated Verilog of evohw.hdl.beam.simulator.BeamSimulator against the clear model.
+"""cocotb bench: the generated Verilog of evohw.hdl.beam.simulator.BeamSimulator against the clear
+model.
 
 Run through :func:`evohw.sim.toolchain.cocotb_runner.run_bench` (from pytest:
 tests/test_beam_cocotb.py). Configuration: ``params`` (BeamParams dict), ``seeds``, ``cycles``.

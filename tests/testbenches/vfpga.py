@@ -9,11 +9,11 @@ Configuration: ``arch`` ("fixed" or "reducing"), ``latency`` (0:
 combinational, no clock: each word is read 1 ns after it is driven; otherwise the pipeline
 latency: one word per clock, each read ``latency`` clocks later), ``seeds`` (one random
 chromosome per seed with the 570 reachable words and ``n_random`` random words:
-:func:`evohw.sim.vfpga.model.random_vectors`), ``n_random``, optional ``out`` (JSON file receiving the
-number of vectors checked).
+:func:`evohw.sim.vfpga.model.random_vectors`), ``n_random``, optional ``out`` (JSON file receiving
+the number of vectors checked).
 
-The expected outputs come from :func:`evohw.sim.vfpga.fast.outputs`, itself tested equal to the clear
-model on the same seeded vectors (tests/test_vfpga_model.py).
+The expected outputs come from :func:`evohw.sim.vfpga.fast.outputs`, itself tested equal to the
+clear model on the same seeded vectors (tests/test_vfpga_model.py).
 """
 
 import json

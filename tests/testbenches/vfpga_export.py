@@ -2,8 +2,8 @@
 module or its gate netlist) against the model, on the 570 reachable words and random words.
 
 Run through :func:`evohw.sim.toolchain.cocotb_runner.run_bench` on
-:data:`evohw.hdl.designs.EXTERNAL_CONTROLLER`, which instantiates the module (its file is given as an
-extra source), from pytest: tests/test_export_cocotb.py. Ports ``state`` and ``motor``;
+:data:`evohw.hdl.designs.EXTERNAL_CONTROLLER`, which instantiates the module (its file is given as
+an extra source), from pytest: tests/test_export_cocotb.py. Ports ``state`` and ``motor``;
 combinational: each word is read 1 ns after it is driven.
 
 Configuration: ``arch``, ``bits`` (the chromosome as a string of 0/1, bit 0 first), ``seed`` and
