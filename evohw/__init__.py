@@ -72,8 +72,9 @@ def resume(run_dir, *, on_generation=None, should_stop=None):
 
 
 def load_run(run_dir):
-    """A run directory's records (:class:`evohw.host.records.record.RunRecord`: ``config``, ``summary()``,
-    ``read_log()``, ``read_log_columns()``, and :func:`evohw.host.records.record.read_replay`)."""
+    """A run directory's records (:class:`evohw.host.records.record.RunRecord`: ``config``,
+    ``summary()``, ``read_log()``, ``read_log_columns()``, and
+    :func:`evohw.host.records.record.read_replay`)."""
     from evohw.host.records.record import RunRecord
 
     return RunRecord.open(run_dir)

@@ -12,9 +12,10 @@ from dataclasses import dataclass, replace
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.params.systems import get_system
 
-__all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS", "command",
-           "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS", "FINISHED_REPLAYABLE",
-           "CLOCK_HZ", "BAUD", "board_divisor", "SIM_DIVISOR", "BoardSpec", "real_board"]
+__all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
+           "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
+           "FINISHED_REPLAYABLE", "CLOCK_HZ", "BAUD", "board_divisor", "SIM_DIVISOR", "BoardSpec",
+           "real_board"]
 
 HEADER = 0xC4
 END = 0xA4

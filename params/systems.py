@@ -8,8 +8,8 @@
   simulation, start state and rate schedule: the thesis' open question of fixed vs reducing
   layer; combinational, a step every clock.
 * ``ram-ch9`` — the RAM-table controller (one motor bit per reachable sensor state, 570 bits:
-  :mod:`evohw.params.controllers`) on the ch.9 simulation, evolved by one 570-bit GA unit with 10-bit
-  positions; combinational, a step every clock (the thesis' future work).
+  :mod:`evohw.params.controllers`) on the ch.9 simulation, evolved by one 570-bit GA unit with
+  10-bit positions; combinational, a step every clock (the thesis' future work).
 * ``ch8-1ms``, ``ch8-2ms`` — software simulation (thesis ch. 8): four GA units (176
   configuration bits + 2 rate bits each, 10-bit positions, the rate evolves) + fixed-layer
   vFPGA; the control program runs the beam simulation and writes the state word; target 500 s;
@@ -94,7 +94,8 @@ class SystemSpec:
     @property
     def controller_latency(self):
         """Clocks from a new state word to the vFPGA's motor bit (the pipelined reducing layer
-        registers each of its 5 layers; ``evohw.hdl.systems.hardware_simulation`` checks this against the HDL)."""
+        registers each of its 5 layers; ``evohw.hdl.systems.hardware_simulation`` checks this
+        against the HDL)."""
         return 5 if self.pipelined else 0
 
     @property
@@ -202,7 +203,8 @@ def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, ste
     2 ms, which sets STEP. ``step``: the beam movement per ms at full motor speed (one of
     :data:`params.beam.STEPS`), instead of the system's. ``target_ms``: a lower target (and
     fitness cap), 1 .. the system's. ``calibration``: the named beam constants
-    (:data:`evohw.params.beam.CALIBRATIONS`; default :data:`~evohw.params.beam.DEFAULT_CALIBRATION`).
+    (:data:`evohw.params.beam.CALIBRATIONS`; default
+    :data:`~evohw.params.beam.DEFAULT_CALIBRATION`).
 
     Raises :class:`SpecOptionError` (a ValueError) naming the option that is wrong or does not
     apply."""

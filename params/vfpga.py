@@ -114,8 +114,8 @@ def get_architecture(arch):
     if isinstance(arch, Architecture):
         return arch
     if getattr(arch, "name", arch) == "ram-table":
-        raise ValueError("the RAM-table controller (evohw.params.controllers) is not a virtual FPGA: "
-                         "its chromosome is its table (no LEs, circuit or fault sites)")
+        raise ValueError("the RAM-table controller (evohw.params.controllers) is not a virtual "
+                         "FPGA: its chromosome is its table (no LEs, circuit or fault sites)")
     try:
         return ARCHITECTURES[arch]
     except (KeyError, TypeError):

@@ -1,4 +1,5 @@
-"""The study's report (evohw.host.studies.open_questions): its table and plots are made from the sweep's results."""
+"""The study's report (evohw.host.studies.open_questions): its table and plots are made from the
+sweep's results."""
 
 import json
 import statistics

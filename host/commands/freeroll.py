@@ -3,7 +3,12 @@
 import json
 from pathlib import Path
 
-from evohw.host.studies.freeroll import compare_rows, model_trace, plot_against_continuous, rtl_free_roll
+from evohw.host.studies.freeroll import (
+    compare_rows,
+    model_trace,
+    plot_against_continuous,
+    rtl_free_roll,
+)
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, BeamParams
 from evohw.params.thesis import TABLE_9_3
 from evohw.sim.beam.model import freeroll_rows

@@ -1,9 +1,9 @@
 """`evohw lut`: evolve lookup-table controllers (thesis ch. 7) with the software GA.
 
 ``--plant pendulum`` evolves the 13 x 13 table (:class:`evohw.sim.lut.pendulum.PendulumTask`),
-``--plant beam`` the 19 x 10 x 3 table (:class:`evohw.sim.lut.beam.BeamTask`) on the ch. 7 fitness or,
-with ``--start hardware``, on the virtual FPGAs' ch. 9 fitness (for the comparison). Each
-invocation writes a run set directory (:mod:`evohw.host.swga.lut_runs`).
+``--plant beam`` the 19 x 10 x 3 table (:class:`evohw.sim.lut.beam.BeamTask`) on the ch. 7
+fitness or, with ``--start hardware``, on the virtual FPGAs' ch. 9 fitness (for the
+comparison). Each invocation writes a run set directory (:mod:`evohw.host.swga.lut_runs`).
 """
 
 import json

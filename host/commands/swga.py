@@ -68,7 +68,8 @@ def run(args):
                                  best=int(round(entry["best_s"] * 1000))))
 
         result = run_software_ga(args.seed, controller=args.controller, step=args.step,
-                                 target_ms=args.target_ms, calibration=args.calibration, population=args.population,
+                                 target_ms=args.target_ms, calibration=args.calibration,
+                                 population=args.population,
                                  gene_rate=args.gene_rate, generations=args.generations,
                                  out=out, on_generation=on_generation, should_stop=stop.is_set)
     if result["interrupted"]:

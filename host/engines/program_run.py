@@ -3,7 +3,8 @@
 Either way the run directory receives the log (one entry per generation, as it goes),
 ``best.chrom`` (the best chromosome in the codec's file format, ch.8 rate bits as comments),
 ``units.npy``, the replay (the final run state by state) and ``summary.json``; the fast
-engine also keeps ``checkpoint.json`` so a run can be resumed exactly (:mod:`evohw.host.records.record`).
+engine also keeps ``checkpoint.json`` so a run can be resumed exactly
+(:mod:`evohw.host.records.record`).
 """
 
 import time
@@ -65,8 +66,9 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
                         max_generations=None, replay=True, on_generation=None, should_stop=None,
                         resume=False, checkpoint_every=None, waves=None):
     """Evolve with the control program on a backend (:mod:`evohw.host.access`), read the chromosome
-    back (checked against the model's parent), replay, and with a :class:`evohw.host.records.record.RunRecord`
-    record it all. Returns ``(program, summary, replay rows or None)``.
+    back (checked against the model's parent), replay, and with a
+    :class:`evohw.host.records.record.RunRecord` record it all. Returns
+    ``(program, summary, replay rows or None)``.
 
     When ``should_stop()`` turns true the evolution ends after the generation under way: the
     best chromosome so far is read back and written, the summary is marked ``interrupted`` and

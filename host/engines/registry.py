@@ -3,7 +3,8 @@
 Every engine runs the same evolution of a system from a seed into a run record and, for the
 same seed, writes the same per-generation log:
 
-* ``model`` — the control program on the bit-exact models (:class:`evohw.host.access.model.ModelAccess`);
+* ``model`` — the control program on the bit-exact models
+  (:class:`evohw.host.access.model.ModelAccess`);
 * ``rtl`` — the control program inside cocotb, on the generated Verilog (Verilator or Icarus);
 * ``verilator`` — the control program on the Verilated model, clocked from C++;
 * ``fast`` — the compiled engine (:mod:`evohw.sim.engine.compiled`), which can also resume a run;
@@ -71,7 +72,8 @@ class Engine(abc.ABC):
     @abc.abstractmethod
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
-        """Evolve ``spec`` from ``seed`` into ``record`` (a :class:`evohw.host.records.record.RunRecord`);
+        """Evolve ``spec`` from ``seed`` into ``record``
+        (a :class:`evohw.host.records.record.RunRecord`);
         ``max_generations`` counts mutate-and-evaluate generations after generation 0.
         ``on_generation(entry)`` sees log entries as they come (all of them, or the last of
         each batch). Returns ``(summary, replay rows or None)``; the summary is None when the
@@ -82,7 +84,8 @@ class _ControlProgramEngine(Engine):
     """The control program in this process, on one backend."""
 
     access_class = None
-    #: a :class:`evohw.host.engines.program_run.WavesWindow`, for engines that take the ``waves`` option
+    #: a :class:`evohw.host.engines.program_run.WavesWindow`, for engines that take the
+    #: ``waves`` option
     waves = None
 
     def __init__(self):

@@ -1,10 +1,10 @@
 """The cocotb test module of the ``rtl`` engine: an evolution on the generated Verilog of a whole
 system, driven by the control program through the cocotb backend, recorded in a run directory.
 
-It lives in the host (not among the benches of :mod:`evohw.sim.testbenches`) because it runs the host's
-control program inside the simulator. Configuration: ``spec`` (SystemSpec dict), ``seed``,
-``run_dir`` (an existing run directory, as an absolute path: the simulator runs in its build
-directory), ``max_generations``, ``target_ms``, ``replay``.
+It lives in the host (not among the benches of :mod:`evohw.sim.testbenches`) because it runs
+the host's control program inside the simulator. Configuration: ``spec`` (SystemSpec dict),
+``seed``, ``run_dir`` (an existing run directory, as an absolute path: the simulator runs in
+its build directory), ``max_generations``, ``target_ms``, ``replay``.
 """
 
 import os

@@ -5,8 +5,8 @@ A run directory holds
 * ``config.json`` - what was asked for (the full configuration, the seed), the tool versions and
   the git commit it ran from;
 * ``log.bin`` - the per-generation log, appended in checksummed, compressed chunks as the run
-  goes (a column file, :mod:`evohw.host.records.columns`; ``evohw plot --csv`` exports it); a crash loses at
-  most the entries of the last half second;
+  goes (a column file, :mod:`evohw.host.records.columns`; ``evohw plot --csv`` exports it); a
+  crash loses at most the entries of the last half second;
 * ``summary.json`` - written once at the end;
 * ``replay.bin`` - the final run state by state, when it was replayed (a column file too);
 * ``checkpoint.json`` - for engines that can resume: their state, with a checksum
@@ -35,7 +35,8 @@ from evohw.host.records.columns import (
 from evohw.host.records.files import provenance, write_json_atomic
 
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "DEFAULT_RUNS_DIR",
-           "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE", "WAVES"]
+           "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE",
+           "WAVES"]
 
 #: The log and the replay of a run directory (column files); older runs wrote JSON lines
 #: (``log.jsonl``, ``replay.jsonl``), which are still read.

@@ -26,7 +26,8 @@ def model_trace(params):
 
 def rtl_free_roll(params, simulator):
     """The free roll on the generated Verilog of the beam simulator under cocotb: a dict with
-    ``rows`` (as :func:`evohw.sim.beam.model.freeroll_rows`), ``x``, ``b``, ``cycles``, ``wall_s``."""
+    ``rows`` (as :func:`evohw.sim.beam.model.freeroll_rows`), ``x``, ``b``, ``cycles``,
+    ``wall_s``."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "freeroll.json"
         run_bench(DESIGNS["beam_simulator"], params, bench_module="evohw.sim.testbenches.freeroll",

@@ -135,8 +135,8 @@ def write_report(out, docs):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m evohw.host.studies.open_questions", description=__doc__.split(
-        "\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m evohw.host.studies.open_questions",
+                                     description=__doc__.split("\n")[0])
     parser.add_argument("sweep", type=Path, help="the study's sweep directory")
     parser.add_argument("--docs", type=Path, default=Path("docs/study"),
                         help="where the plots and the table go (default docs/study)")

@@ -9,8 +9,8 @@
 * :func:`ch9_generations` - the ch.9 hardware evolution on the fast engine: generations to 300 s
   over seeds (``evohw evolve --system ch9 --engine fast --seed N``).
 
-``python -m evohw.host.studies.thesis_figures [table-7-4|ch9] [--runs N] ...`` prints them as the doc's
-Markdown tables.
+``python -m evohw.host.studies.thesis_figures [table-7-4|ch9] [--runs N] ...`` prints them as
+the doc's Markdown tables.
 """
 
 import argparse
@@ -194,7 +194,8 @@ def ch9_markdown(stats):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m evohw.host.studies.thesis_figures", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m evohw.host.studies.thesis_figures",
+                                     description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("figure", choices=("table-7-4", "ch9"))
     parser.add_argument("--runs", type=int, default=10, help="runs (seeds) per cell / for ch9")

@@ -1,5 +1,5 @@
-"""The runners of `evohw sweep` and what a worker process does with them (:mod:`evohw.host.sweeps.sweep` has
-the interface in its documentation).
+"""The runners of `evohw sweep` and what a worker process does with them
+(:mod:`evohw.host.sweeps.sweep` has the interface in its documentation).
 
 A runner is one function, registered by name in :data:`RUNNERS` with :func:`register_runner`::
 

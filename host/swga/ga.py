@@ -1,9 +1,10 @@
 """The software GA of thesis ch. 7: lookup tables as chromosomes, the population at once.
 
 A chromosome is a table of levels 0 ... 10 (uint8, any shape); the population is one array
-``(P, *shape)``. A task (:class:`evohw.sim.lut.beam.BeamTask`, :class:`evohw.sim.lut.pendulum.PendulumTask`)
-scores a whole population in one compiled call; scores are integers per start (ms or RK4
-steps), so comparisons and the stop when solved are exact.
+``(P, *shape)``. A task (:class:`evohw.sim.lut.beam.BeamTask`,
+:class:`evohw.sim.lut.pendulum.PendulumTask`) scores a whole population in one compiled call;
+scores are integers per start (ms or RK4 steps), so comparisons and the stop when solved are
+exact.
 
 One generation (population P = 100, even):
 
@@ -198,10 +199,11 @@ def evolve(task, config, seed, *, on_generation=None, should_stop=None, resume_f
     """Run the GA on ``task`` until a table solves it or ``config.generations`` generations
     have bred.
 
-    The task protocol (:class:`evohw.sim.lut.beam.BeamTask`, :class:`evohw.sim.lut.pendulum.PendulumTask`):
-    ``shape`` (one table), ``cut_axes``, ``evaluate(population) -> int64 (P, S)`` (score per
-    start), ``goal`` (S,) (solved when every start's score reaches its goal) and
-    ``seconds(summed score) -> fitness in s``. The fitness compared is the sum over starts.
+    The task protocol (:class:`evohw.sim.lut.beam.BeamTask`,
+    :class:`evohw.sim.lut.pendulum.PendulumTask`): ``shape`` (one table), ``cut_axes``,
+    ``evaluate(population) -> int64 (P, S)`` (score per start), ``goal`` (S,) (solved when every
+    start's score reaches its goal) and ``seconds(summed score) -> fitness in s``. The fitness
+    compared is the sum over starts.
 
     ``on_generation(entry)`` is called after generation 0 (the random population) and after
     every bred generation with the log entry ``{generation, best_s, mean_s, solved,

@@ -4,11 +4,11 @@
 Run ``python -m evohw.sim.beam.calibrate`` (``make calibrate``) to print each fit (in the form
 committed in :mod:`evohw.params.beam`) and both tables, thesis ms against evohw ms;
 ``--calibration NAME`` for one of them, ``--check`` to fail unless the committed constants equal
-the fit. Table 9-3 is the free roll from reset (motor held at 1, the beam still at +limit); Table 9-4 is the trace
-with the motor driven (:data:`evohw.params.thesis.TABLE_9_4`): held at 0 (the beam falls ``step``
-per ms) the beam bin turns 9->8 at 16 ms and 8->7 at 176 ms, the ball's speed leaves the slow
-bin at 157 ms and the ball hits the left end-stop at 264 ms; held at 1 it hits the right
-end-stop at 1096 ms. The fit is deterministic:
+the fit. Table 9-3 is the free roll from reset (motor held at 1, the beam still at +limit);
+Table 9-4 is the trace with the motor driven (:data:`evohw.params.thesis.TABLE_9_4`): held at 0
+(the beam falls ``step`` per ms) the beam bin turns 9->8 at 16 ms and 8->7 at 176 ms, the ball's
+speed leaves the slow bin at 157 ms and the ball hits the left end-stop at 264 ms; held at 1 it
+hits the right end-stop at 1096 ms. The fit is deterministic:
 
 1. **Start x.** Only three ball-bin edges are published (-185,000, -165,000, -140,000), so the
    start position is the one free parameter for the three Table 9-3 rows that cross them (229,
