@@ -35,7 +35,7 @@ check: $(STAMP)
 # the chromosome back serially, checks it and replays the final run state by state.
 # `make sim SYSTEM=ch8` runs the ch.8 software-simulation system instead.
 SYSTEM ?= ch9
-SEED   ?= 7
+SEED   ?= 18
 ENGINE ?= verilator
 # CALIBRATION=trace (or evolution, the default) picks the named beam constants of sim, verilog,
 # synth and bitstream (docs/beam.md, Calibration).

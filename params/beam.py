@@ -127,7 +127,7 @@ CALIBRATIONS = {c.name: c for c in (
 # -------------------------------------------------------------------------------------------------
 
 #: The calibration of every system unless another is named: evolution is what the system is for.
-DEFAULT_CALIBRATION = "trace"
+DEFAULT_CALIBRATION = "evolution"
 
 
 def get_calibration(name):

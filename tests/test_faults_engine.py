@@ -69,8 +69,8 @@ def _reference(spec, seed, generations, classes=("stuck0", "stuck1", "flip"), pe
     return log, unit.parent
 
 
-# ch9 seed 3 reaches 300 s under faults after 3,438 generations
-@pytest.mark.parametrize("spec,seed,generations", [(CH9, 3, 5000), (FIXED_CH9, 2, 2000)],
+# ch9 seed 27 reaches 300 s under faults after 2,258 generations (the default calibration)
+@pytest.mark.parametrize("spec,seed,generations", [(CH9, 27, 3000), (FIXED_CH9, 2, 2000)],
                          ids=["ch9 (a whole run to 300 s)", "fixed-ch9"])
 def test_the_engine_under_faults_is_the_clear_reference(spec, seed, generations):
     engine = CompiledEvolution(spec, seed, faults=FaultInjection())

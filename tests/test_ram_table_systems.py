@@ -132,7 +132,7 @@ def _args(**kw):
     base = dict(system=None, engine=None, seed=1, generations=None, target_ms=None, vfpga=None,
                 pulse_ms=None, simulator=None, out=None, no_replay=False, checkpoint_every=None,
                 resume=None, controller=None, waves=False, waves_window=None,
-                waves_max_clocks=None, step=None)
+                waves_max_clocks=None, step=None, calibration=None)
     return argparse.Namespace(**{**base, **kw})
 
 

@@ -41,9 +41,10 @@ def _without_times(cell):
 def test_the_library_and_evohw_lut_give_the_same_runs(tmp_path, capsys):
     out = tmp_path / "set"
     assert main(["lut", "--plant", "beam", "--speeds", "2", "--pulse-ms", "8", "--seed", "1",
-                 "--runs", "2", "--out", str(out), "--no-plots", "--json"]) == 0
+                 "--runs", "2", "--calibration", "trace", "--out", str(out), "--no-plots",
+                 "--json"]) == 0
     capsys.readouterr()
-    from_runs, direct = lut_cell_from_runs(out), lut_cell(2, 8, 2, seed=1)
+    from_runs, direct = lut_cell_from_runs(out), lut_cell(2, 8, 2, seed=1, calibration="trace")
     assert _without_times(from_runs) == _without_times(direct)
     # 300 s cannot be reached at 8 ms on this plant (the best possible is about 182 s).
     assert direct["reached"] == 0 and direct["evohw_solved"] == 2
@@ -51,5 +52,9 @@ def test_the_library_and_evohw_lut_give_the_same_runs(tmp_path, capsys):
 
 
 def test_ch9_generations_counts_the_fast_engine_runs():
-    stats = ch9_generations([3], max_generations=10_000)
+    # seed 3 under trace (docs/thesis-figures.md); seed 18, the fastest of 1-30 under the
+    # default evolution calibration (make sim's seed)
+    stats = ch9_generations([3], max_generations=10_000, calibration="trace")
     assert stats["generations"] == {3: 5_852} and stats["median"] == 5_852
+    stats = ch9_generations([18, 1], max_generations=10_000)
+    assert stats["generations"] == {18: 5_567, 1: None} and stats["successes"] == 1

@@ -16,10 +16,11 @@ __all__ = ["create_run", "open_run", "finished_summary", "resume_or_create", "ev
 def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
     """A new run directory for an evolution of ``spec`` from ``seed`` on ``engine`` (a
     :class:`evohw.host.engines.registry.Engine`), its configuration written."""
+    # (the board engine's own calibration option, its bitstream's, is the spec's)
     config = dict(system=spec.name, engine=engine.name,
                   **{k: getattr(engine, k) for k in engine.options},
-                  generations=generations, replay=replay, spec=spec.to_dict(),
-                  calibration=spec.beam.calibration)
+                  generations=generations, replay=replay, spec=spec.to_dict())
+    config["calibration"] = spec.beam.calibration
     return RunRecord.create("evolve", config, seed=seed, out=out)
 
 
