@@ -44,10 +44,12 @@ def test_engine_log_equals_the_clear_model(spec, seeds, generations):
 
 
 def test_a_whole_ch9_evolution_equals_the_clear_model():
-    # seed 7, make sim's: 3,174 generations to 300 s (seed 1 takes 47,438 since the re-fit)
-    engine = CompiledEvolution(CH9, 7)
+    # seed 7 under the trace calibration: 3,174 generations to 300 s (under the default one a
+    # whole run takes 5,567 generations at the fastest, seed 18, and the clear model ~4x longer)
+    spec = CH9.with_(beam=CH9.beam.calibrated("trace"))
+    engine = CompiledEvolution(spec, 7)
     engine.run()
-    program, _ = _model(CH9, 7, None, replay=False)
+    program, _ = _model(spec, 7, None, replay=False)
     assert engine.success and program.success
     assert comparable(engine.log) == comparable(program.log)
 

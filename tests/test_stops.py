@@ -241,8 +241,9 @@ def test_the_progress_is_plain_lines_without_a_terminal(tmp_path):
 
 def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp_path):
     out = tmp_path / "exp"
+    # (the trace calibration: its runs take seconds, the default's up to a minute)
     argv = [sys.executable, "-m", "evohw.host.cli", "experiment", "ch9", "--runs", "10",
-            "--out", str(out)]
+            "--calibration", "trace", "--out", str(out)]
     process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True)
     t0 = time.monotonic()
@@ -263,7 +264,7 @@ def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp
         assert (path.read_bytes(), path.stat().st_mtime_ns) == before[name]
     for name in stopped:                               # stopped runs end as if never stopped
         seed = int(name.split("-")[1])
-        _, whole, _ = run_fast(CH9, seed, replay=False)
+        _, whole, _ = run_fast(system_spec(calibration="trace"), seed, replay=False)
         resumed = RunRecord.open(out / "runs" / "reducing" / name).summary()
         assert resumed["generations"] == whole["generations"] and "interrupted" not in resumed
     assert len(list(out.glob("runs/reducing/seed-*/summary.json"))) == 10
