@@ -46,8 +46,8 @@ def _rtl_run(tmp_path, spec, seed, generations, simulator="verilator"):
     # (cocotb drives every clock from Python: short windows here; the Verilated harness below
     # runs the same systems for longer in lockstep)
     pytest.param(CH9_COMB, 11, 120, id="ch9-combinational"),
-    pytest.param(CH9_PIPE, 12, 40, id="ch9-pipelined"),
-    pytest.param(CH8, 13, 80, id="ch8-1ms"),
+    pytest.param(CH9_PIPE, 12, 20, id="ch9-pipelined"),
+    pytest.param(CH8, 13, 40, id="ch8-1ms"),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, spec, seed,
                                                           generations):
