@@ -3,7 +3,7 @@
 import pytest
 
 from evohw.hdl.designs import DESIGNS
-from evohw.params.beam import STEPS, BeamParams
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, STEPS, BeamParams
 from evohw.sim.toolchain.cocotb_runner import run_bench
 from tests.support import simulator_params
 
@@ -30,6 +30,14 @@ STEP_PARAMS = [step if step in (min(STEPS), max(STEPS)) else
 @pytest.mark.parametrize("step", STEP_PARAMS)
 def test_beam_simulator_matches_model(simulator, step):
     _run(simulator, BeamParams(step=step), SEEDS, CYCLES)
+
+
+@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("calibration", [c for c in CALIBRATIONS if c != DEFAULT_CALIBRATION])
+def test_the_other_calibrations_gateware_matches_its_model(simulator, calibration):
+    # The default calibration's gateware is checked at every STEP above; each other one at the
+    # ch.9 STEP (its constants are the only difference).
+    _run(simulator, BeamParams().calibrated(calibration), SEEDS[:10], CYCLES)
 
 
 @pytest.mark.parametrize("simulator", simulator_params())
