@@ -3,10 +3,10 @@ self-contained HTML file, an animated GIF or a screenshot."""
 
 import os
 import sys
-import threading
 import webbrowser
 
 from evohw.host.commands.options import positive
+from evohw.host.records.interrupts import stop_requests
 from evohw.host.view.browser import screenshot
 from evohw.host.view.gif import write_gif
 from evohw.host.view.html import write_html
@@ -72,13 +72,17 @@ def run(args):
         print(f"wrote {path}")
         return 0
     url, stop = open_view(args.run_dir, port=args.port)   # a bad run fails here, clearly
-    try:                                  # (from here on, Ctrl-C stops the page cleanly)
-        print(f"evohw view: {url}  (Ctrl-C to stop)", flush=True)
-        if not args.no_browser and _graphical():
-            webbrowser.open(url)
-        threading.Event().wait()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        stop()
+    # From here on Ctrl-C or SIGTERM close the page cleanly (exit 0: that is how it ends), with
+    # handlers of its own, so that a SIGINT ignored by whatever started it is not inherited.
+    with stop_requests() as requested:
+        try:
+            print(f"evohw view: {url}  (Ctrl-C to stop)", flush=True)
+            if not args.no_browser and _graphical():
+                webbrowser.open(url)
+            while not requested.wait(0.5):
+                pass
+        except KeyboardInterrupt:
+            pass
+        finally:
+            stop()
     return 0
