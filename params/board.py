@@ -9,7 +9,7 @@ counted) by the receiver, which then looks for the next header.
 
 from dataclasses import dataclass, replace
 
-from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
+from evohw.params.beam import DEFAULT_CALIBRATION, get_calibration
 from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
@@ -169,9 +169,7 @@ class BoardSpec:
             raise ValueError(f"timeout must be a non-negative integer, not {self.timeout!r}")
         if self.system != "ch9":
             raise ValueError(f"the board evolves the ch9 system, not {self.system!r}")
-        if self.calibration not in CALIBRATIONS:
-            raise ValueError(f"unknown calibration {self.calibration!r}; expected one of "
-                             f"{', '.join(CALIBRATIONS)}")
+        get_calibration(self.calibration)          # a ValueError naming the known ones
 
     def system_spec(self):
         """The system's spec: ch.9 with the combinational vFPGA (a step per clock)."""

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from evohw.params.beam import CALIBRATIONS, STEPS, BeamParams, step_for_pulse
+from evohw.params.beam import STEPS, BeamParams, step_for_pulse
 from evohw.params.controllers import CONTROLLERS, get_controller
 
 __all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "VFPGA_VARIANTS",
@@ -240,10 +240,10 @@ def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, ste
                                               f"{pulse_ms!r}")
         spec = ch8_system(pulse_ms)
     if calibration is not None:
-        if calibration not in CALIBRATIONS:
-            raise SpecOptionError("calibration", f"unknown calibration {calibration!r}; "
-                                                 f"expected one of {', '.join(CALIBRATIONS)}")
-        spec = spec.with_(beam=spec.beam.calibrated(calibration))
+        try:
+            spec = spec.with_(beam=spec.beam.calibrated(calibration))
+        except ValueError as exc:                  # get_calibration names the known ones
+            raise SpecOptionError("calibration", str(exc)) from None
     if step is not None:
         if given["pulse_ms"] is not None:
             raise SpecOptionError("step", "give step or pulse_ms, not both (pulse_ms sets the "

@@ -9,6 +9,7 @@ records one run per seed; ``share_reaching`` of a set of runs is their successes
 evaluations (the maximum-likelihood estimate of ``p`` for a geometric count).
 """
 
+import json
 import time
 from pathlib import Path
 
@@ -82,7 +83,6 @@ def sweep_run(options, seed, run_dir, should_stop):
     one is returned as it is; a stopped one starts again: it holds nothing worth keeping)."""
     path = Path(run_dir) / "summary.json"
     if path.exists():
-        import json
         return json.loads(path.read_text())
     result = random_search(seed, should_stop=should_stop, **options)
     if not result.get("interrupted"):
