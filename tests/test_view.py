@@ -592,11 +592,16 @@ def test_the_experiment_page_links_its_runs(runs, server, page):
     _open(page, server + "?run=exp")
     series = _probe(page)["chart"]["series"]
     assert [s["label"] for s in series] == ["reducing seed 1", "reducing seed 2"]
-    page.click("#children a >> text=reducing seed 2")
-    page.wait_for_function("window.evohwView.ready && window.evohwView.data.kind === 'system'")
+    # The predicate runs in whichever document is current: right after the click that is the
+    # new page before main.js has defined window.evohwView, so every wait after a navigation
+    # checks that it exists first.
+    with page.expect_navigation():
+        page.click("#children a >> text=reducing seed 2")
+    page.wait_for_function(
+        "window.evohwView && window.evohwView.ready && window.evohwView.data.kind === 'system'")
     assert page.evaluate("window.evohwView.data.summary.seed") == 2
     page.goto(server + "?run=exp")
-    page.wait_for_function("window.evohwView.ready")
+    page.wait_for_function("window.evohwView && window.evohwView.ready")
     page.screenshot(path=str(runs / "view_experiment.png"), full_page=True)
 
 
@@ -620,7 +625,7 @@ def test_a_damaged_run_shows_its_error_and_nothing_else(runs, tmp_path, page):
     url, stop = start_live_server(run)
     try:
         page.goto(url)
-        page.wait_for_function("window.evohwView.ready")
+        page.wait_for_function("window.evohwView && window.evohwView.ready")
         assert "the replay is not this run's" in page.text_content("#error")
         assert page.is_hidden("#motion-panel") and page.is_hidden("#chart-panel")
     finally:
