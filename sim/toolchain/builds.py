@@ -1,7 +1,8 @@
 """The simulator build cache under ``build/``: which builds there are, and pruning them.
 
 ``build/cocotb/<design>-<simulator>-<digest>`` and ``build/verilated/<design>-<kind>-<digest>``
-each hold one build of one design variant; they are made again on demand, so any of them may go.
+each hold one build of one design variant (``build/verilator-runtime/<key>`` the Verilator
+run-time objects they share); they are made again on demand, so any of them may go.
 Every use of a build rewrites its ``.lock`` file, so the newest time stamp in a build directory is
 when it was last used. A cocotb Verilator build without :data:`STAMP`, or a Verilated one with
 an ``obj`` folder, was made by an older evohw that kept Verilator's intermediate files (about
@@ -18,7 +19,7 @@ from evohw.sim.toolchain.cocotb_runner import STAMP
 
 __all__ = ["Build", "cached_builds", "stale_builds", "remove_builds"]
 
-_CACHES = ("cocotb", "verilated")
+_CACHES = ("cocotb", "verilated", "verilator-runtime")
 
 
 @dataclass(frozen=True)
@@ -39,8 +40,10 @@ def _build(path):
     last = max((p.stat().st_mtime for p in files), default=path.stat().st_mtime)
     if path.parent.name == "cocotb":
         outdated = "-verilator-" in path.name and not (path / STAMP).exists()
-    else:                   # a Verilated build that kept its object files (older evohw)
+    elif path.parent.name == "verilated":   # one that kept its object files (older evohw)
         outdated = (path / "obj").exists()
+    else:                   # Verilator's run-time objects (verilator_runtime), made on demand
+        outdated = False
     return Build(path, size, last, outdated)
 
 

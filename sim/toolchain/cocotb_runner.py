@@ -14,6 +14,7 @@ import fcntl
 import hashlib
 import json
 import shutil
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -90,7 +91,7 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
         verilog = write_verilog(component, name, build_dir / f"{name}.v")
         built = simulator == "verilator" and _built(build_dir, name, verilog, sources, args,
                                                     waves)
-        runner = _BuiltVerilator() if built else get_runner(simulator)
+        runner = _BuiltVerilator() if built else _runner(simulator)
         runner.build(sources=[verilog, *sources], hdl_toplevel=name, build_dir=build_dir,
                      build_args=args, timescale=TIMESCALE, waves=waves, always=False,
                      log_file=None if built else build_dir / "build.log")
@@ -120,6 +121,22 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
 _INTERMEDIATE = {".o", ".a", ".gch", ".d", ".cpp", ".h", ".mk", ".dat"}
 #: What a trimmed Verilator build was made from (its inputs' digest).
 STAMP = "built-from.sha256"
+
+
+class _SharedRuntimeVerilator(Verilator):
+    """cocotb's Verilator runner, with Verilator's run-time library objects taken from (and
+    given to) the shared cache of :mod:`evohw.sim.toolchain.verilator_runtime` between its
+    ``verilator`` and ``make`` steps: make then compiles only the design."""
+
+    def _build_command(self):
+        verilate, make = super()._build_command()
+        step = [sys.executable, "-m", "evohw.sim.toolchain.verilator_runtime"]
+        return [verilate, [*step, "restore", str(self.build_dir)], make,
+                [*step, "store", str(self.build_dir)]]
+
+
+def _runner(simulator):
+    return _SharedRuntimeVerilator() if simulator == "verilator" else get_runner(simulator)
 
 
 class _BuiltVerilator(Verilator):

@@ -29,6 +29,7 @@ from amaranth.lib import wiring
 
 from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, write_verilog
+from evohw.sim.toolchain import verilator_runtime
 from evohw.sim.toolchain.simulators import setup_verilator
 
 __all__ = ["VerilatedModel", "build_model", "verilate"]
@@ -296,7 +297,7 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
         harness.write_text(source)
     output = build / (f"lib{kind}.so" if shared else kind)
     obj = build / "obj"
-    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", "--build", "-j", "2", "-O3",
+    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", "-O3",
                     "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
                     "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
                     *(["--trace"] if trace else []),
@@ -314,6 +315,11 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
         if on_build is not None:
             on_build(None)
         _run(verilate_cmd, build / "build.log")
+        # Verilator's run-time objects come from the shared cache when it has them.
+        verilator_runtime.restore(obj)
+        _run(["make", "-j", "2", "-C", str(obj), "-f", "Vtop.mk"], build / "build.log",
+             append=True)
+        verilator_runtime.store(obj)
         _run(link, build / "build.log", append=True)
         stamp.write_text(inputs)
         # The object files (and Verilator's precompiled headers, ~180 MB) are only inputs of
