@@ -14,7 +14,7 @@ from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
-           "FINISHED_REPLAYABLE", "CLOCK_HZ", "BAUD", "board_divisor", "SIM_DIVISOR", "BoardSpec",
+           "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD", "board_divisor", "SIM_DIVISOR", "BoardSpec",
            "real_board"]
 
 HEADER = 0xC4
@@ -92,8 +92,10 @@ REPORTS = (
                          Field("b", _U32, True), Field("state", _U32), Field("motor", 1),
                          Field("done", 1)),)),
     Command(4, "finished", ((Field("generation", _U32), Field("best", _U32),
-                             Field("cycles", 8), Field("flags", 1)),)),
-    Command(5, "test", ((Field("framing_errors", 2), Field("bad_packets", 2)),), echo=ECHO_MAX),
+                             Field("cycles", 8), Field("flags", 1), Field("steps", 8),
+                             Field("neutral", _U32), Field("resumed", _U32)),)),
+    Command(5, "test", ((Field("framing_errors", 2), Field("bad_packets", 2),
+                         Field("features", 1)),), echo=ECHO_MAX),
 )
 
 #: The longest data of any packet either way (the chromosome: 383 bits in 48 bytes).
@@ -101,6 +103,14 @@ MAX_DATA = max(max(c.lengths) for c in (*COMMANDS, *REPORTS))
 assert MAX_DATA == 48
 #: "start" flags: also report every improvement of the best fitness.
 FLAG_REPORT_IMPROVEMENTS = 1
+#: "start" flags: evaluate every offspring from reset (the thesis' evaluation) on a board
+#: built with the incremental evaluation.
+FLAG_PLAIN = 2
+#: "comms test" features: the gateware has the incremental evaluation unit.
+FEATURE_INCREMENTAL = 1
+#: How a board evaluates offspring: ``incremental`` (walk the parent's run record, simulate
+#: from the divergence; docs/incremental.md) or ``plain`` (every offspring from reset).
+EVALUATIONS = ("incremental", "plain")
 #: "finished" flags: the target was reached; the vFPGA holds the best chromosome (a replay
 #: shows it).
 FINISHED_SUCCESS = 1
@@ -156,11 +166,16 @@ class BoardSpec:
     calibration : str
         The beam constants its simulation unit is built with
         (:data:`evohw.params.beam.CALIBRATIONS`).
+    evaluation : str
+        ``"incremental"``: built with the incremental evaluation unit, which evaluates either
+        way (the "start" flag :data:`FLAG_PLAIN` picks plain); ``"plain"``: without it, every
+        offspring from reset (:data:`EVALUATIONS`).
     """
     divisor: int = SIM_DIVISOR
     timeout: int = 64 * SIM_DIVISOR
     system: str = "ch9"
     calibration: str = DEFAULT_CALIBRATION
+    evaluation: str = "incremental"
 
     def __post_init__(self):
         if not isinstance(self.divisor, int) or self.divisor < 4:
@@ -170,6 +185,14 @@ class BoardSpec:
         if self.system != "ch9":
             raise ValueError(f"the board evolves the ch9 system, not {self.system!r}")
         get_calibration(self.calibration)          # a ValueError naming the known ones
+        if self.evaluation not in EVALUATIONS:
+            raise ValueError(f"unknown evaluation {self.evaluation!r}; expected one of "
+                             f"{', '.join(EVALUATIONS)}")
+
+    @property
+    def incremental(self):
+        """The gateware has the incremental evaluation unit."""
+        return self.evaluation == "incremental"
 
     def system_spec(self):
         """The system's spec: ch.9 with the combinational vFPGA (a step per clock)."""
@@ -181,14 +204,15 @@ class BoardSpec:
 
     def to_dict(self):
         return dict(divisor=self.divisor, timeout=self.timeout, system=self.system,
-                    calibration=self.calibration)
+                    calibration=self.calibration, evaluation=self.evaluation)
 
     @classmethod
     def from_dict(cls, d):
         return cls(**d)
 
 
-def real_board(baud=BAUD, clock_hz=CLOCK_HZ, calibration=DEFAULT_CALIBRATION):
+def real_board(baud=BAUD, clock_hz=CLOCK_HZ, calibration=DEFAULT_CALIBRATION,
+               evaluation="incremental"):
     """The spec of a real board: the divisor of the baud rate, a packet timeout of 10 ms."""
     return BoardSpec(divisor=board_divisor(baud, clock_hz), timeout=clock_hz // 100,
-                     calibration=calibration)
+                     calibration=calibration, evaluation=evaluation)

@@ -68,9 +68,10 @@ def test_every_command_and_report(tmp_path):
     reports = result["reports"]
     names = [name for name, _ in reports]
     assert names[0] == "test" and reports[0][1] == dict(framing_errors=0, bad_packets=0,
-                                                        echo=b"evohw".hex())
+                                                        features=1, echo=b"evohw".hex())
     assert names[1] == "io"
-    assert ("test", dict(framing_errors=0, bad_packets=0, echo=b"\xc4\xa4".hex())) in reports
+    assert ("test", dict(framing_errors=0, bad_packets=0, features=1,
+                         echo=b"\xc4\xa4".hex())) in reports
     assert result["paused_leds"] >> 4 & 1 == 1                     # LED 4: paused
 
     first_run = reports[:names.index("finished") + 1]
@@ -120,5 +121,7 @@ def test_malformed_input_is_discarded_and_counted_while_the_evolution_runs(tmp_p
 def test_the_uart_at_other_divisors(tmp_path, divisor):
     spec = BoardSpec(divisor=divisor, timeout=64 * divisor)
     result = _bench(tmp_path, "uart_at_this_divisor", spec=spec)
-    assert result["first"] == dict(framing_errors=0, bad_packets=0, echo=bytes(range(16)).hex())
-    assert result["second"] == dict(framing_errors=1, bad_packets=0, echo=b"again".hex())
+    assert result["first"] == dict(framing_errors=0, bad_packets=0, features=1,
+                                   echo=bytes(range(16)).hex())
+    assert result["second"] == dict(framing_errors=1, bad_packets=0, features=1,
+                                    echo=b"again".hex())

@@ -29,7 +29,8 @@ VALUES = dict(seed=0xDEADBEEF, target_ms=300_000, max_generations=7, report_ever
               period=3, max_ms=1234, generation=20_370, fitness=299_999, best=300_000,
               accepted=1, rate=4, state=0x8010_0004, motor=1, done=0, bits=(1 << 383) - 5,
               ms=65_000, x=-191_520, v=44_800, b=-900_000, cycles=158_934_550,
-              framing_errors=2, bad_packets=65_535)
+              framing_errors=2, bad_packets=65_535, steps=30_112_345_678, neutral=33_112,
+              resumed=14_326, features=1)
 
 
 def _examples():
@@ -166,7 +167,7 @@ def test_the_link_over_loop_url():
         link.write(encode_raw(0x33, b"\x01") + encode(report("fitness"), generation=5,
                                                       fitness=9, best=10, accepted=0, rate=2))
         link.write(b"\x00" + encode(report("test"), echo=b"ok", framing_errors=0,
-                                    bad_packets=0)[:6])
+                                    bad_packets=0, features=0)[:6])
         packet = link.wait_for("fitness", 1.0)
         assert packet.fields["generation"] == 5 and packet.fields["rate"] == 2
         with pytest.raises(BoardTimeout, match="no 'test' report"):

@@ -38,16 +38,29 @@ def _on_board(bridge, seed, **options):
         assert "the host disconnected" in log, log
 
 
+@pytest.mark.parametrize("evaluation", ["incremental", "plain"])
 @pytest.mark.parametrize("seed", [1, 2])
-def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed):
+def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed, evaluation):
     entries = []
     summary, _ = _on_board(bridge, seed, max_generations=2000, report_every=1, replay=False,
-                           on_generation=entries.append)
+                           on_generation=entries.append, evaluation=evaluation)
     program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=2000)
     asyncio.run(program.evolve())
     assert comparable(entries) == comparable(program.log), f"seed {seed}"
     assert summary["generations"] == 2000 and summary["best_fitness_ms"] == program.best
     assert summary["readback_ok"]                  # the chromosome sent = the model's parent
+    # The board's counters: the incremental evaluation simulates exactly the steps the fast
+    # engine's shortcuts do and finds the same neutral offspring; plain simulates every run.
+    engine = CompiledEvolution(SPEC, seed)
+    engine.run(2000)
+    assert summary["evaluation"] == evaluation
+    if evaluation == "incremental":
+        assert summary["steps_simulated"] == engine.stats.steps_simulated
+        assert summary["neutral_offspring"] == engine.stats.neutral
+        assert summary["neutral_offspring"] + summary["resumed_offspring"] == 2000
+    else:
+        assert summary["steps_simulated"] == sum(e["fitness"] for e in program.log)
+        assert summary["neutral_offspring"] == summary["resumed_offspring"] == 0
 
 
 def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):

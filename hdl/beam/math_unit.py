@@ -21,6 +21,8 @@ class BeamMath(wiring.Component):
     Parameters
     ----------
     params : BeamParams
+    loadable : bool
+        Add the ``load`` port (the incremental evaluation resumes a run from a recorded state).
 
     Members
     -------
@@ -28,6 +30,11 @@ class BeamMath(wiring.Component):
         Take one simulation step on this clock.
     reset : In(1)
         Load the start state on this clock (wins over ``en``).
+    load : In(1)
+        Only when ``loadable``: load ``load_x``, ``load_v``, ``load_b`` on this clock (wins over
+        ``en``; ``reset`` wins over it).
+    load_x, load_v, load_b : In(signed(32))
+        Only when ``loadable``: the state to load.
     motor : In(1)
         Motor direction for the step: 1 moves the beam towards +limit, 0 towards -limit.
     x, v, b : Out(signed(32))
@@ -36,12 +43,16 @@ class BeamMath(wiring.Component):
         The ball is beyond an end-stop (combinational from ``x``).
     """
 
-    def __init__(self, params=None):
+    def __init__(self, params=None, *, loadable=False):
         params = BeamParams.ensure(params)
         self._params = params
+        self._loadable = bool(loadable)
+        load = {"load": In(1), "load_x": In(signed(32)), "load_v": In(signed(32)),
+                "load_b": In(signed(32))} if loadable else {}
         super().__init__({
             "en":       In(1),
             "reset":    In(1),
+            **load,
             "motor":    In(1),
             "x":        Out(signed(32), init=params.start_x),
             "v":        Out(signed(32), init=params.start_v),
@@ -72,6 +83,9 @@ class BeamMath(wiring.Component):
 
         with m.If(self.reset):
             m.d.sync += [x.eq(p.start_x), v.eq(p.start_v), b.eq(p.start_b)]
+        if self._loadable:
+            with m.Elif(self.load):
+                m.d.sync += [x.eq(self.load_x), v.eq(self.load_v), b.eq(self.load_b)]
         with m.Elif(self.en):
             m.d.sync += [x.eq(x_next), v.eq(v_next), b.eq(b_next)]
 

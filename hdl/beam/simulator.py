@@ -28,6 +28,10 @@ class BeamSimulator(wiring.Component):
     period : int
         System clocks per step in fast mode (see
         :class:`evohw.hdl.beam.clock_speed.ClockSpeedUnit`).
+    loadable : bool
+        Add the ``load`` port: the incremental evaluation
+        (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`) resumes a run from a
+        state it recorded.
 
     Members
     -------
@@ -35,6 +39,12 @@ class BeamSimulator(wiring.Component):
         Motor direction from the controller.
     reset : In(1)
         Simulation reset control line: start state, fitness 0 (the domain reset does the same).
+    load : In(1)
+        Only when ``loadable``: state ``load_x``, ``load_v``, ``load_b`` after ``load_fitness``
+        steps, on the next clock; the clock-speed count restarts as on a reset, so the first
+        step from the loaded state comes ``period`` clocks later (``reset`` wins).
+    load_x, load_v, load_b : In(signed(32))
+    load_fitness : In(32)
     single : In(1)
         Single-step mode select.
     strobe : In(1)
@@ -53,14 +63,18 @@ class BeamSimulator(wiring.Component):
         Observation ports: ball position, ball speed, beam position.
     """
 
-    def __init__(self, params=None, *, period=1):
+    def __init__(self, params=None, *, period=1, loadable=False):
         params = BeamParams.ensure(params)
         self._params = params
         ClockSpeedUnit.check_period(period)
         self._period = period
+        self._loadable = bool(loadable)
+        load = {"load": In(1), "load_x": In(signed(32)), "load_v": In(signed(32)),
+                "load_b": In(signed(32)), "load_fitness": In(32)} if loadable else {}
         super().__init__({
             "motor":    In(1),
             "reset":    In(1),
+            **load,
             "single":   In(1),
             "strobe":   In(1),
             "state":    Out(SensorWord),
@@ -88,9 +102,9 @@ class BeamSimulator(wiring.Component):
         m = Module()
         p = self._params
         m.submodules.clock = clock = ClockSpeedUnit(self._period)
-        m.submodules.math = math = BeamMath(p)
+        m.submodules.math = math = BeamMath(p, loadable=self._loadable)
         m.submodules.encoder = encoder = SensorEncoder(p)
-        m.submodules.fitness_counter = fitness = FitnessCounter()
+        m.submodules.fitness_counter = fitness = FitnessCounter(loadable=self._loadable)
         m.submodules.completion = completion = CompletionUnit(p.max_fitness)
 
         step = Signal()                          # a step is taken: tick while not done
@@ -98,7 +112,7 @@ class BeamSimulator(wiring.Component):
             step.eq(clock.tick & ~completion.done),
             clock.single.eq(self.single),
             clock.strobe.eq(self.strobe),
-            clock.reset.eq(self.reset),
+            clock.reset.eq(self.reset | (self.load if self._loadable else 0)),
 
             math.en.eq(step),
             math.reset.eq(self.reset),
@@ -116,6 +130,10 @@ class BeamSimulator(wiring.Component):
             self.finished.eq(math.finished),
             self.tick.eq(step),
         ]
+        if self._loadable:
+            m.d.comb += [math.load.eq(self.load), math.load_x.eq(self.load_x),
+                         math.load_v.eq(self.load_v), math.load_b.eq(self.load_b),
+                         fitness.load.eq(self.load), fitness.load_count.eq(self.load_fitness)]
         for name in ("x", "v", "b"):             # the state registers, to the encoder and out
             value = getattr(math, name)
             m.d.comb += [getattr(encoder, name).eq(value), getattr(self, name).eq(value)]

@@ -17,8 +17,10 @@ from evohw.hdl.board.report_mux import ReportMux
 from evohw.hdl.systems.signature import hardware_simulation_signature
 from evohw.params.board import (
     ECHO_MAX,
+    FEATURE_INCREMENTAL,
     FINISHED_REPLAYABLE,
     FINISHED_SUCCESS,
+    FLAG_PLAIN,
     FLAG_REPORT_IMPROVEMENTS,
     command,
 )
@@ -65,11 +67,20 @@ class ControlUnit(wiring.Component):
     (:class:`~evohw.hdl.board.report_mux.ReportMux`; the chromosome's by the
     :class:`~evohw.hdl.board.readback.Readback`).
 
+    With ``incremental`` the system has the incremental evaluation unit
+    (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`): generation 0 is evaluated
+    from reset, every later offspring with ``sim_resume`` (unless the start asked for
+    :data:`~evohw.params.board.FLAG_PLAIN`), and every accepted run becomes the parent's
+    record (``accept``). The per-generation log is the same either way. The "finished" report
+    counts the steps simulated and the offspring found neutral or resumed.
+
     Parameters
     ----------
     spec : evohw.params.systems.SystemSpec
         The system it drives: hardware simulation, one GA unit (its controller latency sets
         how long it lets the controller settle).
+    incremental : bool
+        The system has the incremental evaluation's lines.
 
     Members
     -------
@@ -87,13 +98,14 @@ class ControlUnit(wiring.Component):
         Status (for the LEDs).
     """
 
-    def __init__(self, spec):
+    def __init__(self, spec, *, incremental=False):
         if not isinstance(spec, SystemSpec) or not spec.hardware_simulation or spec.units != 1:
             raise ValueError(f"spec must be a hardware-simulation SystemSpec with one GA unit, "
                              f"not {spec!r}")
         self._spec = spec
+        self._incremental = bool(incremental)
         super().__init__({
-            "system":         In(hardware_simulation_signature()),
+            "system":         In(hardware_simulation_signature(self._incremental)),
             "commands":       In(command_signature()),
             "reports":        Out(report_signature()),
             "framing_errors": In(16),
@@ -134,6 +146,9 @@ class ControlUnit(wiring.Component):
         rate = Signal(range(MAX_POINTS + 1), name="rate")   # of the last mutation; 0: none
         since_report = Signal(32, name="since_report")
         cycles = Signal(64, name="cycles")
+        steps = Signal(64, name="steps")               # steps simulated
+        neutral = Signal(32, name="neutral_offspring")
+        resumed = Signal(32, name="resumed_offspring")
         counting = Signal(name="counting")
         success = Signal(name="success")
         wait = Signal(range(2 * settle + 1), name="wait")   # clocks left in a waiting state
@@ -146,6 +161,15 @@ class ControlUnit(wiring.Component):
         m.d.comb += [sys_.single.eq(single), sys_.seed.eq(run.seed)]
         with m.If(counting):
             m.d.sync += cycles.eq(cycles + 1)
+        incremental = Signal(name="incremental")       # this evolution's evaluation
+        if self._incremental:
+            m.d.comb += incremental.eq((run.flags & FLAG_PLAIN) == 0)
+            with m.If(counting & sys_.stepped):
+                m.d.sync += steps.eq(steps + 1)
+            with m.If(counting & sys_.neutral):
+                m.d.sync += neutral.eq(neutral + 1)
+            with m.If(counting & sys_.resumed):
+                m.d.sync += resumed.eq(resumed + 1)
         with m.If(wait != 0):
             m.d.sync += wait.eq(wait - 1)
 
@@ -172,8 +196,10 @@ class ControlUnit(wiring.Component):
             "beam":     dict(ms=sys_.fitness, x=sys_.x, v=sys_.v, b=sys_.b, state=sys_.state,
                              motor=sys_.motor, done=sys_.done),
             "finished": dict(generation=generation, best=best, cycles=cycles,
-                             flags=Cat(success, accepted)),
+                             flags=Cat(success, accepted), steps=steps, neutral=neutral,
+                             resumed=resumed),
             "test":     dict(framing_errors=self.framing_errors, bad_packets=self.bad_packets,
+                             features=FEATURE_INCREMENTAL if self._incremental else 0,
                              echo=echo),
         }
         m.d.comb += [getattr(report, name)[field].eq(value)
@@ -227,8 +253,9 @@ class ControlUnit(wiring.Component):
                 with m.Elif(pending.start):
                     m.d.sync += pending.start.eq(0)
                     with m.If(start_data):                # a new evolution; resuming is ignored
-                        m.d.sync += [*clear, self.finished.eq(0), cycles.eq(0),
-                                     counting.eq(1), since_report.eq(0), run.eq(start)]
+                        m.d.sync += [*clear, self.finished.eq(0), cycles.eq(0), steps.eq(0),
+                                     neutral.eq(0), resumed.eq(0), counting.eq(1),
+                                     since_report.eq(0), run.eq(start)]
                         m.next = "SEED"
                 with m.Else():
                     m.d.comb += [serve.eq(1), home.eq(Return.IDLE)]
@@ -250,7 +277,14 @@ class ControlUnit(wiring.Component):
                 with m.If((wait == 0) & ~sys_.ga_busy):
                     m.next = "EVALUATE"
             with m.State("EVALUATE"):
-                m.d.comb += sys_.sim_reset.eq(1)
+                # generation 0 from reset; later offspring against the parent's run record
+                if self._incremental:
+                    with m.If(incremental & (generation != 0)):
+                        m.d.comb += sys_.sim_resume.eq(1)
+                    with m.Else():
+                        m.d.comb += sys_.sim_reset.eq(1)
+                else:
+                    m.d.comb += sys_.sim_reset.eq(1)
                 m.d.sync += wait.eq(settle)
                 m.next = "EVAL_WAIT"
             with m.State("EVAL_WAIT"):
@@ -261,6 +295,10 @@ class ControlUnit(wiring.Component):
                                  improved.eq((generation != 0) & (sys_.fitness > best))]
                     with m.If(better):
                         m.d.sync += best.eq(sys_.fitness)
+                        if self._incremental:              # its run is the parent's now
+                            m.d.comb += sys_.accept.eq(1)
+                    if not self._incremental:              # every run from reset
+                        m.d.sync += steps.eq(steps + sys_.fitness)
                     with m.If(better & (generation != 0)):
                         m.next = "REPLACE"
                     with m.Else():

@@ -57,8 +57,9 @@ class BoardCore(wiring.Component):
         m = Module()
         spec = self._spec
         system_spec = spec.system_spec()
-        m.submodules.system = system = HardwareSimulationSystem(system_spec)
-        m.submodules.control = control = ControlUnit(system_spec)
+        m.submodules.system = system = HardwareSimulationSystem(system_spec,
+                                                                incremental=spec.incremental)
+        m.submodules.control = control = ControlUnit(system_spec, incremental=spec.incremental)
         m.submodules.uart_rx = uart_rx = UARTReceiver(spec.divisor)
         m.submodules.uart_tx = uart_tx = UARTTransmitter(spec.divisor)
         m.submodules.packet_rx = packet_rx = PacketReceiver(spec.timeout)

@@ -7,6 +7,7 @@ from amaranth.lib import wiring
 from evohw.hdl.beam.simulator import BeamSimulator
 from evohw.hdl.ga.lfsr import LFSR
 from evohw.hdl.ga.unit import GAUnit
+from evohw.hdl.systems.incremental import IncrementalEvaluation, connect_incremental
 from evohw.hdl.systems.signature import hardware_simulation_signature
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
 from evohw.hdl.vfpga.ram_table import RamTable
@@ -61,6 +62,9 @@ class HardwareSimulationSystem(wiring.Component):
         Simulation complete (end-stop or fitness at the cap).
     fitness : Out(32)
     ser_data : Out(1)
+    sim_resume, accept : In(1); stepped, neutral, resumed : Out(1)
+        Only with ``incremental`` (a combinational controller): the incremental evaluation
+        unit's lines (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`).
     state : Out(SensorWord)
         Observation: the vFPGA's input word.
     motor : Out(1)
@@ -69,14 +73,19 @@ class HardwareSimulationSystem(wiring.Component):
         Observation: ball position, ball speed, beam position.
     """
 
-    def __init__(self, spec=None):
+    def __init__(self, spec=None, *, incremental=False):
         spec = get_system("ch9") if spec is None else spec
         if not isinstance(spec, SystemSpec) or not spec.hardware_simulation \
                 or spec.controller not in ("reducing", "fixed", "ram-table") or spec.units != 1:
             raise ValueError(f"spec must be a ch.9 SystemSpec (hardware simulation, one GA "
                              f"unit; reducing layer, fixed layer or RAM table), not {spec!r}")
+        if incremental and spec.step_period != 1:
+            raise ValueError(f"the incremental evaluation needs a combinational controller (a "
+                             f"step per clock); {spec.name} steps every {spec.step_period} "
+                             f"clocks")
         self._spec = spec
-        super().__init__(hardware_simulation_signature())
+        self._incremental = bool(incremental)
+        super().__init__(hardware_simulation_signature(self._incremental))
 
     @property
     def spec(self):
@@ -99,8 +108,24 @@ class HardwareSimulationSystem(wiring.Component):
         m.submodules.lfsr = lfsr = LFSR(spec.pos_width)
         m.submodules.ga = ga = GAUnit(spec.unit_length, spec.pos_width)
         m.submodules.vfpga = vfpga = controller_of(spec)
-        m.submodules.beam = beam = BeamSimulator(spec.beam, period=spec.step_period)
+        m.submodules.beam = beam = BeamSimulator(spec.beam, period=spec.step_period,
+                                                 loadable=self._incremental)
         assert vfpga.latency == self.controller_latency < spec.step_period
+        if self._incremental:
+            m.submodules.incremental = inc = IncrementalEvaluation(spec.beam)
+            m.d.comb += [
+                inc.start_reset.eq(self.sim_reset),
+                inc.start_resume.eq(self.sim_resume),
+                inc.identical.eq(ga.offspring == ga.parent),
+                inc.accept.eq(self.accept),
+                self.stepped.eq(beam.tick), self.neutral.eq(inc.neutral),
+                self.resumed.eq(inc.resumed),
+            ]
+            connect_incremental(m, inc, beam, vfpga)
+            done = beam.done & ~inc.busy
+        else:
+            m.d.comb += vfpga.state.eq(beam.state)
+            done = beam.done
 
         m.d.comb += [
             lfsr.seed.eq(self.seed),
@@ -115,14 +140,13 @@ class HardwareSimulationSystem(wiring.Component):
             ga.ser_clk.eq(self.ser_clk),
 
             vfpga.config.eq(ga.offspring),
-            vfpga.state.eq(beam.state),
             beam.motor.eq(vfpga.motor),
             beam.reset.eq(self.sim_reset),
             beam.single.eq(self.single),
             beam.strobe.eq(self.strobe),
 
             self.ga_busy.eq(ga.busy),
-            self.done.eq(beam.done),
+            self.done.eq(done),
             self.fitness.eq(beam.fitness),
             self.ser_data.eq(ga.ser_data),
             self.state.eq(beam.state),

@@ -18,10 +18,17 @@ __all__ = ["hardware_simulation_signature", "software_simulation_signature",
            "system_signature"]
 
 
-def hardware_simulation_signature():
+def hardware_simulation_signature(incremental=False):
     """ch.9 (thesis Fig. 9-3): the GA lines, the rate, the simulation's control and status lines
-    and the observation ports."""
+    and the observation ports. With ``incremental``, also the lines of the incremental
+    evaluation unit (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`):
+    ``sim_resume`` evaluates the offspring against the parent's run record, ``accept`` makes
+    the run just evaluated the parent's, and ``stepped``, ``neutral``, ``resumed`` pulse for
+    each step simulated and each offspring whose run was the parent's or resumed."""
+    extra = {"sim_resume": In(1), "accept": In(1), "stepped": Out(1), "neutral": Out(1),
+             "resumed": Out(1)} if incremental else {}
     return wiring.Signature({
+        **extra,
         **system_ga_lines(),
         "rate":      In(2),
         "sim_reset": In(1),

@@ -6,7 +6,7 @@ from evohw.hdl.vfpga.controller import Controller
 from evohw.params.controllers import RAM_TABLE
 from evohw.params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, TABLE_SIZE
 
-__all__ = ["RamTable", "lowest_bin"]
+__all__ = ["RamTable", "lowest_bin", "cell_address"]
 
 assert BALL_BINS * BEAM_BINS * SPEED_BINS == TABLE_SIZE
 
@@ -49,15 +49,22 @@ class RamTable(Controller):
 
     def elaborate(self, platform):
         m = Module()
-        ball = lowest_bin(m, self.state.ball, "ball_bin")
-        beam = lowest_bin(m, self.state.beam, "beam_bin")
-        speed = lowest_bin(m, self.state.speed, "speed_bin")
-        # The address (ball * 10 + beam) * 3 + speed = 30 ball + 3 beam + speed, in shifts and
-        # adds (written as products, Yosys maps them to DSP blocks; the beam maths needs those).
-        assert BEAM_BINS * SPEED_BINS == 30 and SPEED_BINS == 3
-        cell = Signal(range(TABLE_SIZE), name="cell")
-        m.d.comb += [
-            cell.eq((ball << 5) - (ball << 1) + (beam << 1) + beam + speed),
-            self.motor.eq(self.config.bit_select(cell, 1)),
-        ]
+        cell = cell_address(m, self.state)
+        m.d.comb += self.motor.eq(self.config.bit_select(cell, 1))
         return m
+
+
+def cell_address(m, word, prefix=""):
+    """Add to ``m`` the flat cell index of a sensor word (``(ball * 10 + beam) * 3 + speed``,
+    :func:`evohw.params.sensors.flat_index`), each field's bin its lowest set bit
+    (:func:`lowest_bin`). Returns the index signal."""
+    prefix = f"{prefix}_" if prefix else ""
+    ball = lowest_bin(m, word.ball, f"{prefix}ball_bin")
+    beam = lowest_bin(m, word.beam, f"{prefix}beam_bin")
+    speed = lowest_bin(m, word.speed, f"{prefix}speed_bin")
+    # The address (ball * 10 + beam) * 3 + speed = 30 ball + 3 beam + speed, in shifts and
+    # adds (written as products, Yosys maps them to DSP blocks; the beam maths needs those).
+    assert BEAM_BINS * SPEED_BINS == 30 and SPEED_BINS == 3
+    cell = Signal(range(TABLE_SIZE), name=f"{prefix}cell")
+    m.d.comb += cell.eq((ball << 5) - (ball << 1) + (beam << 1) + beam + speed)
+    return cell

@@ -13,6 +13,7 @@ import numpy as np
 
 from evohw.host.board.link import BoardTimeout
 from evohw.host.engines.program_run import replay_rows, summarize, write_results
+from evohw.params.board import EVALUATIONS, FEATURE_INCREMENTAL, FLAG_PLAIN
 from evohw.params.ga import state_from_seed
 from evohw.sim.beam.model import decode_sensor_word
 from evohw.sim.engine.compiled import CompiledEvolution
@@ -47,7 +48,8 @@ def _check_comms(link):
 
 def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generations=None,
                  report_every=1, report_improvements=True, replay=True, graphics_period=1,
-                 on_generation=None, on_beam=None, should_stop=None, clock_hz=None):
+                 on_generation=None, on_beam=None, should_stop=None, clock_hz=None,
+                 evaluation="incremental"):
     """Run one evolution on the board behind ``link`` (a :class:`evohw.host.board.link.BoardLink`).
 
     Parameters
@@ -74,16 +76,26 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
         generation (the run is then recorded as not reaching the target).
     clock_hz : float or None
         The board's clock, for the time the run takes on the board itself.
+    evaluation : str
+        ``"incremental"`` (the parent's run record, simulate from the divergence; refused by
+        a board built without it) or ``"plain"`` (every offspring from reset): the same log.
 
     Returns ``(summary, replay rows or None)``; with a record, the log, the chromosome, the
     replay and the summary are written to it.
     """
     target = spec.target_ms if target_ms is None else target_ms
+    if evaluation not in EVALUATIONS:
+        raise ValueError(f"unknown evaluation {evaluation!r}; expected one of "
+                         f"{', '.join(EVALUATIONS)}")
     comms = _check_comms(link)
+    if evaluation == "incremental" and not comms["features"] & FEATURE_INCREMENTAL:
+        raise BoardError(f"{link.url}: the board's gateware was built without the "
+                         f"incremental evaluation (evaluation 'plain'); rebuild it with "
+                         f"evaluation 'incremental' or run with evaluation 'plain'")
     t0 = time.perf_counter()
+    flags = int(bool(report_improvements)) | (FLAG_PLAIN if evaluation == "plain" else 0)
     link.send("start", seed=state_from_seed(seed), target_ms=target,
-              max_generations=max_generations or 0, report_every=report_every,
-              flags=int(bool(report_improvements)))
+              max_generations=max_generations or 0, report_every=report_every, flags=flags)
     log, stop_sent, last_report = [], False, time.monotonic()
 
     def take(packet):
@@ -137,7 +149,9 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     summary.update(readback_ok=readback_ok, board_bad_packets=comms["bad_packets"],
                    board_framing_errors=comms["framing_errors"], stopped=stop_sent,
                    interrupted=stop_sent, resumable=False,
-                   report_every=report_every)
+                   report_every=report_every, evaluation=evaluation,
+                   steps_simulated=result["steps"], neutral_offspring=result["neutral"],
+                   resumed_offspring=result["resumed"])
     summary["board"] = link.url
     if clock_hz:
         summary["board_seconds"] = round(result["cycles"] / clock_hz, 3)

@@ -19,7 +19,7 @@ from evohw.host.commands.options import (
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
 from evohw.host.records.progress import EvolutionProgress
-from evohw.params.board import BAUD
+from evohw.params.board import BAUD, EVALUATIONS
 
 __all__ = ["add_arguments", "run"]
 
@@ -52,6 +52,11 @@ def add_arguments(parser):
     parser.add_argument("--graphics-period", type=positive, default=1, metavar="N",
                         help="replay: a beam-state report every N steps")
     parser.add_argument("--baud", type=positive, default=BAUD, help="serial speed")
+    parser.add_argument("--evaluation", choices=EVALUATIONS, default="incremental",
+                        help="incremental: each offspring walks the parent's run record and is "
+                             "simulated from where it differs (a board built without the unit "
+                             "refuses it); plain: every offspring from reset, as the thesis' "
+                             "board; the same log (default: incremental)")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the replay of the final controller on the board")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")
@@ -66,7 +71,7 @@ def run(args):
                             dict(calibration=args.calibration)),
                          report_every=args.report_every,
                          report_improvements=not args.no_report_improvements,
-                         graphics_period=args.graphics_period)
+                         graphics_period=args.graphics_period, evaluation=args.evaluation)
     spec = spec_from_args(args, base=engine.board.system_spec())
     replay = not args.no_replay
     record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,

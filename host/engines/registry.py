@@ -28,7 +28,7 @@ from evohw.host.records.columns import columns_to_entries, read_columns
 from evohw.host.engines.program_run import run_evolution, run_fast
 from evohw.host.records.record import LOG, STOP_FILE, read_replay
 from evohw.params.beam import DEFAULT_CALIBRATION
-from evohw.params.board import BAUD, CLOCK_HZ, BoardSpec
+from evohw.params.board import BAUD, CLOCK_HZ, EVALUATIONS, BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.cocotb_runner import run_bench
 from evohw.sim.toolchain.simulators import SIMULATORS
@@ -242,11 +242,11 @@ class BoardEngine(Engine):
     description = "a board running the control unit in gateware (--port URL, or the simulated " \
                   "one)"
     options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
-               "live_beam", "calibration")
+               "live_beam", "calibration", "evaluation")
 
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=1,
                  report_improvements=True, graphics_period=1, live_beam=False,
-                 calibration=DEFAULT_CALIBRATION):
+                 calibration=DEFAULT_CALIBRATION, evaluation="incremental"):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
                              "(--sim), not both")
@@ -255,7 +255,12 @@ class BoardEngine(Engine):
         self.graphics_period = graphics_period
         self.live_beam = live_beam           # the replay's states also to live_beam.jsonl
         self.calibration = calibration       # the bitstream's (a real board: as it was built)
+        # how the board evaluates offspring (the simulated board is built with the unit)
+        self.evaluation = evaluation
         self.board = BoardSpec(calibration=calibration)
+        if evaluation not in EVALUATIONS:
+            raise ValueError(f"unknown evaluation {evaluation!r}; expected one of "
+                             f"{', '.join(EVALUATIONS)}")
         self.bridge_log = None
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
@@ -286,7 +291,8 @@ class BoardEngine(Engine):
                     max_generations=max_generations, report_every=self.report_every,
                     report_improvements=self.report_improvements, replay=replay,
                     graphics_period=self.graphics_period, on_generation=on_generation,
-                    on_beam=on_beam, should_stop=should_stop, clock_hz=CLOCK_HZ)
+                    on_beam=on_beam, should_stop=should_stop, clock_hz=CLOCK_HZ,
+                    evaluation=self.evaluation)
         finally:
             if process is not None:
                 try:

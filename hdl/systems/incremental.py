@@ -1,0 +1,251 @@
+"""The incremental evaluation unit: the fast engine's exact shortcuts in gateware.
+
+An offspring's run is its parent's run until the first step at which the parent's run entered a
+cell (one of the 570 reachable sensor states) that the offspring answers differently; if there
+is no such cell it *is* the parent's run. The unit keeps the parent's **run record** (each cell
+in the order of its first visit, with the step, the beam state and the motor bit then), walks
+an offspring along it, and either hands the parent's result back at once or restarts the beam
+simulator at the divergence (docs/incremental.md).
+"""
+
+from amaranth.hdl import Cat, Module, Mux, Signal, signed
+from amaranth.lib import data, wiring
+from amaranth.lib.memory import Memory
+from amaranth.lib.wiring import In, Out
+
+from evohw.hdl.layouts import SensorWord
+from evohw.hdl.vfpga.ram_table import cell_address
+from evohw.params.beam import BeamParams
+from evohw.params.sensors import TABLE_SIZE
+
+__all__ = ["IncrementalEvaluation", "RecordEntry", "BANK_DEPTH", "connect_incremental"]
+
+#: One first visit: the sensor word, the step (ms) it was entered at, the beam state then and
+#: the controller's motor bit there.
+RecordEntry = data.StructLayout({
+    "word":  SensorWord,
+    "step":  32,
+    "x":     signed(32),
+    "v":     signed(32),
+    "b":     signed(32),
+    "motor": 1,
+})
+
+#: Entries a bank holds: every reachable cell once, in a power of two.
+BANK_DEPTH = 1 << (TABLE_SIZE - 1).bit_length()
+
+
+class IncrementalEvaluation(wiring.Component):
+    """Records each run's first visits and evaluates an offspring against its parent's record.
+
+    Two banks of :data:`RecordEntry` in one block RAM: the parent's record and the one being
+    written. ``start_reset`` begins a run from reset (generation 0, a replay, the plain mode):
+    the unit records its first visits. ``start_resume`` evaluates the offspring configured in
+    the controller now:
+
+    * ``identical`` (the offspring is the parent): the beam simulator is loaded with the
+      parent's final state, so it shows the parent's fitness and ``done`` on the next clock;
+      nothing is walked or simulated (``neutral`` pulses).
+    * Otherwise the unit walks the parent's record, one entry a clock: it presents the entry's
+      sensor word to the controller (``word``) and compares the motor bit with the recorded
+      one, copying each equal entry into the other bank. At the first difference (the
+      earliest-visited differing cell, by construction) it loads the beam simulator with the
+      recorded state and step there and records the rest of the run (``resumed`` pulses);
+      with no difference the parent's final state stays loaded (``neutral`` pulses).
+
+    ``accept`` makes the run just evaluated the parent's: the written bank becomes the parent's
+    (unless nothing was written: an identical or neutral offspring shares the parent's record)
+    and the beam's state now becomes the parent's final state.
+
+    Latency: for an identical offspring ``neutral`` pulses with ``start_resume`` and ``done``
+    is high on the next clock. Otherwise ``resumed`` or ``neutral`` pulses 2 + n clocks after
+    ``start_resume``, n the entries before the divergence (the whole record for a neutral
+    offspring, whose ``done`` follows a clock later); a resumed run then takes a step per
+    clock from the divergence. The walk is the whole overhead: a generation costs at most
+    572 clocks more than the steps it simulates.
+    ``busy`` is high from the clock after ``start_resume`` to the end of the walk; the beam
+    simulator's ``done`` means the evaluation's only while it is low. The walk runs while the
+    beam simulator is frozen in the parent's final (done) state, so no step is taken during it.
+
+    Reset: no parent (``start_resume`` before any ``accept`` runs from reset and records).
+
+    Parameters
+    ----------
+    params : BeamParams
+        The beam constants (its start state is the no-parent case's).
+
+    Members
+    -------
+    start_reset, start_resume, identical, accept : In(1)
+        Control lines, one clock each (``identical`` is sampled with ``start_resume``).
+    beam_state : In(SensorWord)
+        The beam simulator's sensor word.
+    step : In(1)
+        The beam simulator takes a step on this clock (its motor is sampled).
+    x, v, b : In(signed(32)); fitness : In(32)
+        The beam simulator's state and step count.
+    motor : In(1)
+        The controller's answer to ``word``.
+    word : Out(SensorWord)
+        The controller's input: an entry's word during the walk, else ``beam_state``.
+    load : Out(1)
+        Load the beam simulator with ``load_x``, ``load_v``, ``load_b`` after ``load_fitness``
+        steps.
+    load_x, load_v, load_b : Out(signed(32)); load_fitness : Out(32)
+    busy : Out(1)
+        The walk is in progress.
+    neutral, resumed : Out(1)
+        One clock per offspring: its run is the parent's / resumes at a recorded step.
+    parent_bank : Out(1)
+        The parent's bank (observation).
+    parent_cells : Out(range(TABLE_SIZE + 1))
+        Entries in the parent's record (observation).
+    walked : Out(range(TABLE_SIZE + 1))
+        Entries the last walk compared (observation).
+    """
+
+    def __init__(self, params=None):
+        self._params = BeamParams.ensure(params)
+        #: The two banks: entry i of bank k at address ``k * BANK_DEPTH + i``.
+        self._record = Memory(shape=RecordEntry, depth=2 * BANK_DEPTH, init=[])
+        super().__init__({
+            "start_reset":  In(1),
+            "start_resume": In(1),
+            "identical":    In(1),
+            "accept":       In(1),
+            "beam_state":   In(SensorWord),
+            "step":         In(1),
+            "x":            In(signed(32)),
+            "v":            In(signed(32)),
+            "b":            In(signed(32)),
+            "fitness":      In(32),
+            "motor":        In(1),
+            "word":         Out(SensorWord),
+            "load":         Out(1),
+            "load_x":       Out(signed(32)),
+            "load_v":       Out(signed(32)),
+            "load_b":       Out(signed(32)),
+            "load_fitness": Out(32),
+            "busy":         Out(1),
+            "neutral":      Out(1),
+            "resumed":      Out(1),
+            "parent_bank":  Out(1),
+            "parent_cells": Out(range(TABLE_SIZE + 1)),
+            "walked":       Out(range(TABLE_SIZE + 1)),
+        })
+
+    @property
+    def params(self):
+        return self._params
+
+    @property
+    def record(self):
+        """The record memory (for tests that read it back)."""
+        return self._record
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self._params
+        m.submodules.record = record = self._record
+        rd = record.read_port()
+        wr = record.write_port()
+        index_bits = (BANK_DEPTH - 1).bit_length()
+
+        bank = Signal(name="parent_bank")            # the parent's bank; the other is written
+        count_p = Signal(range(TABLE_SIZE + 1), name="count_parent")
+        count_o = Signal(range(TABLE_SIZE + 1), name="count_written")
+        k = Signal(range(TABLE_SIZE + 1), name="walk_index")    # the next entry to read
+        in_flight = Signal(name="in_flight")         # rd.data is entry k - 1 of the walk
+        visited = Signal(TABLE_SIZE, name="visited")             # of the run being written
+        recording = Signal(name="recording")
+        wrote = Signal(name="wrote")                 # this evaluation has a record of its own
+        has_parent = Signal(name="has_parent")
+        final = Signal(RecordEntry, name="parent_final")         # the parent's last state
+
+        entry = rd.data
+        m.d.comb += [self.parent_cells.eq(count_p), self.parent_bank.eq(bank), rd.addr.eq(Cat(k[:index_bits], bank)),
+                     wr.addr.eq(Cat(count_o[:index_bits], ~bank))]
+
+        # The cell of the controller's input word: the walk's entry or the beam's state.
+        cell = cell_address(m, self.word, "record")
+        seen = visited.bit_select(cell, 1)
+
+        def load(x, v, b, fitness):
+            return [self.load.eq(1), self.load_x.eq(x), self.load_v.eq(v), self.load_b.eq(b),
+                    self.load_fitness.eq(fitness)]
+
+        def forget():                                # a new run's record is empty
+            return [visited.eq(0), count_o.eq(0)]
+
+        # Recording: the first visit of each cell while the run being written steps.
+        with m.If(recording & self.step & ~seen):
+            m.d.comb += [wr.en.eq(1), wr.data.word.eq(self.beam_state),
+                         wr.data.step.eq(self.fitness), wr.data.x.eq(self.x),
+                         wr.data.v.eq(self.v), wr.data.b.eq(self.b),
+                         wr.data.motor.eq(self.motor)]
+            m.d.sync += [count_o.eq(count_o + 1), visited.bit_select(cell, 1).eq(1)]
+
+        with m.If(self.accept):
+            m.d.sync += [has_parent.eq(1), final.x.eq(self.x), final.v.eq(self.v),
+                         final.b.eq(self.b), final.step.eq(self.fitness)]
+            with m.If(wrote):
+                m.d.sync += [bank.eq(~bank), count_p.eq(count_o)]
+
+        m.d.comb += self.word.eq(self.beam_state)
+        with m.FSM(name="incremental"):
+            with m.State("IDLE"):
+                with m.If(self.start_reset):
+                    m.d.sync += [*forget(), recording.eq(1), wrote.eq(1)]
+                with m.Elif(self.start_resume):
+                    m.d.sync += [*forget(), recording.eq(0), k.eq(0), in_flight.eq(0)]
+                    with m.If(~has_parent):          # nothing to walk: a run from reset
+                        m.d.comb += load(p.start_x, p.start_v, p.start_b, 0)
+                        m.d.sync += [recording.eq(1), wrote.eq(1)]
+                    with m.Else():
+                        # The parent's final state: the beam shows the parent's result and
+                        # takes no step while the walk runs.
+                        m.d.comb += load(final.x, final.v, final.b, final.step)
+                        m.d.sync += wrote.eq(0)
+                        with m.If(self.identical):
+                            m.d.sync += self.walked.eq(0)
+                            m.d.comb += self.neutral.eq(1)
+                        with m.Else():
+                            m.next = "WALK"
+
+            with m.State("WALK"):
+                m.d.comb += self.busy.eq(1)
+                issue = k < count_p
+                m.d.sync += in_flight.eq(issue)
+                with m.If(issue):
+                    m.d.sync += k.eq(k + 1)
+                with m.If(in_flight):
+                    m.d.comb += self.word.eq(entry.word)
+                    with m.If(self.motor == entry.motor):
+                        # The offspring's run passes this cell as the parent's did: the entry
+                        # is the offspring's too.
+                        m.d.comb += [wr.en.eq(1), wr.data.eq(entry)]
+                        m.d.sync += [count_o.eq(count_o + 1), visited.bit_select(cell, 1).eq(1)]
+                    with m.Else():                   # the divergence: simulate from here on
+                        m.d.comb += [*load(entry.x, entry.v, entry.b, entry.step),
+                                     self.resumed.eq(1)]
+                        m.d.sync += [recording.eq(1), wrote.eq(1), self.walked.eq(k)]
+                        m.next = "IDLE"
+                with m.Elif(~issue):                 # every entry agrees: the parent's run
+                    m.d.comb += self.neutral.eq(1)
+                    m.d.sync += self.walked.eq(count_p)
+                    m.next = "IDLE"
+        return m
+
+
+def connect_incremental(m, unit, beam, controller):
+    """Wire ``unit`` between a loadable :class:`evohw.hdl.beam.simulator.BeamSimulator` and a
+    combinational controller (its ``state`` and ``motor``): the unit sees the beam's state and
+    steps and loads it, and chooses the controller's input word."""
+    m.d.comb += [
+        unit.beam_state.eq(beam.state), unit.step.eq(beam.tick),
+        unit.x.eq(beam.x), unit.v.eq(beam.v), unit.b.eq(beam.b),
+        unit.fitness.eq(beam.fitness), unit.motor.eq(controller.motor),
+        controller.state.eq(unit.word),
+        beam.load.eq(unit.load), beam.load_x.eq(unit.load_x), beam.load_v.eq(unit.load_v),
+        beam.load_b.eq(unit.load_b), beam.load_fitness.eq(unit.load_fitness),
+    ]
