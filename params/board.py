@@ -14,8 +14,9 @@ from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
-           "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD", "board_divisor", "SIM_DIVISOR", "BoardSpec",
-           "real_board"]
+           "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FLAG_LOG", "LOG_ENTRY_BYTES", "LOG_ENTRIES",
+           "LOG_FORCE_EVERY", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD",
+           "board_divisor", "SIM_DIVISOR", "BoardSpec", "real_board"]
 
 HEADER = 0xC4
 END = 0xA4
@@ -96,7 +97,16 @@ REPORTS = (
                              Field("neutral", _U32), Field("resumed", _U32)),)),
     Command(5, "test", ((Field("framing_errors", 2), Field("bad_packets", 2),
                          Field("features", 1)),), echo=ECHO_MAX),
+    # The per-generation log, compact (start flag FLAG_LOG): 1 to LOG_ENTRIES entries of the
+    # generation's low 24 bits and its fitness; a generation whose offspring scored the best
+    # fitness before it is left out (the host knows that entry: accepted, best unchanged).
+    Command(6, "log", tuple(tuple(f for k in range(n)
+                                  for f in (Field(f"generation{k}", 3), Field(f"fitness{k}", 3)))
+                            for n in range(1, 9))),
 )
+#: Bytes of one log entry, and the entries a log packet carries at most.
+LOG_ENTRY_BYTES = 6
+LOG_ENTRIES = 8
 
 #: The longest data of any packet either way (the chromosome: 383 bits in 48 bytes).
 MAX_DATA = max(max(c.lengths) for c in (*COMMANDS, *REPORTS))
@@ -106,6 +116,12 @@ FLAG_REPORT_IMPROVEMENTS = 1
 #: "start" flags: evaluate every offspring from reset (the thesis' evaluation) on a board
 #: built with the incremental evaluation.
 FLAG_PLAIN = 2
+#: "start" flags: the log in "log" packets (every generation whose fitness differs from the
+#: best before it; the board's report period and improvement flag are then not used).
+FLAG_LOG = 4
+#: A log entry is sent at least every this many generations (the host unwraps the
+#: generation's 24 bits from the last one it has).
+LOG_FORCE_EVERY = 1 << 23
 #: "comms test" features: the gateware has the incremental evaluation unit.
 FEATURE_INCREMENTAL = 1
 #: How a board evaluates offspring: ``incremental`` (walk the parent's run record, simulate

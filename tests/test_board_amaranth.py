@@ -218,7 +218,7 @@ def _mux_bytes(dut, kind, values, echo_length=0):
 def test_the_report_mux_sends_each_report_as_the_codec_encodes_it():
     rng = np.random.default_rng(7)
     for r in REPORTS:
-        if r.name == "chromosome":
+        if r.name in ("chromosome", "log"):           # byte streams: tested on their own
             continue
         fields = {f.name: int(rng.integers(-(1 << 8 * f.size - 1), 1 << 8 * f.size - 1))
                   if f.signed else int(rng.integers(0, 1 << min(8 * f.size, 62)))
@@ -302,4 +302,42 @@ def test_the_readback_offers_the_chromosome_bits_as_bytes_at_the_pace_asked():
     sim.add_testbench(bench)
     sim.run()
     expected = sum(b << i for i, b in enumerate(bits)).to_bytes(3, "little")
+    assert bytes(got) == expected
+
+
+def test_the_generation_log_sends_its_entries_as_the_codec_encodes_log_packets():
+    from evohw.hdl.board.generation_log import GenerationLog
+    rng = np.random.default_rng(11)
+    entries = [(int(g), int(f)) for g, f in zip(rng.integers(0, 1 << 24, 13),
+                                               rng.integers(0, 300_001, 13))]
+    dut = GenerationLog(16)
+    got, levels = [], []
+
+    async def bench(ctx):
+        for g, f in entries:                          # written one a clock, then read out
+            ctx.set(dut.entry.valid, 1)
+            ctx.set(dut.entry.payload, {"generation": g, "fitness": f})
+            assert ctx.get(dut.entry.ready)
+            await ctx.tick()
+        ctx.set(dut.entry.valid, 0)
+        await ctx.tick()
+        levels.append(ctx.get(dut.level))
+        ctx.set(dut.bytes.ready, 1)
+        while ctx.get(dut.bytes.valid):
+            got.append(ctx.get(dut.bytes.payload))
+            await ctx.tick()
+        levels.append(ctx.get(dut.level))
+
+    sim = Simulator(dut)
+    sim.add_clock(1e-6)
+    sim.add_testbench(bench)
+    sim.run()
+    assert levels == [len(entries), 0]
+    expected = b""
+    for start in range(0, len(entries), 8):          # packets of up to 8 entries
+        chunk = entries[start:start + 8]
+        fields = {}
+        for k, (g, f) in enumerate(chunk):
+            fields.update({f"generation{k}": g, f"fitness{k}": f})
+        expected += encode(report("log"), **fields)[3:-1]
     assert bytes(got) == expected

@@ -33,11 +33,18 @@ VALUES = dict(seed=0xDEADBEEF, target_ms=300_000, max_generations=7, report_ever
               resumed=14_326, features=1)
 
 
+def _log_value(name):
+    """Values of a log packet's numbered fields (generation<k>, fitness<k>): 24 bits each."""
+    k = int(name.lstrip("generationfitness"))
+    return 0xFFFF00 + k if name.startswith("generation") else 299_990 - k
+
+
 def _examples():
     for table, parser in ((COMMANDS, command_parser), (REPORTS, report_parser)):
         for instruction in table:
             for layout in instruction.layouts:
-                values = {f.name: VALUES[f.name] for f in layout}
+                values = {f.name: VALUES[f.name] if f.name in VALUES else _log_value(f.name)
+                          for f in layout}
                 echo = b"\x00\xc4\xa4z" if instruction.echo else b""
                 yield instruction, values, echo, parser
 
@@ -47,7 +54,7 @@ def test_the_tables_are_the_thesis_ones():
         ["start", "pause", "stop", "reset", "get_fitness", "get_chromosome", "get_io",
          "graphics_on", "graphics_off", "test"]))
     assert [(c.code, c.name) for c in REPORTS] == list(enumerate(
-        ["fitness", "io", "chromosome", "beam", "finished", "test"]))
+        ["fitness", "io", "chromosome", "beam", "finished", "test", "log"]))
     assert (HEADER, END) == (0xC4, 0xA4)
     assert report("chromosome").lengths == (48,) and MAX_DATA == 48
 
@@ -178,3 +185,38 @@ def test_the_link_over_loop_url():
 def test_a_missing_port_is_named():
     with pytest.raises(OSError, match="cannot open the board at '/dev/nonexistent-evohw'"):
         BoardLink("/dev/nonexistent-evohw")
+
+
+def test_a_board_built_without_the_incremental_evaluation_refuses_it_by_name():
+    from evohw.host.board.program import BoardError, run_on_board
+    from evohw.params.board import BoardSpec
+    with BoardLink("loop://") as link:
+        # loop:// echoes: the comms test's answer, as a board built plain sends it, is queued
+        # before the host's own "test" packet (which the link counts as a bad report).
+        link.write(encode(report("test"), echo=b"evohw", framing_errors=0, bad_packets=0,
+                          features=0))
+        with pytest.raises(BoardError, match="built without the incremental evaluation"):
+            run_on_board(link, BoardSpec().system_spec(), 1, evaluation="incremental")
+    with pytest.raises(ValueError, match="unknown evaluation 'fast'; expected one of "
+                                         "incremental, plain"):
+        BoardSpec(evaluation="fast")
+
+
+def test_the_log_decoder_fills_in_the_generations_the_board_left_out():
+    from evohw.host.board.program import LogDecoder
+    from evohw.params.ga import ch9_rate
+    decoder = LogDecoder()
+    got = decoder.entries({"generation0": 0, "fitness0": 500, "generation1": 3, "fitness1": 400})
+    assert got == [
+        dict(generation=0, fitness=500, accepted=True, best=500, rate=None),
+        dict(generation=1, fitness=500, accepted=True, best=500, rate=ch9_rate(500)),
+        dict(generation=2, fitness=500, accepted=True, best=500, rate=ch9_rate(500)),
+        dict(generation=3, fitness=400, accepted=False, best=500, rate=ch9_rate(500))]
+    # the 24 bits wrap: generation 2^24 + 1 arrives as 1, after 2^24 - 1
+    decoder.generation = (1 << 24) - 1
+    got = decoder.entries({"generation0": 1, "fitness0": 2_500})
+    assert [e["generation"] for e in got] == [1 << 24, (1 << 24) + 1]
+    assert got[-1] == dict(generation=(1 << 24) + 1, fitness=2_500, accepted=True, best=2_500,
+                           rate=ch9_rate(500))
+    assert [e["generation"] for e in decoder.up_to((1 << 24) + 3)] == [(1 << 24) + 2,
+                                                                       (1 << 24) + 3]

@@ -38,12 +38,16 @@ def _on_board(bridge, seed, **options):
         assert "the host disconnected" in log, log
 
 
-@pytest.mark.parametrize("evaluation", ["incremental", "plain"])
-@pytest.mark.parametrize("seed", [1, 2])
-def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed, evaluation):
+@pytest.mark.parametrize("seed,evaluation,report_every", [
+    (1, "incremental", None), (2, "incremental", None), (1, "plain", None), (2, "plain", None),
+    # a fitness report per generation instead of the compact log packets
+    (1, "incremental", 1),
+])
+def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed, evaluation,
+                                                                     report_every):
     entries = []
-    summary, _ = _on_board(bridge, seed, max_generations=2000, report_every=1, replay=False,
-                           on_generation=entries.append, evaluation=evaluation)
+    summary, _ = _on_board(bridge, seed, max_generations=2000, report_every=report_every,
+                           replay=False, on_generation=entries.append, evaluation=evaluation)
     program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=2000)
     asyncio.run(program.evolve())
     assert comparable(entries) == comparable(program.log), f"seed {seed}"

@@ -1,10 +1,11 @@
 """The on-chip control unit: the ch.9 control program as a state machine, driven by packets."""
 
-from amaranth.hdl import Cat, Module, Signal
+from amaranth.hdl import Cat, Module, Mux, Signal
 from amaranth.lib import data, enum, wiring
 from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.board.command_queue import CommandQueue
+from evohw.hdl.board.generation_log import GenerationLog
 from evohw.hdl.board.protocol import (
     Report,
     command_signature,
@@ -20,8 +21,12 @@ from evohw.params.board import (
     FEATURE_INCREMENTAL,
     FINISHED_REPLAYABLE,
     FINISHED_SUCCESS,
+    FLAG_LOG,
     FLAG_PLAIN,
     FLAG_REPORT_IMPROVEMENTS,
+    LOG_ENTRIES,
+    LOG_ENTRY_BYTES,
+    LOG_FORCE_EVERY,
     command,
 )
 from evohw.params.ga import MAX_POINTS, RATE_THRESHOLDS_MS
@@ -34,6 +39,8 @@ CONTROLS = ("start", "pause", "stop", "reset", "graphics_off")
 #: Queries: each one answered, in order of arrival, from a queue of this depth.
 QUERIES = ("get_fitness", "get_io", "test", "get_chromosome", "graphics_on")
 QUEUE_DEPTH = 8
+#: Entries the generation log holds: the evolution waits for the line only when it is full.
+LOG_DEPTH = 512
 #: The report that answers a query ("graphics on" is answered by a replay).
 ANSWERS = {"get_fitness": Report.FITNESS, "get_io": Report.IO, "test": Report.TEST,
            "get_chromosome": Report.CHROMOSOME}
@@ -131,6 +138,8 @@ class ControlUnit(wiring.Component):
         m.submodules.report = report = ReportMux()
         m.submodules.readback = readback = Readback(self._spec.unit_length,
                                                     report_size("chromosome"))
+        m.submodules.log = log = GenerationLog(LOG_DEPTH)
+        wiring.connect(m, log.bytes, report.log)
         wiring.connect(m, wiring.flipped(self.commands), queue.commands)
         wiring.connect(m, report.data, wiring.flipped(self.reports.data))
         wiring.connect(m, readback.bytes, report.chromosome)
@@ -184,7 +193,19 @@ class ControlUnit(wiring.Component):
         start = Signal.like(run, name="start_args")
 
         # --- the reports: read where they are, as the transmitter asks ------------------------
-        kind = Signal(Report, name="kind")             # the report being sent
+        kind = Signal(Report, name="kind")             # the report the states below send
+        # The generation log is sent whenever the transmitter is free and the states below
+        # are not sending (they wait for the log to be empty, so reports keep their order).
+        log_start = Signal(name="log_start")
+        draining = Signal(name="draining")             # a log packet is being sent
+        log_idle = Signal(name="log_idle")             # nothing of the log waits or is sent
+        sending = Signal(Report, name="sending")       # the report on the line
+        m.d.comb += [log_idle.eq((log.level == 0) & ~draining),
+                     sending.eq(Mux(log_start | draining, Report.LOG, kind))]
+        with m.If(log_start):
+            m.d.sync += draining.eq(1)
+        with m.Elif(draining & ~self.reports.busy):
+            m.d.sync += draining.eq(0)
         echo = Signal(data.ArrayLayout(8, ECHO_MAX), name="echo_tx")    # the echo being sent
         echo_length = Signal(range(ECHO_MAX + 1), name="echo_length")
         assert (FINISHED_SUCCESS, FINISHED_REPLAYABLE) == (1, 2)   # the flags' bits below
@@ -206,11 +227,14 @@ class ControlUnit(wiring.Component):
                      for name, fields in sources.items() for field, value in fields.items()]
         assert all(set(fields) == set(report_layout(name).members)
                    for name, fields in sources.items())
-        m.d.comb += [report.kind.eq(kind), report.echo_length.eq(echo_length),
-                     report.index.eq(self.reports.index), self.reports.code.eq(kind),
+        m.d.comb += [report.kind.eq(sending), report.echo_length.eq(echo_length),
+                     report.index.eq(self.reports.index), self.reports.code.eq(sending),
                      self.reports.length.eq(report.length),
+                     report.log_length.eq(LOG_ENTRY_BYTES
+                                          * Mux(log.level > LOG_ENTRIES, LOG_ENTRIES,
+                                                log.level)),
                      # the chromosome is read back as the transmitter starts
-                     readback.start.eq(self.reports.start & (kind == Report.CHROMOSOME)),
+                     readback.start.eq(self.reports.start & (sending == Report.CHROMOSOME)),
                      readback.cancel.eq(~self.reports.busy)]
 
         # --- the queries: the head of the queue, answered from the idle, paused and check
@@ -307,18 +331,31 @@ class ControlUnit(wiring.Component):
                 m.d.comb += sys_.replace.eq(1)
                 m.next = "REPORT"
             with m.State("REPORT"):
-                # every report_every-th generation (generation 0 starts the count)
+                # The log: each generation whose offspring scored otherwise than the best
+                # before it, and one at least every LOG_FORCE_EVERY generations.
+                equal = (generation != 0) & accepted & ~improved
+                forced = generation[:LOG_FORCE_EVERY.bit_length() - 1] == 0
                 periodic = (run.report_every != 0) & (since_report + 1 >= run.report_every)
-                with m.If(periodic | (generation == 0)):
-                    m.d.sync += since_report.eq(0)
-                with m.Else():
-                    m.d.sync += since_report.eq(since_report + 1)
-                improvements = (run.flags & FLAG_REPORT_IMPROVEMENTS) != 0
-                with m.If((generation == 0) | periodic | (improvements & improved)):
-                    m.d.sync += [kind.eq(Report.FITNESS), ret.eq(Return.CHECK)]
-                    m.next = "SEND"
-                with m.Else():
-                    m.next = "CHECK"
+                with m.If((run.flags & FLAG_LOG) != 0):
+                    with m.If(equal & ~forced):
+                        m.next = "CHECK"
+                    with m.Else():
+                        m.d.comb += [log.entry.valid.eq(1),
+                                     log.entry.payload.generation.eq(generation),
+                                     log.entry.payload.fitness.eq(fitness)]
+                        with m.If(log.entry.ready):        # (full: wait for the line)
+                            m.next = "CHECK"
+                with m.Else():     # a report every report_every-th generation (0 counts)
+                    with m.If(periodic | (generation == 0)):
+                        m.d.sync += since_report.eq(0)
+                    with m.Else():
+                        m.d.sync += since_report.eq(since_report + 1)
+                    improvements = (run.flags & FLAG_REPORT_IMPROVEMENTS) != 0
+                    with m.If((generation == 0) | periodic | (improvements & improved)):
+                        m.d.sync += [kind.eq(Report.FITNESS), ret.eq(Return.CHECK)]
+                        m.next = "SEND"
+                    with m.Else():
+                        m.next = "CHECK"
             with m.State("CHECK"):
                 with m.If(pending.reset):
                     m.next = "IDLE"
@@ -362,10 +399,11 @@ class ControlUnit(wiring.Component):
                         m.next = "SEND"
                     with m.Elif(replay):
                         m.next = "REPLAY"
-            with m.State("FINISH"):
-                m.d.sync += [pending.stop.eq(0), counting.eq(0), self.finished.eq(1),
-                             kind.eq(Report.FINISHED), ret.eq(Return.IDLE)]
-                m.next = "SEND"
+            with m.State("FINISH"):                        # once the log is on the line
+                with m.If(log_idle):
+                    m.d.sync += [pending.stop.eq(0), counting.eq(0), self.finished.eq(1),
+                                 kind.eq(Report.FINISHED), ret.eq(Return.IDLE)]
+                    m.next = "SEND"
 
             # -- the single-step replay, a beam-state packet per step ----------------------------
             with m.State("REPLAY"):
@@ -396,10 +434,10 @@ class ControlUnit(wiring.Component):
                 m.next = "REPLAY_LOOK"
 
             # -- shared: send the report chosen, then return -----------------------------------
-            with m.State("SEND"):                          # once the transmitter is free
+            with m.State("SEND"):                 # once the transmitter and the log are free
                 with m.If(kind == Report.CHROMOSOME):      # the parent is stable between
                     m.d.comb += sys_.ser_reset.eq(1)       # generations: read it back
-                with m.If(~self.reports.busy):
+                with m.If(~self.reports.busy & log_idle):
                     m.d.comb += self.reports.start.eq(1)
                     m.next = "SENT"
             with m.State("SENT"):                          # until the transmitter is done
@@ -419,11 +457,16 @@ class ControlUnit(wiring.Component):
                         with m.Default():
                             m.next = "IDLE"
 
+            m.d.comb += log_start.eq(~self.reports.busy & ~draining & (log.level != 0)
+                                     & ~fsm.ongoing("SEND") & ~fsm.ongoing("SENT"))
             m.d.comb += [
                 self.running.eq(~fsm.ongoing("IDLE") & ~fsm.ongoing("PAUSED") & counting),
                 self.paused.eq(fsm.ongoing("PAUSED")),
                 self.replaying.eq(single),
             ]
+
+        with m.If(log_start):                     # a log packet (the states never send then)
+            m.d.comb += self.reports.start.eq(1)
 
         # A control arriving sets its flag after the states above have cleared what they
         # acted on, so a control that arrives on the clock its like is acted on is not lost.

@@ -66,6 +66,7 @@ class Report(enum.Enum, shape=CODE_BITS):
     BEAM = report("beam").code
     FINISHED = report("finished").code
     TEST = report("test").code
+    LOG = report("log").code
 
 
 assert [k.name.lower() for k in Report] == [r.name for r in REPORTS]

@@ -10,8 +10,8 @@ from evohw.params.board import ECHO_MAX
 __all__ = ["ReportMux"]
 
 #: The reports whose data arrive whole, each on the port of its name (the chromosome arrives a
-#: byte at a time, from the serial read-back).
-WHOLE = tuple(k for k in Report if k is not Report.CHROMOSOME)
+#: byte at a time, from the serial read-back; the log from the generation log's FIFO).
+WHOLE = tuple(k for k in Report if k not in (Report.CHROMOSOME, Report.LOG))
 
 
 class ReportMux(wiring.Component):
@@ -30,6 +30,10 @@ class ReportMux(wiring.Component):
         The echoed bytes of the ``test`` report.
     chromosome : In(stream.Signature(8))
         The chromosome report's bytes, as the read-back gathers them.
+    log : In(stream.Signature(8))
+        The log report's bytes (:class:`evohw.hdl.board.generation_log.GenerationLog`).
+    log_length : In(range(REPORT_DATA + 1))
+        The log report's data bytes.
     index : In(range(REPORT_DATA + 1))
         The position of the data byte wanted (from the transmitter).
     length : Out(range(REPORT_DATA + 1))
@@ -44,6 +48,8 @@ class ReportMux(wiring.Component):
             **{k.name.lower(): In(report_layout(k.name.lower())) for k in WHOLE},
             "echo_length": In(range(ECHO_MAX + 1)),
             "chromosome":  In(stream.Signature(8)),
+            "log":         In(stream.Signature(8)),
+            "log_length":  In(range(REPORT_DATA + 1)),
             "index":       In(range(REPORT_DATA + 1)),
             "length":      Out(range(REPORT_DATA + 1)),
             "data":        Out(stream.Signature(8)),
@@ -65,4 +71,9 @@ class ReportMux(wiring.Component):
                              self.data.valid.eq(self.chromosome.valid),
                              self.data.payload.eq(self.chromosome.payload),
                              self.chromosome.ready.eq(self.data.ready)]
+            with m.Case(Report.LOG):
+                m.d.comb += [self.length.eq(self.log_length),
+                             self.data.valid.eq(self.log.valid),
+                             self.data.payload.eq(self.log.payload),
+                             self.log.ready.eq(self.data.ready)]
         return m

@@ -13,13 +13,13 @@ import numpy as np
 
 from evohw.host.board.link import BoardTimeout
 from evohw.host.engines.program_run import replay_rows, summarize, write_results
-from evohw.params.board import EVALUATIONS, FEATURE_INCREMENTAL, FLAG_PLAIN
-from evohw.params.ga import state_from_seed
+from evohw.params.board import EVALUATIONS, FEATURE_INCREMENTAL, FLAG_LOG, FLAG_PLAIN
+from evohw.params.ga import ch9_rate, state_from_seed
 from evohw.sim.beam.model import decode_sensor_word
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.vfpga.codec import int_to_bits
 
-__all__ = ["run_on_board", "BoardError", "board_entry"]
+__all__ = ["run_on_board", "BoardError", "board_entry", "LogDecoder"]
 
 #: Seconds without any report before the host asks the board for its fitness, and then gives up.
 _QUIET_S, _DEAD_S = 5.0, 30.0
@@ -36,6 +36,52 @@ def board_entry(fields, t0):
                 rate=fields["rate"] or None, wall_s=round(time.perf_counter() - t0, 6))
 
 
+class LogDecoder:
+    """The whole per-generation log from the board's "log" packets.
+
+    A log packet lists generations by their low 24 bits, with their fitness; every generation
+    it leaves out scored exactly the best fitness before it (the board omits those), so its
+    entry is known: accepted, the best unchanged, the rate the ch.9 schedule gives that best.
+    :meth:`entries` returns the entries up to and including each logged generation;
+    :meth:`up_to` those left out before the end.
+    """
+
+    def __init__(self):
+        self.generation = -1                 # the last generation with an entry
+        self.best = None
+
+    def _entry(self, generation, fitness):
+        if generation == 0:
+            accepted, best, rate = True, fitness, None
+        else:
+            accepted = fitness >= self.best
+            best, rate = max(self.best, fitness), ch9_rate(self.best)
+        self.generation, self.best = generation, best
+        return dict(generation=generation, fitness=fitness, accepted=accepted, best=best,
+                    rate=rate)
+
+    def _fill(self, before):
+        return [self._entry(g, self.best) for g in range(self.generation + 1, before)]
+
+    def entries(self, fields):
+        out = []
+        k = 0
+        while f"generation{k}" in fields:
+            low, fitness = fields[f"generation{k}"], fields[f"fitness{k}"]
+            g = (max(self.generation, 0) & ~0xFFFFFF) | low
+            if g <= self.generation:         # the 24 bits wrapped since the last entry
+                g += 1 << 24
+            if self.generation < 0 and g != 0:
+                raise BoardError(f"the board's log begins at generation {g}, not 0")
+            out += self._fill(g) + [self._entry(g, fitness)]
+            k += 1
+        return out
+
+    def up_to(self, generation):
+        """The entries left out after the last logged one, to ``generation``."""
+        return self._fill(generation + 1)
+
+
 def _check_comms(link):
     probe = b"evohw"
     link.send("test", echo=probe)
@@ -47,7 +93,7 @@ def _check_comms(link):
 
 
 def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generations=None,
-                 report_every=1, report_improvements=True, replay=True, graphics_period=1,
+                 report_every=None, report_improvements=True, replay=True, graphics_period=1,
                  on_generation=None, on_beam=None, should_stop=None, clock_hz=None,
                  evaluation="incremental"):
     """Run one evolution on the board behind ``link`` (a :class:`evohw.host.board.link.BoardLink`).
@@ -61,10 +107,11 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     target_ms, max_generations
         Stop at this best fitness (default: the cap) or after this many generations after
         generation 0.
-    report_every : int
-        A fitness report every N generations (1: every one, the whole log); 0: none.
+    report_every : int or None
+        None: the whole log, in compact "log" packets (the default). N: a fitness report every
+        N generations instead (1: every one; 0: none).
     report_improvements : bool
-        Also a report at every improvement of the best.
+        With ``report_every``: also a report at every improvement of the best.
     replay : bool
         Replay the final controller on the board ("graphics on") and check every state.
     graphics_period : int
@@ -93,17 +140,16 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
                          f"incremental evaluation (evaluation 'plain'); rebuild it with "
                          f"evaluation 'incremental' or run with evaluation 'plain'")
     t0 = time.perf_counter()
-    flags = int(bool(report_improvements)) | (FLAG_PLAIN if evaluation == "plain" else 0)
+    compact = report_every is None
+    flags = (FLAG_LOG if compact else int(bool(report_improvements))) \
+        | (FLAG_PLAIN if evaluation == "plain" else 0)
     link.send("start", seed=state_from_seed(seed), target_ms=target,
-              max_generations=max_generations or 0, report_every=report_every, flags=flags)
+              max_generations=max_generations or 0, report_every=report_every or 0,
+              flags=flags)
     log, stop_sent, last_report = [], False, time.monotonic()
+    decoder = LogDecoder()
 
-    def take(packet):
-        nonlocal last_report
-        last_report = time.monotonic()
-        if packet.name != "fitness":
-            raise BoardError(f"{link.url}: unexpected {packet.name!r} report during the run")
-        entry = board_entry(packet.fields, t0)
+    def add(entry):
         if log and entry["generation"] <= log[-1]["generation"]:
             return                           # an answer to "get fitness" already logged
         log.append(entry)
@@ -111,6 +157,19 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
             record.log(entry)
         if on_generation is not None:
             on_generation(entry)
+
+    def take(packet):
+        nonlocal last_report
+        last_report = time.monotonic()
+        if packet.name == "log" and compact:
+            wall = round(time.perf_counter() - t0, 6)
+            for entry in decoder.entries(packet.fields):
+                add(dict(entry, wall_s=wall))
+        elif packet.name == "fitness":       # (compact: an answer to "get fitness", a sign
+            if not compact:                  # of life; the log packets carry the log)
+                add(board_entry(packet.fields, t0))
+        else:
+            raise BoardError(f"{link.url}: unexpected {packet.name!r} report during the run")
 
     while True:
         try:
@@ -130,6 +189,9 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     wall = time.perf_counter() - t0
     result = finished.fields
     generations, best = result["generation"], result["best"]
+    if compact:                              # the last generations, if the board left them out
+        for entry in decoder.up_to(generations):
+            add(dict(entry, wall_s=round(wall, 6)))
 
     # The chromosome, read back serially by the board, against the fast engine's parent.
     link.send("get_chromosome")

@@ -44,11 +44,12 @@ def add_arguments(parser):
                                            "the board's cap, 300,000)"))
     parser.add_argument("--generations", type=positive, metavar="G",
                         help="stop after G generations after generation 0")
-    parser.add_argument("--report-every", type=int, default=1, metavar="N",
-                        help="a fitness report every N generations (1: the whole log; 0: only "
-                             "improvements)")
+    parser.add_argument("--report-every", type=int, metavar="N",
+                        help="a fitness report every N generations instead of the whole log in "
+                             "compact log packets (1: every generation; 0: only improvements)")
     parser.add_argument("--no-report-improvements", action="store_true",
-                        help="no extra report at each improvement of the best")
+                        help="with --report-every: no extra report at each improvement of the "
+                             "best")
     parser.add_argument("--graphics-period", type=positive, default=1, metavar="N",
                         help="replay: a beam-state report every N steps")
     parser.add_argument("--baud", type=positive, default=BAUD, help="serial speed")
@@ -64,7 +65,7 @@ def add_arguments(parser):
 
 
 def run(args):
-    if args.report_every < 0:
+    if args.report_every is not None and args.report_every < 0:
         raise ValueError(f"--report-every must be >= 0, got {args.report_every}")
     engine = make_engine("board", port=args.port, sim=args.sim, baud=args.baud,
                          **({} if args.calibration is None else

@@ -244,7 +244,7 @@ class BoardEngine(Engine):
     options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
                "live_beam", "calibration", "evaluation")
 
-    def __init__(self, port=None, sim=False, baud=BAUD, report_every=1,
+    def __init__(self, port=None, sim=False, baud=BAUD, report_every=None,
                  report_improvements=True, graphics_period=1, live_beam=False,
                  calibration=DEFAULT_CALIBRATION, evaluation="incremental"):
         if (port is None) == (not sim):
