@@ -153,8 +153,10 @@ def report(name):
 
 #: The ULX3S's oscillator, the board clock.
 CLOCK_HZ = 25_000_000
-#: The default serial speed of a real board.
-BAUD = 115_200
+#: The default serial speed of a real board: 1 Mbaud, exact from the 25 MHz clock (25 clocks a
+#: bit) and from the ULX3S's FT231X USB-UART (3 MHz / 3). The next faster rates it makes
+#: (1.5, 2, 3 Mbaud) are more than 2 % from any divisor of 25 MHz.
+BAUD = 1_000_000
 #: Clocks per bit of the simulated board's UART (small: simulation time is clocks).
 SIM_DIVISOR = 4
 

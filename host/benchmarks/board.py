@@ -1,69 +1,107 @@
-"""Benchmark of the board: the simulated board's evolution to 300 s (the control unit in the
-gateware, Python out of the loop) beside `make sim`'s (the same ch.9 system Verilated, the
-control program in Python), measured in the same run; and what the clocks mean on a 25 MHz
-board."""
+"""Benchmark of the board: the clocks an evolution to 300 s takes on the board with the
+incremental evaluation and with the plain one (every offspring from reset), seeds 1-10.
 
-import tempfile
+The simulated board is built with the real board's UART divisor (1 Mbaud from 25 MHz), so its
+clocks include the line: the whole per-generation log goes out in log packets while it
+evolves, and the count stops only when the last one is on the line. Incremental runs are
+simulated cycle-accurately to 300 s. A plain run of a slow seed takes billions of clocks (hours
+here), so plain clocks come from the exact log (the fast engine's: the same as the board's) by
+the plain control unit's cost per generation, ``fitness + rate + PLAIN_OVERHEAD``; the
+benchmark checks that model against a plain run simulated cycle-accurately on the fastest seed
+and prints both.
+"""
+
+import statistics
 import time
-from pathlib import Path
 
-from evohw.hdl.designs import system_design
-from evohw.params.board import CLOCK_HZ
-from evohw.params.systems import get_system
-from evohw.sim.toolchain.verilated import build_model
 from evohw.host.benchmarks.figure import Figure
-from evohw.host.engines.registry import make_engine
-from evohw.host.records.record import RunRecord
+from evohw.host.board.link import BoardLink
+from evohw.host.board.program import run_on_board
+from evohw.params.board import BAUD, CLOCK_HZ, BoardSpec, board_divisor
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
 
-__all__ = ["run"]
+__all__ = ["run", "plain_clocks", "PLAIN_OVERHEAD"]
 
-SEED = 1
-
-
-def _evolve(engine, spec, generations, **options):
-    """The summary of one evolution from seed 1 to 300 s (or ``generations``), without replay,
-    in a scratch run."""
-    with tempfile.TemporaryDirectory() as tmp:
-        record = RunRecord.create("bench", {}, seed=SEED, out=Path(tmp) / "run")
-        summary, _ = make_engine(engine, **options).run(spec, SEED, record, replay=False,
-                                                        max_generations=generations)
-        return summary
+#: Clocks of the plain control unit per generation besides the steps and the mutation's
+#: points (mutate, its wait, the simulation reset, settling, the decision, the log entry):
+#: measured on the simulated board (seeds 1 and 2, 2,000 generations: 6.9 a generation).
+PLAIN_OVERHEAD = 7
+SEEDS = range(1, 11)
 
 
-def _raw_rate(spec, clocks):
-    """Clocks per second of the Verilated system alone, clocked in C++ (no Python between
-    clocks): what bounds both runs."""
-    model = build_model(system_design(spec), spec)
-    model.tick(1000)
-    t0 = time.perf_counter()
-    model.tick(clocks)
-    return clocks / (time.perf_counter() - t0)
+def plain_clocks(log):
+    """Board clocks of a plain evolution with this per-generation log (model)."""
+    return sum(e["fitness"] + (e["rate"] or 0) + PLAIN_OVERHEAD for e in log)
+
+
+def _board_run(bridge, spec, seed, evaluation):
+    process, port = start_bridge(bridge, max_seconds=24 * 3600)
+    try:
+        with BoardLink(f"socket://127.0.0.1:{port}", BAUD) as link:
+            t0 = time.perf_counter()
+            summary, _ = run_on_board(link, spec.system_spec(), seed, replay=False,
+                                      evaluation=evaluation)
+            summary["bench_wall_s"] = time.perf_counter() - t0
+            return summary
+    finally:
+        process.communicate(timeout=60)
+
+
+def _calibration_figures(calibration, seeds, print_rows=True):
+    spec = BoardSpec(divisor=board_divisor(BAUD), timeout=CLOCK_HZ // 100,
+                     calibration=calibration)
+    bridge = build_bridge(spec)
+    rows = []
+    for seed in seeds:
+        engine = CompiledEvolution(spec.system_spec(), seed)
+        engine.run()
+        board = _board_run(bridge, spec, seed, "incremental")
+        if (board["generations"], board["best_fitness_ms"]) != (engine.generation, engine.best):
+            raise AssertionError(f"seed {seed}: the board ended at generation "
+                                 f"{board['generations']}, the fast engine at "
+                                 f"{engine.generation}")
+        plain = plain_clocks(engine.log)
+        rows.append(dict(seed=seed, generations=engine.generation, incremental=board["cycles"],
+                         plain=plain, wall=board["bench_wall_s"],
+                         steps=board["steps_simulated"]))
+        if print_rows:
+            print(f"  {calibration} seed {seed}: {engine.generation:,} generations, "
+                  f"incremental {board['cycles']:,} clocks ({board['bench_wall_s']:.1f} s "
+                  f"simulated), plain {plain:,} clocks, {plain / board['cycles']:.1f}x",
+                  flush=True)
+    # the plain model against a plain run simulated cycle-accurately (the shortest seed)
+    check = min(rows, key=lambda r: r["plain"])
+    measured = _board_run(bridge, spec, check["seed"], "plain")["cycles"]
+    inc = sum(r["incremental"] for r in rows)
+    plain = sum(r["plain"] for r in rows)
+    gens = sum(r["generations"] for r in rows)
+    ratios = [r["plain"] / r["incremental"] for r in rows]
+    first = rows[0]
+    name = f"{calibration} calibration"
+    return [
+        Figure(f"{name}: seed {first['seed']} to 300 s, incremental", first["incremental"],
+               "clocks", f"{first['incremental'] / CLOCK_HZ:.2f} s at 25 MHz, "
+                         f"{first['generations']:,} generations, the log at 1 Mbaud"),
+        Figure(f"{name}: seed {first['seed']} to 300 s, plain", first["plain"], "clocks",
+               f"{first['plain'] / CLOCK_HZ:.1f} s at 25 MHz (model)"),
+        Figure(f"{name}: seeds {seeds[0]}-{seeds[-1]}, incremental", inc, "clocks",
+               f"{gens:,} generations; {(inc - sum(r['steps'] for r in rows)) / gens:.0f} "
+               f"clocks a generation besides the steps simulated"),
+        Figure(f"{name}: seeds {seeds[0]}-{seeds[-1]}, plain", plain, "clocks", "model"),
+        Figure(f"{name}: plain / incremental, all seeds", plain / inc, "x",
+               "per seed: " + ", ".join(f"{x:.0f}" for x in ratios)),
+        Figure(f"{name}: plain / incremental, median seed", statistics.median(ratios), "x"),
+        Figure(f"{name}: simulated board, seed {first['seed']} to 300 s", first["wall"], "s",
+               "wall time, Verilator, one core"),
+        Figure(f"{name}: plain model / plain simulated, seed {check['seed']}",
+               check["plain"] / measured, "x",
+               f"{check['plain']:,} against {measured:,} clocks cycle-accurate"),
+    ]
 
 
 def run(quick):
-    spec = get_system("ch9").with_(pipelined=False)
-    generations = 3000 if quick else None
-    make_sim = _evolve("verilator", spec, generations)
-    # the board reports every 1,000 generations and at improvements
-    board = _evolve("board", spec, generations, sim=True, report_every=1000)
-    raw = _raw_rate(spec, 2_000_000 if quick else 20_000_000)
-    same = (board["generations"], board["best_fitness_ms"]) == \
-        (make_sim["generations"], make_sim["best_fitness_ms"])
-    return [
-        Figure("make sim: Verilated ch.9, Python control program", make_sim["wall_s"], "s",
-               f"seed {SEED}: {make_sim['generations']:,} generations, "
-               f"{make_sim['cycles']:,} clocks"),
-        Figure("simulated board: control unit in the gateware", board["wall_s"], "s",
-               f"{board['generations']:,} generations, {board['cycles']:,} board clocks, "
-               f"same generations and best as make sim: {'yes' if same else 'NO'}"),
-        Figure("make sim / simulated board", make_sim["wall_s"] / board["wall_s"], "x",
-               "wall time of the evolution (build excluded)"),
-        Figure("the same evolution on a 25 MHz board", board["cycles"] / CLOCK_HZ, "s",
-               "board clocks / 25 MHz"),
-        Figure("simulated board clock rate", board["cycles"] / board["wall_s"], "clocks/s",
-               "Verilator, one core"),
-        Figure("make sim clock rate", make_sim["cycles"] / make_sim["wall_s"], "clocks/s",
-               "Verilator, one core, Python between generations"),
-        Figure("the ch.9 system alone, clocked in C++", raw, "clocks/s",
-               "the bound of both: Python's share of make sim is 1 - its rate / this"),
-    ]
+    figures = _calibration_figures("trace", list(SEEDS))
+    # the thesis' difficulty: seeds 1-10 take 3.26 M generations (about 40 minutes here)
+    figures += _calibration_figures("evolution", [1] if quick else list(SEEDS))
+    return figures

@@ -23,7 +23,7 @@ BENCHMARKS = {
     "lut": ("evohw.host.benchmarks.lut", "lookup tables: evaluation speed, GA time to solve"),
     "vfpga": ("evohw.host.benchmarks.vfpga", "vFPGA models: equivalent tables, word throughput"),
     "board": ("evohw.host.benchmarks.board",
-              "the simulated board's evolution to 300 s beside make sim's"),
+              "the board: clocks to 300 s, incremental against plain evaluation, seeds 1-10"),
     "faults": ("evohw.host.benchmarks.faults", "fault analysis: every single fault of an evolved "
                                     "controller (evohw vfpga faults)"),
     "view": ("evohw.host.benchmarks.view",
