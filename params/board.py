@@ -14,7 +14,7 @@ from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
-           "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FLAG_LOG", "LOG_ENTRY_BYTES", "LOG_ENTRIES",
+           "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FLAG_LOG", "REPLAY_STATE", "LOG_ENTRY_BYTES", "LOG_ENTRIES",
            "LOG_FORCE_EVERY", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD",
            "board_divisor", "SIM_DIVISOR", "BoardSpec", "real_board"]
 
@@ -91,7 +91,7 @@ REPORTS = (
     Command(2, "chromosome", ((Field("bits", 48),),)),
     Command(3, "beam", ((Field("ms", _U32), Field("x", _U32, True), Field("v", _U32, True),
                          Field("b", _U32, True), Field("state", _U32), Field("motor", 1),
-                         Field("done", 1)),)),
+                         Field("done", 1), Field("checksum", _U32)),)),
     Command(4, "finished", ((Field("generation", _U32), Field("best", _U32),
                              Field("cycles", 8), Field("flags", 1), Field("steps", 8),
                              Field("neutral", _U32), Field("resumed", _U32)),)),
@@ -107,6 +107,13 @@ REPORTS = (
 #: Bytes of one log entry, and the entries a log packet carries at most.
 LOG_ENTRY_BYTES = 6
 LOG_ENTRIES = 8
+
+#: The replay's running checksum: CRC-32 (zlib's, :data:`amaranth.lib.crc.catalog.CRC32_ETHERNET`)
+#: over every step's state from 0 ms on, each as the 18 bytes of ``REPLAY_STATE``
+#: (x, v, b, the sensor word, motor, done; little-endian): the host checks every step of the
+#: replay against the model's, whichever steps it asked to see.
+REPLAY_STATE = "<iiiIBB"
+
 
 #: The longest data of any packet either way (the chromosome: 383 bits in 48 bytes).
 MAX_DATA = max(max(c.lengths) for c in (*COMMANDS, *REPORTS))

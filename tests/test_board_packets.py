@@ -30,7 +30,7 @@ VALUES = dict(seed=0xDEADBEEF, target_ms=300_000, max_generations=7, report_ever
               accepted=1, rate=4, state=0x8010_0004, motor=1, done=0, bits=(1 << 383) - 5,
               ms=65_000, x=-191_520, v=44_800, b=-900_000, cycles=158_934_550,
               framing_errors=2, bad_packets=65_535, steps=30_112_345_678, neutral=33_112,
-              resumed=14_326, features=1)
+              resumed=14_326, features=1, checksum=0x1234_5678)
 
 
 def _log_value(name):
@@ -220,3 +220,29 @@ def test_the_log_decoder_fills_in_the_generations_the_board_left_out():
                            rate=ch9_rate(500))
     assert [e["generation"] for e in decoder.up_to((1 << 24) + 3)] == [(1 << 24) + 2,
                                                                        (1 << 24) + 3]
+
+
+def test_the_replay_checksum_is_the_gateware_crc_of_each_state():
+    # the host's zlib CRC-32 over the states' bytes = the board's amaranth.lib.crc processor
+    # (CRC32_ETHERNET over 144-bit words, reflected: the words' bytes in order)
+    import struct
+
+    from amaranth.lib.crc import catalog
+
+    from evohw.host.board.program import replay_checksums
+    from evohw.params.board import REPLAY_STATE
+    from evohw.params.sensors import word_of
+    rng = np.random.default_rng(3)
+    rows = [dict(x=int(rng.integers(-2**31, 2**31)), v=int(rng.integers(-2**31, 2**31)),
+                 b=int(rng.integers(-2**31, 2**31)), ball=int(rng.integers(19)),
+                 speed=int(rng.integers(3)), beam=int(rng.integers(10)),
+                 motor=int(rng.integers(2)), done=int(k == 9)) for k in range(10)]
+    words = [int.from_bytes(struct.pack(REPLAY_STATE, r["x"], r["v"], r["b"],
+                                        word_of(r["ball"], r["beam"], r["speed"]), r["motor"],
+                                        r["done"]), "little") for r in rows]
+    crc = catalog.CRC32_ETHERNET(data_width=144)
+    assert replay_checksums(rows) == [crc.compute(words[:n + 1]) for n in range(len(rows))]
+    with pytest.raises(ValueError, match="the graphics period must be 1..65535 steps"):
+        from evohw.host.board.program import run_on_board
+        from evohw.params.board import BoardSpec
+        run_on_board(None, BoardSpec().system_spec(), 1, graphics_period=70_000)

@@ -1,7 +1,8 @@
 """The on-chip control unit: the ch.9 control program as a state machine, driven by packets."""
 
-from amaranth.hdl import Cat, Module, Mux, Signal
+from amaranth.hdl import Cat, Const, Module, Mux, Signal
 from amaranth.lib import data, enum, wiring
+from amaranth.lib.crc import catalog
 from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.board.command_queue import CommandQueue
@@ -139,6 +140,12 @@ class ControlUnit(wiring.Component):
         m.submodules.readback = readback = Readback(self._spec.unit_length,
                                                     report_size("chromosome"))
         m.submodules.log = log = GenerationLog(LOG_DEPTH)
+        # The replay's running checksum over every step's state (params.board.REPLAY_STATE).
+        replay_state = Cat(sys_.x, sys_.v, sys_.b, sys_.state, sys_.motor, Const(0, 7),
+                           sys_.done, Const(0, 7))
+        m.submodules.replay_crc = replay_crc = catalog.CRC32_ETHERNET(
+            data_width=len(replay_state)).create()
+        m.d.comb += replay_crc.data.eq(replay_state)
         wiring.connect(m, log.bytes, report.log)
         wiring.connect(m, wiring.flipped(self.commands), queue.commands)
         wiring.connect(m, report.data, wiring.flipped(self.reports.data))
@@ -215,7 +222,7 @@ class ControlUnit(wiring.Component):
             "io":       dict(state=sys_.state, motor=sys_.motor, done=sys_.done,
                              fitness=sys_.fitness),
             "beam":     dict(ms=sys_.fitness, x=sys_.x, v=sys_.v, b=sys_.b, state=sys_.state,
-                             motor=sys_.motor, done=sys_.done),
+                             motor=sys_.motor, done=sys_.done, checksum=replay_crc.crc),
             "finished": dict(generation=generation, best=best, cycles=cycles,
                              flags=Cat(success, accepted), steps=steps, neutral=neutral,
                              resumed=resumed),
@@ -407,6 +414,7 @@ class ControlUnit(wiring.Component):
 
             # -- the single-step replay, a beam-state packet per step ----------------------------
             with m.State("REPLAY"):
+                m.d.comb += replay_crc.start.eq(1)
                 m.d.sync += [single.eq(1), wait.eq(1), until_frame.eq(0)]
                 m.next = "REPLAY_RESET"
             with m.State("REPLAY_RESET"):
@@ -415,7 +423,8 @@ class ControlUnit(wiring.Component):
                     m.d.sync += wait.eq(settle)
                     m.next = "REPLAY_LOOK"
             with m.State("REPLAY_LOOK"):
-                with m.If(wait == 0):
+                with m.If(wait == 0):                     # this step's state, settled
+                    m.d.comb += replay_crc.valid.eq(1)
                     last = sys_.done | ((max_ms != 0) & (sys_.fitness >= max_ms)) \
                         | pending.graphics_off | pending.reset | pending.stop
                     with m.If(last | (until_frame == 0)):

@@ -7,19 +7,28 @@ models: the chromosome read back must be the parent the fast engine reaches from
 and generation, and every beam state of the replay must be the model's.
 """
 
+import struct
 import time
+import zlib
 
 import numpy as np
 
 from evohw.host.board.link import BoardTimeout
 from evohw.host.engines.program_run import replay_rows, summarize, write_results
-from evohw.params.board import EVALUATIONS, FEATURE_INCREMENTAL, FLAG_LOG, FLAG_PLAIN
+from evohw.params.board import (
+    EVALUATIONS,
+    FEATURE_INCREMENTAL,
+    FLAG_LOG,
+    FLAG_PLAIN,
+    REPLAY_STATE,
+)
+from evohw.params.sensors import word_of
 from evohw.params.ga import ch9_rate, state_from_seed
 from evohw.sim.beam.model import decode_sensor_word
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.vfpga.codec import int_to_bits
 
-__all__ = ["run_on_board", "BoardError", "board_entry", "LogDecoder"]
+__all__ = ["run_on_board", "BoardError", "board_entry", "LogDecoder", "replay_checksums"]
 
 #: Seconds without any report before the host asks the board for its fitness, and then gives up.
 _QUIET_S, _DEAD_S = 5.0, 30.0
@@ -93,7 +102,7 @@ def _check_comms(link):
 
 
 def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generations=None,
-                 report_every=None, report_improvements=True, replay=True, graphics_period=1,
+                 report_every=None, report_improvements=True, replay=True, graphics_period=1000,
                  on_generation=None, on_beam=None, should_stop=None, clock_hz=None,
                  evaluation="incremental"):
     """Run one evolution on the board behind ``link`` (a :class:`evohw.host.board.link.BoardLink`).
@@ -131,6 +140,8 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     replay and the summary are written to it.
     """
     target = spec.target_ms if target_ms is None else target_ms
+    if not 1 <= graphics_period <= 0xFFFF:
+        raise ValueError(f"the graphics period must be 1..65535 steps, not {graphics_period}")
     if evaluation not in EVALUATIONS:
         raise ValueError(f"unknown evaluation {evaluation!r}; expected one of "
                          f"{', '.join(EVALUATIONS)}")
@@ -224,10 +235,24 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     return summary, rows
 
 
+def replay_checksums(rows):
+    """The board's running replay checksum after each row of a replay
+    (:data:`evohw.params.board.REPLAY_STATE`)."""
+    crc, out = 0, []
+    for r in rows:
+        crc = zlib.crc32(struct.pack(REPLAY_STATE, r["x"], r["v"], r["b"],
+                                     word_of(r["ball"], r["beam"], r["speed"]), r["motor"],
+                                     r["done"]), crc)
+        out.append(crc)
+    return out
+
+
 def _replay(link, spec, units, period, on_beam):
     """The board's single-step replay, every received state checked against the model's
-    replay; returns the model's rows (all of them, whatever the period)."""
+    replay, and every step in between by the board's running checksum; returns the model's
+    rows (all of them, whatever the period)."""
     expected = replay_rows(spec, units)
+    checksums = replay_checksums(expected)
     link.send("graphics_on", period=period, max_ms=0)
     while True:
         packet = link.wait_for("beam", 30.0)
@@ -239,6 +264,10 @@ def _replay(link, spec, units, period, on_beam):
         if row is None or any(row[k] != got[k] for k in got):
             raise BoardError(f"{link.url}: the replay differs from the model at "
                              f"{f['ms']} ms: board {got}, model {row}")
+        if f["checksum"] != checksums[f["ms"]]:
+            raise BoardError(f"{link.url}: the replay's checksum at {f['ms']} ms is "
+                             f"{f['checksum']:#010x}, the model's {checksums[f['ms']]:#010x}: "
+                             f"a state before it differs")
         if on_beam is not None:
             on_beam(row)
         if f["done"]:

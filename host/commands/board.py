@@ -50,8 +50,10 @@ def add_arguments(parser):
     parser.add_argument("--no-report-improvements", action="store_true",
                         help="with --report-every: no extra report at each improvement of the "
                              "best")
-    parser.add_argument("--graphics-period", type=positive, default=1, metavar="N",
-                        help="replay: a beam-state report every N steps")
+    parser.add_argument("--graphics-period", type=positive, default=1000, metavar="N",
+                        help="replay: a beam-state report every N steps (each checked against "
+                             "the model; every other step by the board's running checksum) "
+                             "(default: 1000)")
     parser.add_argument("--baud", type=positive, default=BAUD, help="serial speed")
     parser.add_argument("--evaluation", choices=EVALUATIONS, default="incremental",
                         help="incremental: each offspring walks the parent's run record and is "

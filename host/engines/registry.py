@@ -245,7 +245,7 @@ class BoardEngine(Engine):
                "live_beam", "calibration", "evaluation")
 
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=None,
-                 report_improvements=True, graphics_period=1, live_beam=False,
+                 report_improvements=True, graphics_period=1000, live_beam=False,
                  calibration=DEFAULT_CALIBRATION, evaluation="incremental"):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
