@@ -15,7 +15,7 @@ from pathlib import Path
 
 from evohw.host.studies.stats import mann_whitney
 from evohw.host.plots.ecdf import plot_ecdf
-from evohw.host.sweeps.sweep import read_results
+from evohw.host.sweeps.sweep import parse_seeds, read_results
 
 __all__ = ["study_rows", "study_markdown", "comparisons", "write_report", "main"]
 
@@ -41,13 +41,15 @@ def _label(variant):
     return f"{options.get('controller', 'reducing')}, {method}"
 
 
-def study_rows(out):
+def study_rows(out, seeds=None):
     """One row per variant: its label, STEP, runs, successes, and the evaluations and wall
-    seconds of the successful runs."""
+    seconds of the successful runs (of ``seeds`` only, if given)."""
     manifest, results = read_results(out)
     rows = []
     for name, variant in manifest["config"]["variants"].items():
-        runs = [r for r in results[name].values() if r is not None]
+        mine = {s: r for s, r in results[name].items() if seeds is None or s in seeds}
+        results[name] = mine
+        runs = [r for r in mine.values() if r is not None]
         done = [r for r in runs if r["success"]]
         rows.append(dict(name=name, label=_label(variant),
                          step=variant["options"].get("step", _DEFAULT_STEP),
@@ -113,12 +115,12 @@ def comparisons_markdown(found):
     return "\n".join(lines) + "\n"
 
 
-def write_report(out, docs):
-    """ECDF plots (evaluations, wall time; one per STEP) and ``study.md`` into ``docs``;
-    returns the paths written."""
+def write_report(out, docs, seeds=None):
+    """ECDF plots (evaluations, wall time; one per STEP) and ``study.md`` into ``docs`` (of
+    ``seeds`` only, if given); returns the paths written."""
     docs = Path(docs)
     docs.mkdir(parents=True, exist_ok=True)
-    rows = study_rows(out)
+    rows = study_rows(out, seeds)
     paths = []
     for step in sorted({r["step"] for r in rows}):
         mine = [r for r in rows if r["step"] == step]
@@ -140,8 +142,11 @@ def main(argv=None):
     parser.add_argument("sweep", type=Path, help="the study's sweep directory")
     parser.add_argument("--docs", type=Path, default=Path("docs/study"),
                         help="where the plots and the table go (default docs/study)")
+    parser.add_argument("--seeds", type=parse_seeds,
+                        help="only these seeds' runs (1..30, 1,2,5): a sweep run further for "
+                             "some variants is compared on the seeds every variant has")
     args = parser.parse_args(argv)
-    for path in write_report(args.sweep, args.docs):
+    for path in write_report(args.sweep, args.docs, args.seeds):
         print(path)
     return 0
 
