@@ -178,13 +178,19 @@ class ControlUnit(wiring.Component):
         with m.If(counting):
             m.d.sync += cycles.eq(cycles + 1)
         incremental = Signal(name="incremental")       # this evolution's evaluation
+        evaluating = Signal(name="evaluating")         # an offspring's evaluation: its steps
         if self._incremental:
             m.d.comb += incremental.eq((run.flags & FLAG_PLAIN) == 0)
-            with m.If(counting & sys_.stepped):
+            # counted a clock late: the pulses end long combinational paths (the walk's
+            # comparison), the counters' adders must not lengthen them
+            pulses = Signal(3, name="counter_pulses")
+            m.d.sync += pulses.eq(Cat(sys_.stepped, sys_.neutral, sys_.resumed)
+                                  & Cat(evaluating, evaluating, evaluating))
+            with m.If(counting & pulses[0]):
                 m.d.sync += steps.eq(steps + 1)
-            with m.If(counting & sys_.neutral):
+            with m.If(counting & pulses[1]):
                 m.d.sync += neutral.eq(neutral + 1)
-            with m.If(counting & sys_.resumed):
+            with m.If(counting & pulses[2]):
                 m.d.sync += resumed.eq(resumed + 1)
         with m.If(wait != 0):
             m.d.sync += wait.eq(wait - 1)
@@ -466,6 +472,7 @@ class ControlUnit(wiring.Component):
                         with m.Default():
                             m.next = "IDLE"
 
+            m.d.comb += evaluating.eq(fsm.ongoing("EVALUATE") | fsm.ongoing("EVAL_WAIT"))
             m.d.comb += log_start.eq(~self.reports.busy & ~draining & (log.level != 0)
                                      & ~fsm.ongoing("SEND") & ~fsm.ongoing("SENT"))
             m.d.comb += [

@@ -58,11 +58,13 @@ class IncrementalEvaluation(wiring.Component):
     and the beam's state now becomes the parent's final state.
 
     Latency: for an identical offspring ``neutral`` pulses with ``start_resume`` and ``done``
-    is high on the next clock. Otherwise ``resumed`` or ``neutral`` pulses 2 + n clocks after
-    ``start_resume``, n the entries before the divergence (the whole record for a neutral
-    offspring, whose ``done`` follows a clock later); a resumed run then takes a step per
-    clock from the divergence. The walk is the whole overhead: a generation costs at most
-    572 clocks more than the steps it simulates.
+    is high on the next clock. Otherwise ``neutral`` pulses 3 + n clocks after ``start_resume``
+    for a neutral offspring (n the entries of the parent's record; ``done`` follows a clock
+    later), and ``resumed`` 4 + n clocks after it for one that diverges at entry n; a resumed
+    run then takes a step per clock from the divergence. The walk is the whole overhead: a
+    generation costs at most 574 clocks more than the steps it simulates. (The entry read from
+    the block RAM is registered before it reaches the controller, and the load at the
+    divergence after the comparison: two clocks a walk, not an entry, for timing.)
     ``busy`` is high from the clock after ``start_resume`` to the end of the walk; the beam
     simulator's ``done`` means the evaluation's only while it is low. The walk runs while the
     beam simulator is frozen in the parent's final (done) state, so no step is taken during it.
@@ -155,7 +157,11 @@ class IncrementalEvaluation(wiring.Component):
         count_p = Signal(range(TABLE_SIZE + 1), name="count_parent")
         count_o = Signal(range(TABLE_SIZE + 1), name="count_written")
         k = Signal(range(TABLE_SIZE + 1), name="walk_index")    # the next entry to read
-        in_flight = Signal(name="in_flight")         # rd.data is entry k - 1 of the walk
+        in_flight = Signal(name="in_flight")         # rd.data is an entry of the walk
+        # The entry read, registered: the block RAM's output is slow (about 6 ns on an ECP5),
+        # and the controller and the comparison follow it in the same clock.
+        staged = Signal(name="staged")               # entry_q is the walk's next entry
+        entry_q = Signal(RecordEntry, name="entry_q")
         visited = Signal(TABLE_SIZE, name="visited")             # of the run being written
         recording = Signal(name="recording")
         wrote = Signal(name="wrote")                 # this evaluation has a record of its own
@@ -197,7 +203,8 @@ class IncrementalEvaluation(wiring.Component):
                 with m.If(self.start_reset):
                     m.d.sync += [*forget(), recording.eq(1), wrote.eq(1)]
                 with m.Elif(self.start_resume):
-                    m.d.sync += [*forget(), recording.eq(0), k.eq(0), in_flight.eq(0)]
+                    m.d.sync += [*forget(), recording.eq(0), k.eq(0), in_flight.eq(0),
+                                 staged.eq(0)]
                     with m.If(~has_parent):          # nothing to walk: a run from reset
                         m.d.comb += load(p.start_x, p.start_v, p.start_b, 0)
                         m.d.sync += [recording.eq(1), wrote.eq(1)]
@@ -215,25 +222,32 @@ class IncrementalEvaluation(wiring.Component):
             with m.State("WALK"):
                 m.d.comb += self.busy.eq(1)
                 issue = k < count_p
-                m.d.sync += in_flight.eq(issue)
-                with m.If(issue):
-                    m.d.sync += k.eq(k + 1)
-                with m.If(in_flight):
-                    m.d.comb += self.word.eq(entry.word)
-                    with m.If(self.motor == entry.motor):
+                with m.If(staged):
+                    m.d.comb += self.word.eq(entry_q.word)
+                with m.If(staged & (self.motor != entry_q.motor)):
+                    # The divergence: entry_q is kept, and the beam is loaded from it on the
+                    # next clock (registered: the comparison ends a long path of its own).
+                    m.next = "RESUME"
+                with m.Else():
+                    m.d.sync += [in_flight.eq(issue), staged.eq(in_flight), entry_q.eq(entry)]
+                    with m.If(issue):
+                        m.d.sync += k.eq(k + 1)
+                    with m.If(staged):
                         # The offspring's run passes this cell as the parent's did: the entry
                         # is the offspring's too.
-                        m.d.comb += [wr.en.eq(1), wr.data.eq(entry)]
-                        m.d.sync += [count_o.eq(count_o + 1), visited.bit_select(cell, 1).eq(1)]
-                    with m.Else():                   # the divergence: simulate from here on
-                        m.d.comb += [*load(entry.x, entry.v, entry.b, entry.step),
-                                     self.resumed.eq(1)]
-                        m.d.sync += [recording.eq(1), wrote.eq(1), self.walked.eq(k)]
+                        m.d.comb += [wr.en.eq(1), wr.data.eq(entry_q)]
+                        m.d.sync += [count_o.eq(count_o + 1),
+                                     visited.bit_select(cell, 1).eq(1)]
+                    with m.Elif(~issue & ~in_flight):    # every entry agrees: the parent's run
+                        m.d.comb += self.neutral.eq(1)
+                        m.d.sync += self.walked.eq(count_p)
                         m.next = "IDLE"
-                with m.Elif(~issue):                 # every entry agrees: the parent's run
-                    m.d.comb += self.neutral.eq(1)
-                    m.d.sync += self.walked.eq(count_p)
-                    m.next = "IDLE"
+
+            with m.State("RESUME"):                  # simulate from the divergence on
+                m.d.comb += [self.busy.eq(1), *load(entry_q.x, entry_q.v, entry_q.b,
+                                                    entry_q.step), self.resumed.eq(1)]
+                m.d.sync += [recording.eq(1), wrote.eq(1), self.walked.eq(count_o + 1)]
+                m.next = "IDLE"
         return m
 
 
