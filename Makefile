@@ -25,7 +25,7 @@ test: $(STAMP)
 # under amaranth.sim, the packet codec and the house's structure; no Verilator build.
 CHECK_TESTS := structure beam_model beam_amaranth vfpga_model vfpga_amaranth vfpga_analysis \
 	ga chromosome board_packets board_amaranth faults_model faults_amaranth lut_tables lut_ga \
-	pendulum continuous ram_table
+	pendulum continuous ram_table incremental_amaranth verilator_runtime
 check: $(STAMP)
 	$(PY) -m pytest -n auto -m 'not slow and not cocotb' $(CHECK_TESTS:%=tests/test_%.py) \
 		$(PYTEST_ARGS)
