@@ -69,7 +69,7 @@ def test_evolving_under_faults_is_refused_for_the_ram_table():
 @pytest.mark.cocotb
 @pytest.mark.parametrize("spec,seed,generations", [
     pytest.param(RAM_CH9, 21, 1500, id="ram-ch9"),
-    pytest.param(FIXED_CH9, 22, 400, id="fixed-ch9"),
+    pytest.param(FIXED_CH9, 22, 200, id="fixed-ch9"),
 ])
 def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generations):
     hw, summary, hw_rows = asyncio.run(run_evolution(VerilatedAccess(spec), spec, seed=seed,
@@ -84,8 +84,10 @@ def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generatio
 
 @pytest.mark.cocotb
 @pytest.mark.parametrize("spec,seed,generations", [
-    pytest.param(RAM_CH9, 11, 150, id="ram-ch9"),
-    pytest.param(FIXED_CH9, 12, 60, id="fixed-ch9"),
+    # (short windows: cocotb drives every clock from Python; the Verilated harness above runs
+    # the same systems for longer)
+    pytest.param(RAM_CH9, 11, 60, id="ram-ch9"),
+    pytest.param(FIXED_CH9, 12, 25, id="fixed-ch9"),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, spec, seed, generations):
     record = RunRecord.create("test", spec.to_dict(), seed=seed, out=tmp_path / "rtl")

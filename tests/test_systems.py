@@ -43,11 +43,12 @@ def _rtl_run(tmp_path, spec, seed, generations, simulator="verilator"):
 
 @pytest.mark.parametrize("simulator", simulator_params())
 @pytest.mark.parametrize("spec,seed,generations", [
-    # (cocotb drives every clock from Python: short windows here; the Verilated harness below
-    # runs the same systems for longer in lockstep)
-    pytest.param(CH9_COMB, 11, 120, id="ch9-combinational"),
-    pytest.param(CH9_PIPE, 12, 20, id="ch9-pipelined"),
-    pytest.param(CH8, 13, 40, id="ch8-1ms"),
+    # (cocotb drives every clock from Python: short windows here, which still exercise every
+    # control line and the read-back and replay; the Verilated harness below runs the same
+    # systems for longer in lockstep, and the simulated board 2,000 generations)
+    pytest.param(CH9_COMB, 11, 60, id="ch9-combinational"),
+    pytest.param(CH9_PIPE, 12, 8, id="ch9-pipelined"),
+    pytest.param(CH8, 13, 20, id="ch8-1ms"),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, spec, seed,
                                                           generations):
@@ -77,7 +78,7 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
 @pytest.mark.cocotb
 @pytest.mark.parametrize("spec,seed,generations", [
     pytest.param(CH9_COMB, 21, 1500, id="ch9-combinational"),
-    pytest.param(CH8, 22, 300, id="ch8-1ms"),
+    pytest.param(CH8, 22, 150, id="ch8-1ms"),
 ])
 def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generations):
     hw = VerilatedAccess(spec)

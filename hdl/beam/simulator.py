@@ -112,7 +112,8 @@ class BeamSimulator(wiring.Component):
             step.eq(clock.tick & ~completion.done),
             clock.single.eq(self.single),
             clock.strobe.eq(self.strobe),
-            clock.reset.eq(self.reset | (self.load if self._loadable else 0)),
+            # (a load restarts the period count as a reset does)
+            clock.reset.eq(self.reset | self.load if self._loadable else self.reset),
 
             math.en.eq(step),
             math.reset.eq(self.reset),
