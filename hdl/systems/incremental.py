@@ -65,8 +65,10 @@ class IncrementalEvaluation(wiring.Component):
     generation costs at most 574 clocks more than the steps it simulates. (The entry read from
     the block RAM is registered before it reaches the controller, and the load at the
     divergence after the comparison: two clocks a walk, not an entry, for timing.)
-    ``busy`` is high from the clock after ``start_resume`` to the end of the walk; the beam
-    simulator's ``done`` means the evaluation's only while it is low. The walk runs while the
+    ``busy`` is high from the clock after ``start_resume`` to the end of the walk, and for the
+    clock after each recorded step (its first visit is written then); the beam simulator's
+    ``done`` means the evaluation's only while it is low, so a simulated run is done a clock
+    after the beam. The walk runs while the
     beam simulator is frozen in the parent's final (done) state, so no step is taken during it.
 
     Reset: no parent (``start_resume`` before any ``accept`` runs from reset and records).
@@ -173,23 +175,33 @@ class IncrementalEvaluation(wiring.Component):
                      wr.addr.eq(Cat(count_o[:index_bits], ~bank))]
 
         # The cell of the controller's input word: the walk's entry or the beam's state.
-        cell = cell_address(m, self.word, "record")
-        seen = visited.bit_select(cell, 1)
+        # Each step of the run being written is a request, registered, then checked against
+        # the visited cells and written a clock later (the beam's state, its cell and the
+        # visited cells' look-up in one clock were too slow); requests are handled in order,
+        # so each sees the marks of all before it.
+        request = Signal(RecordEntry, name="request")
+        request_cell = Signal(range(TABLE_SIZE), name="request_cell")
+        requested = Signal(name="requested")
+        m.d.sync += [requested.eq(recording & self.step),
+                     request.word.eq(self.beam_state), request.step.eq(self.fitness),
+                     request.x.eq(self.x), request.v.eq(self.v), request.b.eq(self.b),
+                     request.motor.eq(self.motor),
+                     request_cell.eq(cell_address(m, self.beam_state, "request"))]
+        walk_cell = cell_address(m, entry_q.word, "walk")
 
         def load(x, v, b, fitness):
             return [self.load.eq(1), self.load_x.eq(x), self.load_v.eq(v), self.load_b.eq(b),
                     self.load_fitness.eq(fitness)]
 
         def forget():                                # a new run's record is empty
-            return [visited.eq(0), count_o.eq(0)]
+            return [visited.eq(0), count_o.eq(0), requested.eq(0)]
 
         # Recording: the first visit of each cell while the run being written steps.
-        with m.If(recording & self.step & ~seen):
-            m.d.comb += [wr.en.eq(1), wr.data.word.eq(self.beam_state),
-                         wr.data.step.eq(self.fitness), wr.data.x.eq(self.x),
-                         wr.data.v.eq(self.v), wr.data.b.eq(self.b),
-                         wr.data.motor.eq(self.motor)]
-            m.d.sync += [count_o.eq(count_o + 1), visited.bit_select(cell, 1).eq(1)]
+        with m.If(requested & ~visited.bit_select(request_cell, 1)):
+            m.d.comb += [wr.en.eq(1), wr.data.eq(request)]
+            m.d.sync += [count_o.eq(count_o + 1), visited.bit_select(request_cell, 1).eq(1)]
+        # the run's last request is still to be written: its evaluation is not over
+        m.d.comb += self.busy.eq(requested)
 
         with m.If(self.accept):
             m.d.sync += [has_parent.eq(1), final.x.eq(self.x), final.v.eq(self.v),
@@ -237,7 +249,7 @@ class IncrementalEvaluation(wiring.Component):
                         # is the offspring's too.
                         m.d.comb += [wr.en.eq(1), wr.data.eq(entry_q)]
                         m.d.sync += [count_o.eq(count_o + 1),
-                                     visited.bit_select(cell, 1).eq(1)]
+                                     visited.bit_select(walk_cell, 1).eq(1)]
                     with m.Elif(~issue & ~in_flight):    # every entry agrees: the parent's run
                         m.d.comb += self.neutral.eq(1)
                         m.d.sync += self.walked.eq(count_p)
