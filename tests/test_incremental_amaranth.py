@@ -130,13 +130,13 @@ def _check(got, model_eval, parent_run):
     elif model_eval.kind == "neutral":
         assert got["kind"] == "neutral"
         assert got["walked"] == len(parent_run.visits)
-        assert got["walk_clocks"] == len(parent_run.visits) + 3
+        assert got["walk_clocks"] == len(parent_run.visits) + 4
     else:
         n = model_eval.divergence
         visit = parent_run.visits[n]
         assert got["kind"] == "resumed", (got, n)
         assert got["walked"] == n + 1
-        assert got["walk_clocks"] == n + 4
+        assert got["walk_clocks"] == n + 5
         assert got["load"] == (visit.x, visit.v, visit.b, visit.step)
 
 

@@ -58,13 +58,13 @@ class IncrementalEvaluation(wiring.Component):
     and the beam's state now becomes the parent's final state.
 
     Latency: for an identical offspring ``neutral`` pulses with ``start_resume`` and ``done``
-    is high on the next clock. Otherwise ``neutral`` pulses 3 + n clocks after ``start_resume``
+    is high on the next clock. Otherwise ``neutral`` pulses 4 + n clocks after ``start_resume``
     for a neutral offspring (n the entries of the parent's record; ``done`` follows a clock
-    later), and ``resumed`` 4 + n clocks after it for one that diverges at entry n; a resumed
+    later), and ``resumed`` 5 + n clocks after it for one that diverges at entry n; a resumed
     run then takes a step per clock from the divergence. The walk is the whole overhead: a
-    generation costs at most 574 clocks more than the steps it simulates. (The entry read from
-    the block RAM is registered before it reaches the controller, and the load at the
-    divergence after the comparison: two clocks a walk, not an entry, for timing.)
+    generation costs at most 576 clocks more than the steps it simulates. (The walk is a
+    three-stage pipeline, an entry a clock: the block RAM's output is registered before the
+    controller, and the comparison after it, for timing.)
     ``busy`` is high from the clock after ``start_resume`` to the end of the walk, and for the
     clock after each recorded step (its first visit is written then); the beam simulator's
     ``done`` means the evaluation's only while it is low, so a simulated run is done a clock
@@ -164,6 +164,9 @@ class IncrementalEvaluation(wiring.Component):
         # and the controller and the comparison follow it in the same clock.
         staged = Signal(name="staged")               # entry_q is the walk's next entry
         entry_q = Signal(RecordEntry, name="entry_q")
+        compared = Signal(name="compared")           # entry_q2 was compared: match_q
+        entry_q2 = Signal(RecordEntry, name="entry_q2")
+        match_q = Signal(name="match_q")
         visited = Signal(TABLE_SIZE, name="visited")             # of the run being written
         recording = Signal(name="recording")
         wrote = Signal(name="wrote")                 # this evaluation has a record of its own
@@ -187,7 +190,7 @@ class IncrementalEvaluation(wiring.Component):
                      request.x.eq(self.x), request.v.eq(self.v), request.b.eq(self.b),
                      request.motor.eq(self.motor),
                      request_cell.eq(cell_address(m, self.beam_state, "request"))]
-        walk_cell = cell_address(m, entry_q.word, "walk")
+        walk_cell = cell_address(m, entry_q2.word, "walk")
 
         def load(x, v, b, fitness):
             return [self.load.eq(1), self.load_x.eq(x), self.load_v.eq(v), self.load_b.eq(b),
@@ -216,7 +219,7 @@ class IncrementalEvaluation(wiring.Component):
                     m.d.sync += [*forget(), recording.eq(1), wrote.eq(1)]
                 with m.Elif(self.start_resume):
                     m.d.sync += [*forget(), recording.eq(0), k.eq(0), in_flight.eq(0),
-                                 staged.eq(0)]
+                                 staged.eq(0), compared.eq(0)]
                     with m.If(~has_parent):          # nothing to walk: a run from reset
                         m.d.comb += load(p.start_x, p.start_v, p.start_b, 0)
                         m.d.sync += [recording.eq(1), wrote.eq(1)]
@@ -232,32 +235,37 @@ class IncrementalEvaluation(wiring.Component):
                             m.next = "WALK"
 
             with m.State("WALK"):
+                # A three-stage walk, an entry a clock: read (rd.data), registered (entry_q,
+                # presented to the controller), compared (entry_q2 and match_q, acted on).
+                # Every action hangs on a registered comparison: the controller's answer only
+                # reaches match_q's input in its clock.
                 m.d.comb += self.busy.eq(1)
                 issue = k < count_p
                 with m.If(staged):
                     m.d.comb += self.word.eq(entry_q.word)
-                with m.If(staged & (self.motor != entry_q.motor)):
-                    # The divergence: entry_q is kept, and the beam is loaded from it on the
-                    # next clock (registered: the comparison ends a long path of its own).
+                m.d.sync += [in_flight.eq(issue), staged.eq(in_flight), entry_q.eq(entry),
+                             compared.eq(staged), match_q.eq(self.motor == entry_q.motor)]
+                with m.If(issue):
+                    m.d.sync += k.eq(k + 1)
+                with m.If(compared & ~match_q):
+                    # The divergence: entry_q2 is kept, and the beam is loaded from it next.
                     m.next = "RESUME"
                 with m.Else():
-                    m.d.sync += [in_flight.eq(issue), staged.eq(in_flight), entry_q.eq(entry)]
-                    with m.If(issue):
-                        m.d.sync += k.eq(k + 1)
-                    with m.If(staged):
+                    m.d.sync += entry_q2.eq(entry_q)
+                    with m.If(compared):
                         # The offspring's run passes this cell as the parent's did: the entry
                         # is the offspring's too.
-                        m.d.comb += [wr.en.eq(1), wr.data.eq(entry_q)]
+                        m.d.comb += [wr.en.eq(1), wr.data.eq(entry_q2)]
                         m.d.sync += [count_o.eq(count_o + 1),
                                      visited.bit_select(walk_cell, 1).eq(1)]
-                    with m.Elif(~issue & ~in_flight):    # every entry agrees: the parent's run
+                    with m.Elif(~issue & ~in_flight & ~staged):   # all agree: the parent's run
                         m.d.comb += self.neutral.eq(1)
                         m.d.sync += self.walked.eq(count_p)
                         m.next = "IDLE"
 
             with m.State("RESUME"):                  # simulate from the divergence on
-                m.d.comb += [self.busy.eq(1), *load(entry_q.x, entry_q.v, entry_q.b,
-                                                    entry_q.step), self.resumed.eq(1)]
+                m.d.comb += [self.busy.eq(1), *load(entry_q2.x, entry_q2.v, entry_q2.b,
+                                                    entry_q2.step), self.resumed.eq(1)]
                 m.d.sync += [recording.eq(1), wrote.eq(1), self.walked.eq(count_o + 1)]
                 m.next = "IDLE"
         return m
