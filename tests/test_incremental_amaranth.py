@@ -21,7 +21,8 @@ from evohw.sim.beam.run_record import evaluate_offspring, record_run
 
 
 class Harness(wiring.Component):
-    """The unit between a loadable beam simulator and a RAM table set from a port."""
+    """The unit between a loadable beam simulator and a RAM table set from a port (and the
+    walk's copy of it)."""
 
     def __init__(self, params):
         self.params = params
@@ -36,10 +37,12 @@ class Harness(wiring.Component):
         m = Module()
         m.submodules.beam = beam = BeamSimulator(self.params, loadable=True)
         m.submodules.table = table = RamTable()
+        m.submodules.walker = walker = RamTable()
         m.submodules.unit = unit = self.unit
-        connect_incremental(m, unit, beam, table)
+        connect_incremental(m, unit, beam, table, walker)
         m.d.comb += [
-            table.config.eq(self.table), beam.motor.eq(table.motor),
+            table.config.eq(self.table), walker.config.eq(self.table),
+            table.state.eq(beam.state), beam.motor.eq(table.motor),
             beam.reset.eq(self.start_reset),
             unit.start_reset.eq(self.start_reset), unit.start_resume.eq(self.start_resume),
             unit.identical.eq(self.identical), unit.accept.eq(self.accept),

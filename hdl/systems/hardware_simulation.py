@@ -121,11 +121,14 @@ class HardwareSimulationSystem(wiring.Component):
                 self.stepped.eq(beam.tick), self.neutral.eq(inc.neutral),
                 self.resumed.eq(inc.resumed),
             ]
-            connect_incremental(m, inc, beam, vfpga)
+            # the walk's own copy of the controller, configured with the same offspring
+            m.submodules.walk_vfpga = walker = controller_of(spec)
+            m.d.comb += walker.config.eq(ga.offspring)
+            connect_incremental(m, inc, beam, vfpga, walker)
             done = beam.done & ~inc.busy
         else:
-            m.d.comb += vfpga.state.eq(beam.state)
             done = beam.done
+        m.d.comb += vfpga.state.eq(beam.state)
 
         m.d.comb += [
             lfsr.seed.eq(self.seed),

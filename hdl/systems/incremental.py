@@ -89,9 +89,13 @@ class IncrementalEvaluation(wiring.Component):
     x, v, b : In(signed(32)); fitness : In(32)
         The beam simulator's state and step count.
     motor : In(1)
-        The controller's answer to ``word``.
+        The controller's answer to ``beam_state`` (the beam's own controller).
+    walk_motor : In(1)
+        The walk's controller's answer to ``word``: a second copy of the controller, configured
+        with the same offspring, so that the beam's loop (state, controller, next state: the
+        system's longest path) has no multiplexer in it.
     word : Out(SensorWord)
-        The controller's input: an entry's word during the walk, else ``beam_state``.
+        The walk's controller's input: the sensor word of the entry being compared.
     load : Out(1)
         Load the beam simulator with ``load_x``, ``load_v``, ``load_b`` after ``load_fitness``
         steps.
@@ -124,6 +128,7 @@ class IncrementalEvaluation(wiring.Component):
             "b":            In(signed(32)),
             "fitness":      In(32),
             "motor":        In(1),
+            "walk_motor":   In(1),
             "word":         Out(SensorWord),
             "load":         Out(1),
             "load_x":       Out(signed(32)),
@@ -212,7 +217,7 @@ class IncrementalEvaluation(wiring.Component):
             with m.If(wrote):
                 m.d.sync += [bank.eq(~bank), count_p.eq(count_o)]
 
-        m.d.comb += self.word.eq(self.beam_state)
+        m.d.comb += self.word.eq(entry_q.word)
         with m.FSM(name="incremental"):
             with m.State("IDLE"):
                 with m.If(self.start_reset):
@@ -241,10 +246,8 @@ class IncrementalEvaluation(wiring.Component):
                 # reaches match_q's input in its clock.
                 m.d.comb += self.busy.eq(1)
                 issue = k < count_p
-                with m.If(staged):
-                    m.d.comb += self.word.eq(entry_q.word)
                 m.d.sync += [in_flight.eq(issue), staged.eq(in_flight), entry_q.eq(entry),
-                             compared.eq(staged), match_q.eq(self.motor == entry_q.motor)]
+                             compared.eq(staged), match_q.eq(self.walk_motor == entry_q.motor)]
                 with m.If(issue):
                     m.d.sync += k.eq(k + 1)
                 with m.If(compared & ~match_q):
@@ -271,15 +274,16 @@ class IncrementalEvaluation(wiring.Component):
         return m
 
 
-def connect_incremental(m, unit, beam, controller):
-    """Wire ``unit`` between a loadable :class:`evohw.hdl.beam.simulator.BeamSimulator` and a
-    combinational controller (its ``state`` and ``motor``): the unit sees the beam's state and
-    steps and loads it, and chooses the controller's input word."""
+def connect_incremental(m, unit, beam, controller, walker):
+    """Wire ``unit`` to a loadable :class:`evohw.hdl.beam.simulator.BeamSimulator`, the
+    combinational controller that drives it and ``walker``, a second copy of that controller
+    (same configuration) for the walk: the unit sees the beam's state, steps and motor bits and
+    loads it, and asks the walker about the recorded words."""
     m.d.comb += [
         unit.beam_state.eq(beam.state), unit.step.eq(beam.tick),
         unit.x.eq(beam.x), unit.v.eq(beam.v), unit.b.eq(beam.b),
         unit.fitness.eq(beam.fitness), unit.motor.eq(controller.motor),
-        controller.state.eq(unit.word),
+        walker.state.eq(unit.word), unit.walk_motor.eq(walker.motor),
         beam.load.eq(unit.load), beam.load_x.eq(unit.load_x), beam.load_v.eq(unit.load_v),
         beam.load_b.eq(unit.load_b), beam.load_fitness.eq(unit.load_fitness),
     ]

@@ -130,6 +130,13 @@ class _SharedRuntimeVerilator(Verilator):
 
     def _build_command(self):
         verilate, make = super()._build_command()
+        # Only the top module's signals are public (cocotb reaches the ports): making every
+        # signal of the design public (cocotb's --public-flat-rw) costs a third of the build.
+        config = Path(self.build_dir) / "public_top.vlt"
+        config.write_text(f"`verilator_config\npublic_flat_rw -module \"{self.hdl_toplevel}\" "
+                          f"-var \"*\"\n")
+        verilate = [a for a in verilate if a != "--public-flat-rw"]
+        verilate.insert(len(verilate) - 1, str(config))
         step = [sys.executable, "-m", "evohw.sim.toolchain.verilator_runtime"]
         return [verilate, [*step, "restore", str(self.build_dir)], make,
                 [*step, "store", str(self.build_dir)]]
