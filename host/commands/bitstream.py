@@ -5,7 +5,7 @@ import json
 
 from evohw.hdl.board.ulx3s import DEVICES
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
-from evohw.params.board import real_board
+from evohw.params.board import EVALUATIONS, real_board
 from evohw.sim.toolchain.bitstream import build_bitstream
 
 __all__ = ["add_arguments", "run"]
@@ -22,11 +22,16 @@ def add_arguments(parser):
     parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
                         default=DEFAULT_CALIBRATION,
                         help="the beam constants the board's simulation unit is built with")
+    parser.add_argument("--evaluation", choices=EVALUATIONS, default="incremental",
+                        help="incremental: with the incremental evaluation unit (it evaluates "
+                             "either way); plain: without it, every offspring from reset, the "
+                             "thesis' gateware (docs/incremental.md)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args):
-    result = build_bitstream(args.device, spec=real_board(calibration=args.calibration))
+    result = build_bitstream(args.device, spec=real_board(calibration=args.calibration,
+                                                          evaluation=args.evaluation))
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
