@@ -126,12 +126,13 @@ STAMP = "built-from.sha256"
 class _SharedRuntimeVerilator(Verilator):
     """cocotb's Verilator runner, with Verilator's run-time library objects taken from (and
     given to) the shared cache of :mod:`evohw.sim.toolchain.verilator_runtime` between its
-    ``verilator`` and ``make`` steps: make then compiles only the design."""
+    ``verilator`` and ``make`` steps (make then compiles only the design), and only the top
+    module's signals public."""
 
     def _build_command(self):
         verilate, make = super()._build_command()
-        # Only the top module's signals are public (cocotb reaches the ports): making every
-        # signal of the design public (cocotb's --public-flat-rw) costs a third of the build.
+        # Only the top module's signals are public (the benches reach the ports alone): every
+        # signal public (cocotb's --public-flat-rw) made a system's build about a fifth longer.
         config = Path(self.build_dir) / "public_top.vlt"
         config.write_text(f"`verilator_config\npublic_flat_rw -module \"{self.hdl_toplevel}\" "
                           f"-var \"*\"\n")
