@@ -179,10 +179,10 @@ class IncrementalEvaluation(wiring.Component):
         final = Signal(RecordEntry, name="parent_final")         # the parent's last state
 
         entry = rd.data
-        m.d.comb += [self.parent_cells.eq(count_p), self.parent_bank.eq(bank), rd.addr.eq(Cat(k[:index_bits], bank)),
+        m.d.comb += [self.parent_cells.eq(count_p), self.parent_bank.eq(bank),
+                     rd.addr.eq(Cat(k[:index_bits], bank)),
                      wr.addr.eq(Cat(count_o[:index_bits], ~bank))]
 
-        # The cell of the controller's input word: the walk's entry or the beam's state.
         # Each step of the run being written is a request, registered, then checked against
         # the visited cells and written a clock later (the beam's state, its cell and the
         # visited cells' look-up in one clock were too slow); requests are handled in order,
