@@ -91,7 +91,8 @@ def main(argv=None):
         print("evohw: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:             # `evohw ... | head`: the reader went away, not an error
-        sys.stderr.close()
+        from evohw.host.records.terminal import mute
+        mute(sys.stdout)                # (the flush at exit would fail again, with a message)
         return 0
     except (ValueError, OSError) as exc:
         print(f"evohw {args.command}: error: {exc}", file=sys.stderr)

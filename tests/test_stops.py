@@ -355,3 +355,24 @@ def test_vfpga_random_takes_the_same_seed_range():
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "vfpga", "random", "fixed", "-o",
                            "/dev/null", "--seed", "-1"], capture_output=True, text=True)
     assert proc.returncode != 0 and "seeds are integers 0..4294967294, got -1" in proc.stderr
+
+
+def test_a_closed_pipe_does_not_abort_the_run_and_the_command_exits_0_quietly(tmp_path):
+    """`evohw evolve ... | head -1`: the reader leaves after the first line; the run goes on
+    to its end with every record written, says nothing of the pipe, and exits 0 (it used to
+    exit 1 at the next line, with only config.json and part of log.bin)."""
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        ["bash", "-c", f'"{sys.executable}" -m evohw.host.cli evolve --engine fast --seed 7 '
+                       f'--out "{out}" | head -1; echo "status ${{PIPESTATUS[0]}}" >&2'],
+        capture_output=True, text=True, timeout=120)
+    assert proc.stdout.startswith("run directory:"), proc.stdout
+    assert proc.stderr.strip() == "status 0", proc.stderr
+    record = RunRecord.open(out)
+    _, whole, rows = run_fast(CH9, 7)
+    assert record.summary()["generations"] == whole["generations"] \
+        and "interrupted" not in record.summary()
+    assert len(record.read_log()) == whole["generations"] + 1
+    assert read_replay(record) == rows
+    for name in ("best.chrom", "units.npy", "evolution.png", "replay.png"):
+        assert record.path(name).exists(), name

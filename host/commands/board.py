@@ -5,7 +5,6 @@ import json
 import signal
 import threading
 
-from rich.console import Console
 
 from evohw.host.commands.options import (
     MAX_SEED,
@@ -19,6 +18,7 @@ from evohw.host.commands.options import (
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
 from evohw.host.records.progress import EvolutionProgress
+from evohw.host.records.terminal import console as terminal_console
 from evohw.params.board import BAUD, EVALUATIONS
 
 __all__ = ["add_arguments", "run"]
@@ -79,7 +79,7 @@ def run(args):
     replay = not args.no_replay
     record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,
                         out=args.out)
-    console = Console(stderr=args.json, soft_wrap=True)
+    console = terminal_console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {record.dir}")
     stop = threading.Event()
     try:

@@ -4,7 +4,6 @@ import argparse
 import json
 from pathlib import Path
 
-from rich.console import Console
 
 from evohw.host.commands.options import (
     MAX_SEED,
@@ -22,6 +21,7 @@ from evohw.host.engines.recorded_run import create_run, evolve, finished_summary
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG, REPLAY, WAVES
+from evohw.host.records.terminal import console as terminal_console
 from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["add_arguments", "run"]
@@ -143,7 +143,7 @@ def run(args):
             first, last = args.waves_window or (0, 0)
             engine.waves = WavesWindow(record.path(WAVES), first, last,
                                        args.waves_max_clocks or 200_000)
-    console = Console(stderr=args.json, soft_wrap=True)
+    console = terminal_console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {record.dir}")
     engine.on_note = console.print
     stop_view = None

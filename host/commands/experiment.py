@@ -2,7 +2,6 @@
 
 import json
 
-from rich.console import Console
 
 from evohw.host.commands.options import (
     add_json,
@@ -13,6 +12,7 @@ from evohw.host.commands.options import (
 )
 from evohw.host.studies.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
 from evohw.host.records.interrupts import INTERRUPTED_EXIT
+from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]
 
@@ -38,7 +38,7 @@ def run(args):
         if getattr(args, flag) < 1:
             raise ValueError(f"--{flag.replace('_', '-')} must be at least 1")
     check_seeds("--seed-base", args.seed_base, args.runs)
-    console = Console(stderr=args.json, soft_wrap=True)
+    console = terminal_console(stderr=args.json, soft_wrap=True)
     try:
         out, summary = run_experiment(args.name, runs=args.runs, jobs=args.jobs, out=args.out,
                                       seed_base=args.seed_base,

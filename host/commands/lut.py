@@ -8,12 +8,12 @@ comparison). Each invocation writes a run set directory (:mod:`evohw.host.swga.l
 
 import json
 
-from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.swga.lut_runs import default_set_dir, make_task, run_set
+from evohw.host.records.terminal import console as terminal_console
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.sim.lut.beam import START_DEGREES
 from evohw.sim.lut.pendulum import ANGLE_CHOICES
@@ -96,7 +96,7 @@ def run(args):
     ga = ga.with_(generations=args.generations, population=args.population)
     seeds = [args.seed + k for k in range(args.runs)]
     out = args.out or default_set_dir(args.plant, args.seed)
-    console = Console(stderr=True, soft_wrap=True)
+    console = terminal_console(stderr=True, soft_wrap=True)
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
                   TimeElapsedColumn(), console=console, transient=args.json) as progress:
         bars = []

@@ -6,7 +6,6 @@ import os
 import time
 from pathlib import Path
 
-from rich.console import Console
 
 from evohw.host.records.interrupts import INTERRUPTED_EXIT
 from evohw.host.sweeps.sweep import (
@@ -23,6 +22,7 @@ from evohw.host.sweeps.sweep import (
     write_summary,
 )
 from evohw.host.sweeps.runners import EVOLVE_OPTIONS, RUNNERS
+from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]
 
@@ -93,7 +93,7 @@ def _print_summary(console, out, summary, as_json):
 
 
 def run(args):
-    console = Console(stderr=args.json, soft_wrap=True)
+    console = terminal_console(stderr=args.json, soft_wrap=True)
     if args.summary_only is not None:
         out = args.out if args.summary_only is True else Path(args.summary_only)
         if out is None:

@@ -6,7 +6,6 @@ import datetime as _dt
 import json
 from types import SimpleNamespace
 
-from rich.console import Console
 
 from evohw.host.commands.options import (
     add_json,
@@ -21,6 +20,7 @@ from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import DEFAULT_RUNS_DIR
 from evohw.host.swga.chromosome import POPULATION, run_software_ga
+from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]
 
@@ -58,7 +58,7 @@ def run(args):
     if out is None:
         stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S")
         out = DEFAULT_RUNS_DIR / f"swga-{args.controller}-{stamp}-s{args.seed}"
-    console = Console(stderr=args.json, soft_wrap=True)
+    console = terminal_console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {out}")
     ga = SimpleNamespace(name="the software GA", cycles=None)
     with stop_requests() as stop, EvolutionProgress(console, spec, ga,

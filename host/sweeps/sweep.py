@@ -52,13 +52,12 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rich.console import Console
-
 from evohw.host.records.files import provenance, write_json_atomic
 from evohw.host.studies.stats import quartiles
 from evohw.host.records.interrupts import stop_requests
 from evohw.host.records.progress import CountProgress
 from evohw.host.records.record import STOP_FILE
+from evohw.host.records.terminal import console as terminal_console
 from evohw.host.sweeps.runners import RUNNERS, Runner, local_worker_init, register_runner, run_task
 from evohw.params.ga import PERIOD
 
@@ -440,7 +439,7 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     jobs = jobs or os.cpu_count() or 1
     if jobs < 1:
         raise ValueError("--jobs must be at least 1")
-    console = console or Console(stderr=True)
+    console = console or terminal_console(stderr=True)
     versions, git = provenance()
     session = dict(started=_now(), finished=None, backend=backend, jobs=jobs, address=address,
                    runs=sweep.runs, versions=versions, git=git)
