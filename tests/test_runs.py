@@ -1,10 +1,13 @@
 """Run records: directories, logs, atomic JSON and clear errors for damaged files."""
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
+from evohw.host.cli import main
 from evohw.host.records.record import LOG, REPLAY, RunFileError, RunRecord, read_replay
 
 
@@ -24,6 +27,45 @@ def test_an_existing_run_is_not_overwritten(tmp_path):
     RunRecord.create("demo", {}, seed=1, out=tmp_path / "r")
     with pytest.raises(FileExistsError, match="already holds a run"):
         RunRecord.create("demo", {}, seed=1, out=tmp_path / "r")
+
+
+def test_out_into_a_users_folder_is_refused_naming_its_files_and_nothing_is_touched(tmp_path):
+    """`--out` into a non-empty folder that is not a run: the run used to overwrite the user's
+    summary.json and append to their log.bin."""
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    files = {"summary.json": b'{"my": "notes"}', "log.bin": b"my own bytes", "a.txt": b"x"}
+    for name, data in files.items():
+        (folder / name).write_bytes(data)
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "evolve", "--engine", "fast",
+                           "--seed", "2", "--generations", "20", "--out", str(folder)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert f"{folder}: a folder that is not a run and not empty (it holds a.txt, log.bin, " \
+           f"summary.json)" in proc.stderr
+    assert sorted(p.name for p in folder.iterdir()) == sorted(files)
+    assert all((folder / name).read_bytes() == data for name, data in files.items())
+    with pytest.raises(FileExistsError, match="is not a folder"):
+        RunRecord.create("demo", {}, seed=1, out=folder / "a.txt")
+    RunRecord.create("demo", {}, seed=1, out=tmp_path / "empty")      # new or empty: fine
+    (tmp_path / "empty2").mkdir()
+    RunRecord.create("demo", {}, seed=1, out=tmp_path / "empty2")
+
+
+def test_an_export_does_not_overwrite_the_runs_own_files(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["evolve", "--engine", "fast", "--seed", "2", "--generations", "20",
+                 "--no-replay", "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    (tmp_path / "link.csv").symlink_to(out / "summary.json")
+    for target in (out / "config.json", out / LOG, tmp_path / "link.csv"):
+        capsys.readouterr()
+        assert main(["plot", str(out), "--csv", str(target)]) == 1
+        assert f"--csv {target}: that is a file of the run directory" in capsys.readouterr().err
+    assert main(["view", str(out), "--html", str(out / "summary.json")]) == 1
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert main(["plot", str(out), "--csv", str(out / "log.csv")]) == 0    # a new file: fine
+    assert (out / "log.csv").read_text().startswith("generation,")
 
 
 def test_truncated_and_corrupt_logs_are_named(tmp_path):

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from evohw.host.engines.recorded_run import plot_run
-from evohw.host.records.record import RunRecord
+from evohw.host.records.record import RunRecord, check_export_target
 
 __all__ = ["add_arguments", "run"]
 
@@ -20,6 +20,7 @@ def add_arguments(parser):
 
 
 def run(args):
+    check_export_target(args.run_dir, args.csv, "--csv")       # before anything is redrawn
     record = RunRecord.open(args.run_dir)
     if "spec" not in record.config["config"]:
         raise ValueError(f"{args.run_dir}: a {record.config['kind']!r} run directory; evohw plot "

@@ -7,6 +7,7 @@ import webbrowser
 
 from evohw.host.commands.options import positive
 from evohw.host.records.interrupts import stop_requests
+from evohw.host.records.record import check_export_target
 from evohw.host.view.browser import screenshot
 from evohw.host.view.gif import write_gif
 from evohw.host.view.html import write_html
@@ -56,6 +57,8 @@ def _graphical():
 
 
 def run(args):
+    for option in ("html", "gif", "screenshot"):
+        check_export_target(args.run_dir, getattr(args, option), f"--{option}")
     if args.html:
         path, size = write_html(args.run_dir, args.html)
         print(f"wrote {path} ({size / 1e6:.1f} MB)")

@@ -36,7 +36,7 @@ from evohw.host.records.files import provenance, write_json_atomic
 
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "DEFAULT_RUNS_DIR",
            "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE",
-           "WAVES"]
+           "WAVES", "check_new_run_dir", "check_export_target"]
 
 #: The log and the replay of a run directory (column files); older runs wrote JSON lines
 #: (``log.jsonl``, ``replay.jsonl``), which are still read.
@@ -97,8 +97,7 @@ class RunRecord:
             stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S%f")
             out = Path(root) / f"{kind}-{stamp}-s{seed}"
         out = Path(out)
-        if (out / "config.json").exists():
-            raise FileExistsError(f"{out} already holds a run (config.json); choose another --out")
+        check_new_run_dir(out)
         out.mkdir(parents=True, exist_ok=True)
         versions, git = provenance()
         full = dict(kind=kind, seed=seed, config=config, versions=versions, git=git,
@@ -238,6 +237,43 @@ class RunRecord:
 
     def summary(self):
         return _read_json(self.path("summary.json"))
+
+
+def _listing(names, most=6):
+    """Some names, and how many more there are."""
+    shown = ", ".join(names[:most])
+    return shown + (f" and {len(names) - most} more" if len(names) > most else "")
+
+
+def check_new_run_dir(out):
+    """Refuse ``out`` as a new run directory unless it is absent or an empty folder: a run
+    writes ``summary.json``, ``log.bin``, ``best.chrom``... there, and must never overwrite or
+    append to a user's files of those names (FileExistsError names what is there)."""
+    out = Path(out)
+    if (out / "config.json").exists():
+        raise FileExistsError(f"{out} already holds a run (config.json); choose another --out")
+    if not os.path.lexists(out):
+        return
+    if not out.is_dir():
+        raise FileExistsError(f"{out}: exists and is not a folder; choose another --out")
+    found = sorted(p.name for p in out.iterdir())
+    if found:
+        raise FileExistsError(f"{out}: a folder that is not a run and not empty (it holds "
+                              f"{_listing(found)}); a run is written into a new or empty "
+                              f"folder only, so that none of these files is overwritten; "
+                              f"choose another --out")
+
+
+def check_export_target(run_dir, target, option):
+    """Refuse an export (``evohw plot --csv FILE``, ``evohw view --html FILE``...) to a file
+    that exists inside the run directory it exports (directly, or through a symbolic link):
+    an export never replaces a run's own records. A new file there is allowed."""
+    if target is None or str(target) == "-" or not os.path.lexists(target):
+        return
+    run = os.path.realpath(run_dir)
+    if os.path.commonpath([run, os.path.realpath(target)]) == run:
+        raise ValueError(f"{option} {target}: that is a file of the run directory {run_dir}, "
+                         f"which an export does not overwrite; choose another file")
 
 
 def _digest(state):
