@@ -47,6 +47,13 @@ def test_out_into_a_users_folder_is_refused_naming_its_files_and_nothing_is_touc
     assert all((folder / name).read_bytes() == data for name, data in files.items())
     with pytest.raises(FileExistsError, match="is not a folder"):
         RunRecord.create("demo", {}, seed=1, out=folder / "a.txt")
+    for command in (["sweep", "--seeds", "1", "--set", "target_ms=20000", "--variant", "base"],
+                    ["experiment", "ch9", "--runs", "1"]):
+        proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", *command, "--out",
+                               str(folder)], capture_output=True, text=True)
+        assert proc.returncode == 1 and "not empty (it holds a.txt, log.bin" in proc.stderr, \
+            proc.stderr
+    assert sorted(p.name for p in folder.iterdir()) == sorted(files)
     RunRecord.create("demo", {}, seed=1, out=tmp_path / "empty")      # new or empty: fine
     (tmp_path / "empty2").mkdir()
     RunRecord.create("demo", {}, seed=1, out=tmp_path / "empty2")

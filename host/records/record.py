@@ -36,7 +36,7 @@ from evohw.host.records.files import provenance, write_json_atomic
 
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "DEFAULT_RUNS_DIR",
            "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE",
-           "WAVES", "check_new_run_dir", "check_export_target"]
+           "WAVES", "check_new_run_dir", "check_folder_is_ours", "check_export_target"]
 
 #: The log and the replay of a run directory (column files); older runs wrote JSON lines
 #: (``log.jsonl``, ``replay.jsonl``), which are still read.
@@ -252,14 +252,24 @@ def check_new_run_dir(out):
     out = Path(out)
     if (out / "config.json").exists():
         raise FileExistsError(f"{out} already holds a run (config.json); choose another --out")
+    check_folder_is_ours(out, None, "a run")
+
+
+def check_folder_is_ours(out, marker, what, ignore=()):
+    """Refuse ``out`` (FileExistsError, naming its files) unless it is absent, empty (but for
+    the names in ``ignore``) or holds ``marker`` (the file that says it is ``what``, e.g. a
+    sweep's manifest): a command writes into a folder it made, never among a user's files."""
+    out = Path(out)
     if not os.path.lexists(out):
         return
     if not out.is_dir():
         raise FileExistsError(f"{out}: exists and is not a folder; choose another --out")
-    found = sorted(p.name for p in out.iterdir())
+    if marker is not None and (out / marker).exists():
+        return
+    found = sorted(p.name for p in out.iterdir() if p.name not in ignore)
     if found:
-        raise FileExistsError(f"{out}: a folder that is not a run and not empty (it holds "
-                              f"{_listing(found)}); a run is written into a new or empty "
+        raise FileExistsError(f"{out}: a folder that is not {what} and not empty (it holds "
+                              f"{_listing(found)}); {what} is written into a new or empty "
                               f"folder only, so that none of these files is overwritten; "
                               f"choose another --out")
 

@@ -20,7 +20,7 @@ from rich.console import Console
 
 from evohw.host.plots.evolution import plot_evolution, plot_fitness_vs_time
 from evohw.host.records.interrupts import stop_requests
-from evohw.host.records.record import RunRecord
+from evohw.host.records.record import RunRecord, check_folder_is_ours
 from evohw.host.studies.stats import quartiles
 from evohw.params.beam import DEFAULT_CALIBRATION
 
@@ -137,6 +137,7 @@ def _check_settings(out, settings):
     """Record the experiment's settings in ``out``; a directory holding another experiment's
     runs is refused (naming what differs), one holding this one's is continued."""
     path = out / "experiment.json"
+    check_folder_is_ours(out, path.name, "an experiment")
     if path.exists():
         before = json.loads(path.read_text())
         differ = [k for k in settings if before.get(k) != settings[k]]

@@ -56,7 +56,7 @@ from evohw.host.records.files import provenance, write_json_atomic
 from evohw.host.studies.stats import quartiles
 from evohw.host.records.interrupts import stop_requests
 from evohw.host.records.progress import CountProgress
-from evohw.host.records.record import STOP_FILE
+from evohw.host.records.record import STOP_FILE, check_folder_is_ours
 from evohw.host.records.terminal import console as terminal_console
 from evohw.host.sweeps.runners import RUNNERS, Runner, local_worker_init, register_runner, run_task
 from evohw.params.ga import PERIOD
@@ -443,6 +443,8 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     versions, git = provenance()
     session = dict(started=_now(), finished=None, backend=backend, jobs=jobs, address=address,
                    runs=sweep.runs, versions=versions, git=git)
+    # (a sweep killed before its manifest leaves only its lock)
+    check_folder_is_ours(out, MANIFEST, "a sweep", ignore=(LOCK_FILE, STOP_FILE))
     out.mkdir(parents=True, exist_ok=True)
     with _sweep_lock(out):
         return _run_locked(sweep, out, session, backend=backend, jobs=jobs, address=address,
