@@ -12,7 +12,7 @@ from evohw.hdl.beam.math_unit import BeamMath
 from evohw.hdl.beam.sensor_encoder import SensorEncoder
 from evohw.hdl.beam.simulator import BeamSimulator
 from evohw.params.beam import STEPS, BeamParams
-from evohw.sim.beam.model import BeamState, sensor_word
+from evohw.sim.beam.model import BeamState, next_state, sensor_word
 from evohw.sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
 
 
@@ -146,8 +146,9 @@ def test_completion_unit_cap_and_end_stop():
 
 
 def test_latencies_are_declared():
-    # registered maths (1 clock) then a combinational encoder
-    assert BeamSimulator.latency == BeamMath.latency + SensorEncoder.latency == 1
+    # registered maths (1 clock), the sensor word registered beside the state
+    assert BeamSimulator.latency == BeamMath.latency == 1
+    assert SensorEncoder.latency == 0
 
 
 @pytest.mark.parametrize("factory,message", [
@@ -170,5 +171,53 @@ def test_start_state_is_the_register_reset_value():
                                    sensor_word(BeamState(params.start_x, 0, params.start_b),
                                                params), 0, 0)
         assert Const.cast(ctx.get(dut.state.as_value())).value != 0
+
+    _simulate(dut, bench)
+
+
+@pytest.mark.parametrize("seed", [7, 8])
+def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed):
+    """The sensor word and the end-stop flag are registers formed from the next state's
+    candidates; they must equal the encoding of the state registers on every clock, through
+    loads of arbitrary states (beyond the end-stops and at the bin edges), resets and steps."""
+    params = BeamParams()
+    rng = np.random.default_rng(seed)
+    edges = [e + d for e in (*params.ball_edges, params.stop_left, params.stop_right)
+             for d in (-1, 0, 1)]
+    dut = BeamSimulator(params, loadable=True)
+
+    def random_state():
+        x = int(rng.choice(edges)) if rng.random() < 0.5 else int(rng.integers(-3_000_000,
+                                                                               3_000_000))
+        return BeamState(x, int(rng.integers(-200_000, 200_000)),
+                         int(rng.choice(params.beam_edges)) + int(rng.integers(-2, 3)))
+
+    async def bench(ctx):
+        state, fitness = BeamState(params.start_x, params.start_v, params.start_b), 0
+        for _ in range(3000):
+            action = rng.random()
+            reset, load, motor = action < 0.01, 0.01 <= action < 0.06, int(rng.integers(2))
+            loaded, load_fitness = random_state(), int(rng.integers(0, 1000))
+            ctx.set(dut.reset, int(reset))
+            ctx.set(dut.load, int(load))
+            ctx.set(dut.load_x, loaded.x)
+            ctx.set(dut.load_v, loaded.v)
+            ctx.set(dut.load_b, loaded.b)
+            ctx.set(dut.load_fitness, load_fitness)
+            ctx.set(dut.motor, motor)
+            stepped = ctx.get(dut.tick)
+            await ctx.tick()
+            if reset:
+                state, fitness = BeamState(params.start_x, params.start_v, params.start_b), 0
+            elif load:
+                state, fitness = loaded, load_fitness
+            elif stepped:
+                state, fitness = next_state(state, motor, params), fitness + 1
+            beyond = not params.stop_left <= state.x <= params.stop_right
+            assert (ctx.get(dut.x), ctx.get(dut.v), ctx.get(dut.b)) == \
+                (state.x, state.v, state.b)
+            assert ctx.get(dut.state.as_value()) == sensor_word(state, params), state
+            assert ctx.get(dut.finished) == beyond, state
+            assert ctx.get(dut.fitness) == fitness
 
     _simulate(dut, bench)

@@ -40,7 +40,15 @@ class BeamMath(wiring.Component):
     x, v, b : Out(signed(32))
         Ball position, ball speed and beam position registers.
     finished : Out(1)
-        The ball is beyond an end-stop (combinational from ``x``).
+        The ball is beyond an end-stop: a register that follows ``x`` (it is loaded with the
+        end-stop test of the value ``x`` is loaded with), so that the completion unit's path
+        to the step enable starts at a flip-flop rather than after two 32-bit comparisons.
+    x_next, v_next : Out(signed(32))
+        The state the next step gives (combinational; the motor does not enter them).
+    b_up, b_down : Out(signed(32))
+        The beam position the next step gives with the motor at 1 and at 0 (combinational):
+        the sensor word of the next state is formed from both before the motor bit is known
+        (:class:`evohw.hdl.beam.simulator.BeamSimulator`).
     """
 
     def __init__(self, params=None, *, loadable=False):
@@ -57,7 +65,11 @@ class BeamMath(wiring.Component):
             "x":        Out(signed(32), init=params.start_x),
             "v":        Out(signed(32), init=params.start_v),
             "b":        Out(signed(32), init=params.start_b),
-            "finished": Out(1),
+            "finished": Out(1, init=self.beyond_end_stop(params.start_x, params)),
+            "x_next":   Out(signed(32)),
+            "v_next":   Out(signed(32)),
+            "b_up":     Out(signed(32)),
+            "b_down":   Out(signed(32)),
         })
 
     @property
@@ -66,6 +78,13 @@ class BeamMath(wiring.Component):
 
     #: Clocks from ``en`` (motor sampled) to the new state on ``x``, ``v``, ``b``.
     latency = 1
+
+    @staticmethod
+    def beyond_end_stop(x, params):
+        """The ball at ``x`` (a value or an int) is beyond an end-stop."""
+        if isinstance(x, int):
+            return not params.stop_left <= x <= params.stop_right
+        return (x < params.stop_left) | (x > params.stop_right)
 
     def elaborate(self, platform):
         m = Module()
@@ -78,16 +97,21 @@ class BeamMath(wiring.Component):
         v_next = v + ((x * EQ.c_vx + b * EQ.c_vb) >> EQ.s_va)
         # b_next = min(b + STEP, +limit) if motor else max(b - STEP, -limit)
         b_up, b_down = b + p.step, b - p.step
-        b_next = Mux(self.motor, Mux(b_up > p.limit, p.limit, b_up),
-                                 Mux(b_down < -p.limit, -p.limit, b_down))
+        m.d.comb += [self.x_next.eq(x_next), self.v_next.eq(v_next),
+                     self.b_up.eq(Mux(b_up > p.limit, p.limit, b_up)),
+                     self.b_down.eq(Mux(b_down < -p.limit, -p.limit, b_down))]
+        b_next = Mux(self.motor, self.b_up, self.b_down)
 
+        beyond = self.beyond_end_stop
         with m.If(self.reset):
-            m.d.sync += [x.eq(p.start_x), v.eq(p.start_v), b.eq(p.start_b)]
+            m.d.sync += [x.eq(p.start_x), v.eq(p.start_v), b.eq(p.start_b),
+                         self.finished.eq(beyond(p.start_x, p))]
         if self._loadable:
             with m.Elif(self.load):
-                m.d.sync += [x.eq(self.load_x), v.eq(self.load_v), b.eq(self.load_b)]
+                m.d.sync += [x.eq(self.load_x), v.eq(self.load_v), b.eq(self.load_b),
+                             self.finished.eq(beyond(self.load_x, p))]
         with m.Elif(self.en):
-            m.d.sync += [x.eq(x_next), v.eq(v_next), b.eq(b_next)]
-
-        m.d.comb += self.finished.eq((x < p.stop_left) | (x > p.stop_right))
+            # (the end-stop test of the 32-bit value the register takes, as if made after it)
+            m.d.sync += [x.eq(x_next), v.eq(v_next), b.eq(b_next),
+                         self.finished.eq(beyond(self.x_next, p))]
         return m

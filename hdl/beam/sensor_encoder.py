@@ -7,7 +7,24 @@ from amaranth.lib.wiring import In, Out
 from evohw.hdl.layouts import SensorWord
 from evohw.params.beam import BeamParams
 
-__all__ = ["SensorEncoder"]
+__all__ = ["SensorEncoder", "one_hot_bins", "sensor_word_constant"]
+
+
+def one_hot_bins(value, edges):
+    """The one-hot bin of ``value`` among ``edges`` (ascending): bit k is set when ``value`` is
+    >= edge k-1 and < edge k. Combinational comparators."""
+    # thermometer[k] = value >= edges[k-1], with thermometer[0] = 1 and a 0 appended on top
+    therm = Cat(1, *(value >= e for e in edges), 0)
+    return Cat(therm[k] & ~therm[k + 1] for k in range(len(edges) + 1))
+
+
+def sensor_word_constant(x, v, b, params):
+    """The sensor word of integers ``x``, ``v``, ``b`` as a :data:`SensorWord` initialiser (a
+    register's ``init``)."""
+    def bin_of(value, edges):
+        return 1 << sum(value >= e for e in edges)
+    return {"ball": bin_of(x, params.ball_edges), "speed": bin_of(v, params.speed_edges),
+            "beam": bin_of(b, params.beam_edges)}
 
 
 class SensorEncoder(wiring.Component):
@@ -43,18 +60,12 @@ class SensorEncoder(wiring.Component):
     #: Combinational.
     latency = 0
 
-    @staticmethod
-    def _one_hot(value, edges):
-        # thermometer[k] = value >= edges[k-1], with thermometer[0] = 1 and a 0 appended on top
-        therm = Cat(1, *(value >= e for e in edges), 0)
-        return Cat(therm[k] & ~therm[k + 1] for k in range(len(edges) + 1))
-
     def elaborate(self, platform):
         m = Module()
         p = self._params
         m.d.comb += [
-            self.word.ball.eq(self._one_hot(self.x, p.ball_edges)),
-            self.word.speed.eq(self._one_hot(self.v, p.speed_edges)),
-            self.word.beam.eq(self._one_hot(self.b, p.beam_edges)),
+            self.word.ball.eq(one_hot_bins(self.x, p.ball_edges)),
+            self.word.speed.eq(one_hot_bins(self.v, p.speed_edges)),
+            self.word.beam.eq(one_hot_bins(self.b, p.beam_edges)),
         ]
         return m

@@ -1,6 +1,6 @@
-"""The hardware simulation unit: maths, sensor encoder, fitness, completion and clock speed."""
+"""The hardware simulation unit: maths, registered sensor word, fitness, completion and clock speed."""
 
-from amaranth.hdl import Module, Signal, signed
+from amaranth.hdl import Module, Mux, Signal, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
@@ -8,7 +8,7 @@ from evohw.hdl.beam.clock_speed import ClockSpeedUnit
 from evohw.hdl.beam.completion import CompletionUnit
 from evohw.hdl.beam.fitness_counter import FitnessCounter
 from evohw.hdl.beam.math_unit import BeamMath
-from evohw.hdl.beam.sensor_encoder import SensorEncoder
+from evohw.hdl.beam.sensor_encoder import SensorEncoder, one_hot_bins, sensor_word_constant
 from evohw.hdl.layouts import SensorWord
 from evohw.params.beam import BeamParams
 
@@ -95,19 +95,46 @@ class BeamSimulator(wiring.Component):
     def period(self):
         return self._period
 
-    #: Clocks from the tick that samples ``motor`` to the new ``state``/``fitness``/``done``.
-    latency = BeamMath.latency + SensorEncoder.latency
+    #: Clocks from the tick that samples ``motor`` to the new ``state``/``fitness``/``done``
+    #: (the sensor word is registered beside the state it encodes).
+    latency = BeamMath.latency
 
     def elaborate(self, platform):
         m = Module()
         p = self._params
         m.submodules.clock = clock = ClockSpeedUnit(self._period)
         m.submodules.math = math = BeamMath(p, loadable=self._loadable)
-        m.submodules.encoder = encoder = SensorEncoder(p)
         m.submodules.fitness_counter = fitness = FitnessCounter(loadable=self._loadable)
         m.submodules.completion = completion = CompletionUnit(p.max_fitness)
 
         step = Signal()                          # a step is taken: tick while not done
+
+        # The sensor word is a register that follows the state registers: it takes the word of
+        # the state they take, formed from the next state's candidates before the motor bit is
+        # known (the beam field for both directions, one picked by the motor). The system's
+        # loop (state word, controller, next state) then holds the controller and a
+        # multiplexer, not the encoder's comparators after the state registers.
+        word = Signal(SensorWord, name="word",
+                      init=sensor_word_constant(p.start_x, p.start_v, p.start_b, p))
+        next_word = Signal(SensorWord, name="next_word")
+        m.d.comb += [
+            next_word.ball.eq(one_hot_bins(math.x_next, p.ball_edges)),
+            next_word.speed.eq(one_hot_bins(math.v_next, p.speed_edges)),
+            next_word.beam.eq(Mux(self.motor, one_hot_bins(math.b_up, p.beam_edges),
+                                  one_hot_bins(math.b_down, p.beam_edges))),
+        ]
+        if self._loadable:                       # the word of a loaded state
+            m.submodules.load_encoder = load_encoder = SensorEncoder(p)
+            m.d.comb += [load_encoder.x.eq(self.load_x), load_encoder.v.eq(self.load_v),
+                         load_encoder.b.eq(self.load_b)]
+        with m.If(self.reset):
+            m.d.sync += word.eq(SensorWord.const(
+                sensor_word_constant(p.start_x, p.start_v, p.start_b, p)))
+        if self._loadable:
+            with m.Elif(self.load):
+                m.d.sync += word.eq(load_encoder.word)
+        with m.Elif(step):
+            m.d.sync += word.eq(next_word)
         m.d.comb += [
             step.eq(clock.tick & ~completion.done),
             clock.single.eq(self.single),
@@ -125,7 +152,7 @@ class BeamSimulator(wiring.Component):
             completion.finished.eq(math.finished),
             completion.fitness.eq(fitness.count),
 
-            self.state.eq(encoder.word),
+            self.state.eq(word),
             self.fitness.eq(fitness.count),
             self.done.eq(completion.done),
             self.finished.eq(math.finished),
@@ -135,7 +162,6 @@ class BeamSimulator(wiring.Component):
             m.d.comb += [math.load.eq(self.load), math.load_x.eq(self.load_x),
                          math.load_v.eq(self.load_v), math.load_b.eq(self.load_b),
                          fitness.load.eq(self.load), fitness.load_count.eq(self.load_fitness)]
-        for name in ("x", "v", "b"):             # the state registers, to the encoder and out
-            value = getattr(math, name)
-            m.d.comb += [getattr(encoder, name).eq(value), getattr(self, name).eq(value)]
+        for name in ("x", "v", "b"):             # the state registers, out
+            m.d.comb += getattr(self, name).eq(getattr(math, name))
         return m
