@@ -9,7 +9,7 @@ site-packages. ``EVOHW_BUILD_DIR`` overrides both.
 import os
 from pathlib import Path
 
-__all__ = ["SOURCE_CHECKOUT", "BUILD_DIR"]
+__all__ = ["SOURCE_CHECKOUT", "BUILD_DIR", "BUILD_MARKER", "mark_build"]
 
 
 def _source_checkout():
@@ -36,3 +36,15 @@ def _build_dir():
 
 #: Generated files (Verilog, simulator builds, netlists) go below here; never committed.
 BUILD_DIR = _build_dir()
+
+
+#: The file that says a folder of the build caches is a build evohw made (and may delete):
+#: `evohw clean` removes only folders that hold it.
+BUILD_MARKER = ".evohw-build"
+
+
+def mark_build(directory):
+    """Mark ``directory`` (an existing build folder) as evohw's own build."""
+    marker = Path(directory) / BUILD_MARKER
+    if not marker.exists():
+        marker.write_text("a build made by evohw; evohw clean may remove this folder\n")

@@ -7,6 +7,7 @@ import time
 import pytest
 
 from evohw.host.cli import main
+from evohw.params.paths import BUILD_MARKER
 from evohw.sim.toolchain.builds import cached_builds, stale_builds
 from evohw.sim.toolchain.cocotb_runner import STAMP
 
@@ -15,6 +16,7 @@ def _make(root, cache, name, *, size, days_ago, stamp=False, obj=False):
     d = root / cache / name
     d.mkdir(parents=True)
     (d / "program").write_bytes(b"x" * size * 1000)
+    (d / BUILD_MARKER).write_text("")
     if stamp:
         (d / STAMP).write_text("digest")
     if obj:
@@ -58,7 +60,7 @@ def test_clean_removes_them_and_reports_the_bytes(build_root, capsys):
     left = sorted(p.name for c in ("cocotb", "verilated") for p in (build_root / c).iterdir())
     assert left == ["beam_simulator-icarus-bbb", "system_ch9-harness-ddd",
                     "system_ch9-verilator-aaa"]
-    freed = (5000 + 200 + 900 * 2) * 1000          # 7.0 MB
+    freed = (5000 + 200 + 900 * 2) * 1000          # 7.0 MB (and the empty markers)
     assert f"{freed / 1e6:,.1f} MB freed" in out
 
 
@@ -66,3 +68,36 @@ def test_clean_refuses_a_negative_age(build_root, capsys):
     with pytest.raises(SystemExit):
         main(["clean", "--build-dir", str(build_root), "--unused-days", "-3"])
     assert "--unused-days" in capsys.readouterr().err
+
+
+def test_clean_leaves_what_it_did_not_make_and_names_it(build_root, tmp_path, capsys):
+    """A user's folders in the caches, a file and symbolic links (to a folder outside and to
+    a build) have no marker: with --unused-days 0 the builds go and all of these stay, each
+    named, and nothing a link points to is touched (they used to be removed, or a link was
+    reported as removed and left)."""
+    thesis = build_root / "verilated" / "thesis"
+    thesis.mkdir()
+    (thesis / "ch1.tex").write_text("x")
+    (build_root / "cocotb" / "notes").mkdir()
+    (build_root / "cocotb" / "todo.txt").write_text("y")
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "data.csv").write_text("1,2")
+    (build_root / "cocotb" / "link-out").symlink_to(outside)
+    (build_root / "verilated" / "link-build").symlink_to(
+        build_root / "verilated" / "system_ch9-harness-ddd")
+    old = time.time() - 100 * 86400
+    for p in (thesis, thesis / "ch1.tex", build_root / "cocotb" / "notes"):
+        os.utime(p, (old, old))
+    assert main(["clean", "--build-dir", str(build_root), "--unused-days", "0"]) == 0
+    out = capsys.readouterr().out
+    left = {p.name for c in ("cocotb", "verilated") for p in (build_root / c).iterdir()}
+    assert left == {"thesis", "notes", "todo.txt", "link-out", "link-build"}
+    assert (thesis / "ch1.tex").read_text() == "x" and (outside / "data.csv").exists()
+    assert f"left {thesis}: no {BUILD_MARKER} marker" in out
+    assert f"left {build_root / 'cocotb' / 'notes'}: no {BUILD_MARKER} marker" in out
+    assert f"left {build_root / 'cocotb' / 'todo.txt'}: not a folder" in out
+    for link in (build_root / "cocotb" / "link-out", build_root / "verilated" / "link-build"):
+        assert f"left {link}: a symbolic link (not followed)" in out
+        assert f"removing {link}" not in out
+    assert "removed 6 of 6 builds" in out and "5 other entries left" in out

@@ -23,6 +23,7 @@ from cocotb_tools.runner import Verilator, get_results, get_runner
 
 from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, TIMESCALE, write_verilog
+from evohw.params.paths import mark_build
 from evohw.sim.testbenches.config import CONFIG_ENV
 from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 
@@ -79,6 +80,7 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
     name = design.name
     build_dir = build_dir_for(design, params, simulator, waves)
     build_dir.mkdir(parents=True, exist_ok=True)
+    mark_build(build_dir)
     component = design.build(params)
     args = list(build_args)
     if simulator == "icarus":

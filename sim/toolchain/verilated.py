@@ -29,6 +29,7 @@ from amaranth.lib import wiring
 
 from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, write_verilog
+from evohw.params.paths import mark_build
 from evohw.sim.toolchain import verilator_runtime
 from evohw.sim.toolchain.simulators import setup_verilator
 
@@ -278,6 +279,7 @@ def verilate(design, params, *, kind, source, shared, on_build=None, trace=False
     kind = f"{kind}-trace" if trace else kind
     build = BUILD_DIR / "verilated" / f"{name}-{kind}-{design.digest(params)}"
     build.mkdir(parents=True, exist_ok=True)
+    mark_build(build)
     # One build at a time per directory: test workers and a run's child process may ask for
     # the same model at once, and a build deletes its objects when it is done.
     with open(build / ".lock", "w") as lock:

@@ -30,7 +30,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from evohw.params.paths import BUILD_DIR
+from evohw.params.paths import BUILD_DIR, mark_build
 
 __all__ = ["CACHE", "runtime_objects", "restore", "store"]
 
@@ -103,6 +103,7 @@ def restore(obj_dir, prefix=PREFIX, cache=None):
         target = obj_dir / o
         shutil.copyfile(entry / o, target)
         os.utime(target)          # newer than the makefile make checks it against
+    mark_build(entry)             # (an entry stored before builds were marked)
     return True
 
 
@@ -120,6 +121,7 @@ def store(obj_dir, prefix=PREFIX, cache=None):
     try:
         for o in objects:
             shutil.copyfile(obj_dir / o, staging / o)
+        mark_build(staging)
         os.rename(staging, entry)            # atomic: a reader sees all of it or nothing
     except OSError:                          # another build stored it first
         shutil.rmtree(staging, ignore_errors=True)
