@@ -12,6 +12,7 @@ from evohw.hdl.board.core import BoardCore
 from evohw.hdl.board.sim_top import SimulatedBoard
 from evohw.hdl.systems.software_simulation import SoftwareSimulationSystem
 from evohw.hdl.systems.hardware_simulation import HardwareSimulationSystem
+from evohw.hdl.systems.incremental_rig import IncrementalRig
 from evohw.hdl.vfpga.external import ExternalController
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
 from evohw.hdl.vfpga.ram_table import RamTable
@@ -36,12 +37,16 @@ class Design:
     factory : callable(params) -> wiring.Component
     default : BeamParams, SystemSpec or None
         The parameters the design is built with when none are given (``None``: it takes none).
+    rig : bool
+        A testbenches' rig, not a block of the product: `evohw synth` leaves it out unless it
+        is named.
     """
 
     name: str
     description: str
     factory: Callable
     default: object = None
+    rig: bool = False
 
     def build(self, params=None):
         """The Amaranth component, for ``params`` or the default."""
@@ -88,6 +93,9 @@ DESIGNS = {d.name: d for d in (
            lambda _: ReducingLayerVFPGA(faults=True)),
     Design("beam_simulator", "hardware simulation unit: maths, sensors, fitness, completion, "
                              "clock speed", BeamSimulator, BeamParams()),
+    Design("incremental_rig", "the incremental evaluation unit between a loadable beam "
+                              "simulator and a RAM table set from a port (its testbenches' rig)",
+           IncrementalRig, BeamParams(), rig=True),
     Design("system_ch9", "ch.9 system: GA unit + clocked reducing-layer vFPGA + beam simulator "
                          "(a step every 10 clocks)", HardwareSimulationSystem, get_system("ch9")),
     Design("system_ch9_comb", "ch.9 system with the combinational vFPGA (a step per clock)",

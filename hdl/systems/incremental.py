@@ -77,6 +77,10 @@ class IncrementalEvaluation(wiring.Component):
     ----------
     params : BeamParams
         The beam constants (its start state is the no-parent case's).
+    peek : bool
+        Add ``peek_addr`` and ``peek_data``: a combinational read port on the record, for
+        testbenches that read it back (not in the board: it would take the record out of
+        block RAM).
 
     Members
     -------
@@ -110,10 +114,16 @@ class IncrementalEvaluation(wiring.Component):
         Entries in the parent's record (observation).
     walked : Out(range(TABLE_SIZE + 1))
         Entries the last walk compared (observation).
+    peek_addr : In(range(2 * BANK_DEPTH)); peek_data : Out(RecordEntry)
+        Only with ``peek``: entry ``peek_addr % BANK_DEPTH`` of bank ``peek_addr // BANK_DEPTH``
+        (combinational).
     """
 
-    def __init__(self, params=None):
+    def __init__(self, params=None, *, peek=False):
         self._params = BeamParams.ensure(params)
+        self._peek = bool(peek)
+        peek_ports = {"peek_addr": In(range(2 * BANK_DEPTH)),
+                      "peek_data": Out(RecordEntry)} if peek else {}
         #: The two banks: entry i of bank k at address ``k * BANK_DEPTH + i``.
         self._record = Memory(shape=RecordEntry, depth=2 * BANK_DEPTH, init=[])
         super().__init__({
@@ -141,6 +151,7 @@ class IncrementalEvaluation(wiring.Component):
             "parent_bank":  Out(1),
             "parent_cells": Out(range(TABLE_SIZE + 1)),
             "walked":       Out(range(TABLE_SIZE + 1)),
+            **peek_ports,
         })
 
     @property
@@ -158,6 +169,9 @@ class IncrementalEvaluation(wiring.Component):
         m.submodules.record = record = self._record
         rd = record.read_port()
         wr = record.write_port()
+        if self._peek:
+            peek = record.read_port(domain="comb")
+            m.d.comb += [peek.addr.eq(self.peek_addr), self.peek_data.eq(peek.data)]
         index_bits = (BANK_DEPTH - 1).bit_length()
 
         bank = Signal(name="parent_bank")            # the parent's bank; the other is written

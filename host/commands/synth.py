@@ -10,10 +10,14 @@ from evohw.sim.toolchain.synth import CELL_GROUPS, THESIS_FIGURES, place_and_rou
 
 __all__ = ["add_arguments", "run"]
 
+#: The designs synthesised by default: the product's blocks, not the testbenches' rigs.
+_PRODUCT = [name for name, design in DESIGNS.items() if not design.rig]
+
 
 def add_arguments(parser):
     parser.add_argument("names", nargs="*", metavar="DESIGN",
-                        help=f"designs to synthesise (default: all: {', '.join(DESIGNS)})")
+                        help=f"designs to synthesise (default: all but the testbenches' rigs: "
+                             f"{', '.join(_PRODUCT)})")
     parser.add_argument("--json", action="store_true",
                         help="print a JSON list of results instead of the table")
     parser.add_argument("--list", action="store_true", help="list the designs and exit")
@@ -31,7 +35,7 @@ def run(args):
         for name, design in DESIGNS.items():
             print(f"{name:<28} {design.description}")
         return 0
-    names = args.names or list(DESIGNS)
+    names = args.names or _PRODUCT
     unknown = [n for n in names if n not in DESIGNS]
     if unknown:
         raise ValueError(f"unknown design(s): {', '.join(unknown)}; known: {', '.join(DESIGNS)}")

@@ -1,0 +1,95 @@
+"""The incremental evaluation unit on a test rig: a loadable beam simulator and a RAM-table
+controller set from a port (and the walk's copy of it), without the GA. The unit's testbenches
+(amaranth.sim and cocotb) drive it as the control unit does."""
+
+from amaranth.hdl import Module, signed
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from evohw.hdl.beam.simulator import BeamSimulator
+from evohw.hdl.systems.incremental import (BANK_DEPTH, IncrementalEvaluation, RecordEntry,
+                                           connect_incremental)
+from evohw.hdl.vfpga.ram_table import RamTable
+from evohw.params.beam import BeamParams
+from evohw.params.sensors import TABLE_SIZE
+
+__all__ = ["IncrementalRig"]
+
+
+class IncrementalRig(wiring.Component):
+    """:class:`evohw.hdl.systems.incremental.IncrementalEvaluation` between a loadable beam
+    simulator and a RAM table whose 570 bits are a port.
+
+    Parameters
+    ----------
+    params : BeamParams
+
+    Members
+    -------
+    table : In(570)
+        The controller's table (bit i: the motor bit of cell i), for both copies.
+    start_reset, start_resume, identical, accept : In(1)
+        The unit's control lines; ``start_reset`` resets the beam simulator too.
+    done : Out(1)
+        The evaluation is over (the beam's ``done`` while the unit is not busy).
+    fitness : Out(32); x, v, b : Out(signed(32))
+        The beam simulator's.
+    neutral, resumed, load : Out(1); load_x, load_v, load_b : Out(signed(32));
+    load_fitness : Out(32); walked, parent_cells : Out(range(571)); parent_bank : Out(1)
+        The unit's.
+    peek_addr : In(range(2 * BANK_DEPTH)); peek_data : Out(RecordEntry)
+        A combinational read of the unit's record.
+    """
+
+    def __init__(self, params=None):
+        self._params = BeamParams.ensure(params)
+        super().__init__({
+            "table":        In(TABLE_SIZE),
+            "start_reset":  In(1),
+            "start_resume": In(1),
+            "identical":    In(1),
+            "accept":       In(1),
+            "done":         Out(1),
+            "fitness":      Out(32),
+            "x":            Out(signed(32)),
+            "v":            Out(signed(32)),
+            "b":            Out(signed(32)),
+            "neutral":      Out(1),
+            "resumed":      Out(1),
+            "load":         Out(1),
+            "load_x":       Out(signed(32)),
+            "load_v":       Out(signed(32)),
+            "load_b":       Out(signed(32)),
+            "load_fitness": Out(32),
+            "walked":       Out(range(TABLE_SIZE + 1)),
+            "parent_cells": Out(range(TABLE_SIZE + 1)),
+            "parent_bank":  Out(1),
+            "peek_addr":    In(range(2 * BANK_DEPTH)),
+            "peek_data":    Out(RecordEntry),
+        })
+
+    @property
+    def params(self):
+        return self._params
+
+    def elaborate(self, platform):
+        m = Module()
+        m.submodules.beam = beam = BeamSimulator(self._params, loadable=True)
+        m.submodules.table = table = RamTable()
+        m.submodules.walker = walker = RamTable()
+        m.submodules.unit = unit = IncrementalEvaluation(self._params, peek=True)
+        connect_incremental(m, unit, beam, table, walker)
+        m.d.comb += [
+            table.config.eq(self.table), walker.config.eq(self.table),
+            table.state.eq(beam.state), beam.motor.eq(table.motor),
+            beam.reset.eq(self.start_reset),
+            unit.start_reset.eq(self.start_reset), unit.start_resume.eq(self.start_resume),
+            unit.identical.eq(self.identical), unit.accept.eq(self.accept),
+            unit.peek_addr.eq(self.peek_addr), self.peek_data.eq(unit.peek_data),
+            self.done.eq(beam.done & ~unit.busy), self.fitness.eq(beam.fitness),
+            self.x.eq(beam.x), self.v.eq(beam.v), self.b.eq(beam.b),
+        ]
+        for name in ("neutral", "resumed", "load", "load_x", "load_v", "load_b",
+                     "load_fitness", "walked", "parent_cells", "parent_bank"):
+            m.d.comb += getattr(self, name).eq(getattr(unit, name))
+        return m
