@@ -19,3 +19,11 @@ def test_evohw_bitstream_builds_the_ulx3s_85f_with_timing_met():
     assert 5_000 < used < total
     with open(result["path"], "rb") as f:
         assert len(f.read()) > 100_000
+
+
+@pytest.mark.parametrize("seed", [0, -1, 2**31, True, "3"])
+def test_a_bad_placer_seed_is_refused_before_anything_is_built(seed, tmp_path):
+    from evohw.sim.toolchain.bitstream import build_bitstream
+    with pytest.raises(ValueError, match="the placer seed must be an integer in 1..2"):
+        build_bitstream("85F", build_dir=tmp_path, seed=seed)
+    assert not any(tmp_path.iterdir())

@@ -26,12 +26,15 @@ def add_arguments(parser):
                         help="incremental: with the incremental evaluation unit (it evaluates "
                              "either way); plain: without it, every offspring from reset, the "
                              "thesis' gateware (docs/incremental.md)")
+    parser.add_argument("--seed", type=int, default=1,
+                        help="nextpnr's placer seed (the clock achieved varies with it)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args):
     result = build_bitstream(args.device, spec=real_board(calibration=args.calibration,
-                                                          evaluation=args.evaluation))
+                                                          evaluation=args.evaluation),
+                             seed=args.seed)
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
@@ -40,6 +43,7 @@ def run(args):
         used, total = result.utilisation.get(cell, (0, 0))
         share = f"{100 * used / total:.1f} %" if total else "-"
         print(f"  {what:<28}{used:>8,} of {total:>7,}  {share}")
-    print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required")
+    print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required "
+          f"(placer seed {result.seed})")
     print(f"  logs: {result.build_dir}/ (evohw_ulx3s.tim: nextpnr's timing report)")
     return 0

@@ -37,11 +37,12 @@ class BitstreamResult:
     target_mhz: float
     utilisation: dict = field(default_factory=dict)
     build_dir: Path = None
+    seed: int = 1
 
     def to_dict(self):
         return dict(path=str(self.path), device=self.device, fmax_mhz=self.fmax_mhz,
                     target_mhz=self.target_mhz, utilisation=self.utilisation,
-                    build_dir=str(self.build_dir))
+                    build_dir=str(self.build_dir), seed=self.seed)
 
 
 def _report(log_text):
@@ -54,18 +55,27 @@ def _report(log_text):
     return utilisation, (fmax[-1] if fmax else None)
 
 
-def build_bitstream(device="85F", spec=None, build_dir=None):
+#: nextpnr's router: router2 routes the board's congested placement in minutes where router1
+#: took most of an hour.
+ROUTER = "router2"
+
+
+def build_bitstream(device="85F", spec=None, build_dir=None, *, seed=1):
     """Build the ULX3S bitstream; returns a :class:`BitstreamResult`.
 
+    ``seed`` is nextpnr's placer seed (placement, and so the clock achieved, varies with it).
     Raises OSError when a tool is missing or the flow fails (a timing failure included: the
     message names the log)."""
+    if not isinstance(seed, int) or isinstance(seed, bool) or not 1 <= seed < 2**31:
+        raise ValueError(f"the placer seed must be an integer in 1..2^31-1, not {seed!r}")
     build_dir = Path(build_dir) if build_dir else BUILD_DIR / "bitstream" / device
     env = {var: tool(command) for var, command in TOOLS.items()}
     platform = platform_class(device)()
     saved = {var: os.environ.get(var) for var in env}
     os.environ.update(env)
     try:
-        platform.build(ULX3STop(spec), name=NAME, build_dir=str(build_dir), do_program=False)
+        platform.build(ULX3STop(spec), name=NAME, build_dir=str(build_dir), do_program=False,
+                       nextpnr_opts=f"--seed {seed} --router {ROUTER}")
     except Exception as exc:                      # the flow's own error, named with its log
         log = build_dir / f"{NAME}.tim"
         raise OSError(f"the ULX3S-{device} build failed ({exc.__class__.__name__}: {exc}); "
@@ -78,6 +88,6 @@ def build_bitstream(device="85F", spec=None, build_dir=None):
                 os.environ[var] = value
     utilisation, fmax = _report((build_dir / f"{NAME}.tim").read_text())
     result = BitstreamResult(build_dir / f"{NAME}.bit", device, fmax, CLOCK_HZ / 1e6,
-                             utilisation, build_dir)
+                             utilisation, build_dir, seed)
     (build_dir / f"{NAME}.report.json").write_text(json.dumps(result.to_dict(), indent=2))
     return result
