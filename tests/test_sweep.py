@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from evohw.host.cli import main
+from evohw.host.records.record import RunRecord
 from evohw.host.sweeps.sweep import (
     SweepInterrupted,
     load_sweep_file,
@@ -332,3 +333,81 @@ def test_a_run_that_misses_the_target_counts_as_a_failure(tmp_path):
     variant = summary["variants"]["short"]
     assert variant["runs"] == 1 and variant["successes"] == 0
     assert tuple(variant["generations_q1_median_q3"]) == (None, None, None)
+
+
+def _children(pid):
+    """The PIDs whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _running(pid):
+    """The process exists and is not a zombie (an orphan's zombie waits for PID 1 to reap)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_the_workers_of_a_sweep_killed_with_sigkill_stop_and_free_its_lock(tmp_path):
+    """SIGKILL of the sweep's process: its workers (one in a long run, one maybe idle) used to
+    run on for ever as orphans, ignore SIGTERM and hold sweep.lock. Now they stop at their
+    run's next safe point (a checkpoint is written) and exit, and the lock is free."""
+    out = tmp_path / "sweep"
+    # (the fixed-layer controller from seed 1 takes 9.5 M generations, over a minute)
+    parent = subprocess.Popen(
+        [sys.executable, "-m", "evohw.host.cli", "sweep", "--seeds", "1..2", "--jobs", "2",
+         "--set", "controller=fixed", "--variant", "fixed", "--out", str(out)],
+        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    run = out / "runs" / "fixed" / "seed-1"
+    deadline = time.monotonic() + 60
+    while not (run / "log.bin").exists():
+        assert parent.poll() is None and time.monotonic() < deadline, "the sweep did not start"
+        time.sleep(0.05)
+    workers = _children(parent.pid)
+    assert len(workers) >= 2, workers
+    parent.kill()
+    parent.wait()
+    deadline = time.monotonic() + 30
+    while any(_running(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    left = [w for w in workers if _running(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, f"workers {left} outlived the sweep"
+    assert (run / "checkpoint.json").exists() and RunRecord.open(run).summary()["interrupted"]
+    with open(out / "sweep.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)          # free
+
+
+def test_a_lock_held_by_what_a_dead_sweep_left_is_taken_over_with_a_message(reference,
+                                                                         tmp_path, capsys):
+    out = tmp_path / "copy"
+    subprocess.run(["cp", "-r", str(reference[0]), str(out)], check=True)
+    gone = subprocess.Popen(["true"])
+    gone.wait()                                   # a PID that is no longer running
+    (out / "sweep.lock").write_text(f"{gone.pid} {socket.gethostname()} -\n")
+    # an orphan of that sweep, still holding the lock
+    holder = subprocess.Popen([sys.executable, "-c", "import fcntl, sys, time\n"
+                               f"f = open({str(out / 'sweep.lock')!r}, 'a')\n"
+                               "fcntl.flock(f, fcntl.LOCK_EX)\nprint('locked', flush=True)\n"
+                               "time.sleep(120)"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == "locked\n"
+        capsys.readouterr()
+        run_sweep(_sweep(), out, jobs=1)
+        err = capsys.readouterr().err
+        assert f"the sweep that held it (PID {gone.pid}) is gone" in err and "taking it over" \
+            in err
+        assert (out / "sweep.lock").read_text().split()[0] == str(os.getpid())
+    finally:
+        holder.kill()
+        holder.wait()

@@ -15,7 +15,7 @@ from evohw.params.systems import (
     with_target,
 )
 
-__all__ = ["positive", "number_in", "seed", "MAX_SEED", "check_seeds", "add_run_dir", "add_json",
+__all__ = ["positive", "number_in", "seed", "MAX_SEED", "MAX_RUNS", "check_seeds", "add_run_dir", "add_json",
            "add_system_options", "spec_from_args", "flag"]
 
 #: Seeds are 0..MAX_SEED: the LFSR has PERIOD non-zero states, one per seed, so no two seeds
@@ -63,8 +63,18 @@ def seed(text):
     return value
 
 
+#: The most runs one command makes (a sweep's variants x seeds, an experiment's, a run set's):
+#: checked before the seeds are listed, so that a typo (``--seeds 1..100000000``) is refused
+#: at once instead of filling the memory.
+MAX_RUNS = 100_000
+
+
 def check_seeds(option, first, count):
-    """Refuse a run of ``count`` consecutive seeds from ``first`` that leaves the range."""
+    """Refuse a run of ``count`` consecutive seeds from ``first`` that leaves the range, or is
+    more than :data:`MAX_RUNS` runs."""
+    if count > MAX_RUNS:
+        raise ValueError(f"{option} {first} with {count:,} runs: at most {MAX_RUNS:,} runs "
+                         f"(MAX_RUNS)")
     if first + count - 1 > MAX_SEED:
         raise ValueError(f"{option} {first} with {count} runs reaches seed {first + count - 1}; "
                          f"seeds are integers 0..{MAX_SEED}")

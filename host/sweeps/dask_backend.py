@@ -13,6 +13,7 @@ import uuid
 
 from distributed import Client, LocalCluster, WorkerPlugin
 
+from evohw.host.sweeps import lifetime
 from evohw.host.sweeps.runners import warm_worker
 
 __all__ = ["DaskPool", "WarmPlugin"]
@@ -31,6 +32,7 @@ class WarmPlugin(WorkerPlugin):
             signal.signal(signal.SIGINT, signal.SIG_IGN)
         except ValueError:               # not the main thread: a worker of another kind
             pass
+        lifetime.bind_to_parent(signals=False)   # stops when its nanny dies
         warm_worker(self.items)
 
 

@@ -27,6 +27,7 @@ from evohw.host.swga import chromosome as swga
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import evolve, resume_or_create
 from evohw.host.records.record import RunRecord
+from evohw.host.sweeps import lifetime
 from evohw.params.beam import STEPS
 from evohw.params.systems import SPEC_OPTIONS, SpecOptionError, SystemSpec, system_spec
 
@@ -148,22 +149,26 @@ def warm_worker(items):
             RUNNERS[runner].warm(options_list)
 
 
-def local_worker_init(items):
+def local_worker_init(items, parent=None):
     """Worker initialiser: Ctrl-C reaches the whole process group; the parent alone takes it
-    and asks the workers to stop through the stop file. Then the kernels are warmed."""
+    and asks the workers to stop through the stop file. The worker stops (at its run's next
+    safe point) and exits on SIGTERM or when its parent, the sweep (PID ``parent``), dies
+    (:mod:`evohw.host.sweeps.lifetime`). Then the kernels are warmed."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    lifetime.bind_to_parent(parent)
     warm_worker(items)
 
 
 def run_task(runner, options, seed, run_dir, stop_file):
     """One run in a worker: the runner's result, with the task's seconds and the worker."""
     def should_stop():
-        return os.path.exists(stop_file)
+        return lifetime.stopping() or os.path.exists(stop_file)
 
     if should_stop():
         return dict(interrupted=True, started=False)
     t0 = time.perf_counter()
-    result = dict(RUNNERS[runner].run(dict(options), seed, Path(run_dir), should_stop))
+    with lifetime.task():
+        result = dict(RUNNERS[runner].run(dict(options), seed, Path(run_dir), should_stop))
     result["task_s"] = round(time.perf_counter() - t0, 3)
     result["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return result

@@ -45,6 +45,7 @@ import hashlib
 import json
 import os
 import re
+import socket
 import time
 import tomllib
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -52,6 +53,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from evohw.host.commands.options import MAX_RUNS
 from evohw.host.records.files import provenance, write_json_atomic
 from evohw.host.studies.stats import quartiles
 from evohw.host.records.interrupts import stop_requests
@@ -64,7 +66,7 @@ from evohw.params.ga import PERIOD
 __all__ = ["RUNNERS", "Runner", "register_runner", "Variant", "Sweep", "SweepInterrupted",
            "SweepError", "parse_seeds", "parse_variant", "parse_options", "load_sweep_file",
            "make_sweep", "sweep_from_manifest", "run_sweep", "write_summary", "read_results",
-           "BACKENDS", "MANIFEST", "MAX_SEED"]
+           "BACKENDS", "MANIFEST", "MAX_SEED", "MAX_RUNS"]
 
 MANIFEST = "manifest.json"
 LOCK_FILE = "sweep.lock"
@@ -138,7 +140,7 @@ def parse_seeds(text):
         parts = [p.strip() for p in text.split(",")]
     else:
         raise ValueError(f"seeds: expected a range FIRST..LAST or a list, got {text!r}")
-    seeds = set()
+    ranges = []
     for part in parts:
         if isinstance(part, int) and not isinstance(part, bool):
             lo = hi = part
@@ -151,12 +153,27 @@ def parse_seeds(text):
         else:
             raise ValueError(f"seeds {text!r}: {part!r} is not a seed or a range FIRST..LAST "
                              f"(e.g. 1..100 or 1,2,5)")
-        if hi > MAX_SEED:
-            raise ValueError(f"seeds {text!r}: seeds are integers 0..{MAX_SEED}, got {hi}")
-        seeds.update(range(lo, hi + 1))
-    if not seeds:
+        if lo < 0 or hi > MAX_SEED:
+            raise ValueError(f"seeds {text!r}: seeds are integers 0..{MAX_SEED}, got "
+                             f"{hi if hi > MAX_SEED else lo}")
+        ranges.append((lo, hi))
+    if not ranges:
         raise ValueError(f"seeds {text!r}: no seeds")
-    return tuple(sorted(seeds))
+    count = _count(ranges)                 # before any seed is listed: 1..10**9 is 8 GB
+    if count > MAX_RUNS:
+        raise ValueError(f"seeds {text!r}: {count:,} seeds; a sweep has at most "
+                         f"{MAX_RUNS:,} runs (MAX_RUNS)")
+    return tuple(sorted({seed for lo, hi in ranges for seed in range(lo, hi + 1)}))
+
+
+def _count(ranges):
+    """How many distinct integers the inclusive ranges ``(lo, hi)`` cover."""
+    total, reach = 0, -1
+    for lo, hi in sorted(ranges):
+        if hi > reach:
+            total += hi - max(lo, reach + 1) + 1
+            reach = hi
+    return total
 
 
 def _value(text):
@@ -254,7 +271,12 @@ def make_sweep(variants, seeds, defaults=None):
             except ValueError as exc:
                 raise ValueError(f"variant {name!r}: {exc}") from None
         made[name] = Variant(name, runner, options)
-    return Sweep(made, parse_seeds(seeds))
+    sweep = Sweep(made, parse_seeds(seeds))
+    if sweep.runs > MAX_RUNS:
+        raise ValueError(f"{len(made)} variants x {len(sweep.seeds):,} seeds are "
+                         f"{sweep.runs:,} runs; a sweep has at most {MAX_RUNS:,} runs "
+                         f"(MAX_RUNS)")
+    return sweep
 
 
 def sweep_from_manifest(out, seeds=None):
@@ -385,7 +407,7 @@ class _LocalPool:
     def __init__(self, jobs, warm_items):
         self.jobs = jobs
         self.pool = ProcessPoolExecutor(max_workers=jobs, initializer=local_worker_init,
-                                        initargs=(warm_items,))
+                                        initargs=(warm_items, os.getpid()))
         self.startup_s = 0.0
         self.workers = jobs
 
@@ -443,30 +465,92 @@ def run_sweep(sweep, out, *, backend="local", jobs=None, address=None, console=N
     versions, git = provenance()
     session = dict(started=_now(), finished=None, backend=backend, jobs=jobs, address=address,
                    runs=sweep.runs, versions=versions, git=git)
-    # (a sweep killed before its manifest leaves only its lock)
-    check_folder_is_ours(out, MANIFEST, "a sweep", ignore=(LOCK_FILE, STOP_FILE))
+    # (a sweep killed before its manifest leaves only its lock; evohw experiment writes its
+    # settings, experiment.json, before its sweep starts)
+    check_folder_is_ours(out, MANIFEST, "a sweep",
+                         ignore=(LOCK_FILE, STOP_FILE, "experiment.json"))
     out.mkdir(parents=True, exist_ok=True)
-    with _sweep_lock(out):
+    with _sweep_lock(out, console):
         return _run_locked(sweep, out, session, backend=backend, jobs=jobs, address=address,
                            console=console, should_stop=should_stop, on_result=on_result)
 
 
 @contextmanager
-def _sweep_lock(out):
+def _sweep_lock(out, console):
     """Hold ``OUT/sweep.lock`` (an flock) while a sweep runs there: a second ``evohw sweep``
-    on the same directory is refused instead of running the same runs twice."""
-    path = out / LOCK_FILE
-    f = open(path, "a")
-    try:
-        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        f.close()
-        raise ValueError(f"{out}: another evohw sweep is running in this directory ({path} is "
-                         f"locked); wait for it to end or stop it") from None
+    on the same directory is refused instead of running the same runs twice. The file names
+    its holder (PID, host, start time); a lock whose holder is gone (processes it left still
+    hold it) is taken over, with a message."""
+    f = _take_lock(out / LOCK_FILE, console)
     try:
         yield
     finally:
         f.close()
+
+
+def _take_lock(path, console):
+    """The locked lock file, its holder written in it; ValueError if a live sweep holds it."""
+    for _ in range(3):           # (another sweep may take over the same stale lock at once)
+        f = open(path, "a+")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            holder = f.read().split()
+            f.close()
+            _take_over(path, holder, console)
+            continue
+        if os.path.exists(path) and os.stat(path).st_ino == os.fstat(f.fileno()).st_ino:
+            f.seek(0)
+            f.truncate()
+            f.write(" ".join(_this_process()) + "\n")
+            f.flush()
+            return f
+        f.close()                # the file was replaced while we waited for it
+    raise ValueError(f"{path}: could not take the sweep lock; try again")
+
+
+def _this_process(pid=None):
+    """``[pid, host, start time]`` of a process (the start time tells a reused PID apart;
+    "-" where the system does not say)."""
+    pid = os.getpid() if pid is None else pid
+    return [str(pid), socket.gethostname(), _start_time(pid) or "-"]
+
+
+def _start_time(pid):
+    try:                         # Linux: field 22 of /proc/PID/stat, after the "(name)"
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19]
+    except (OSError, IndexError):
+        return None
+
+
+def _holder_gone(holder):
+    """True when the recorded holder of a lock is known to be no longer running."""
+    if len(holder) != 3 or not holder[0].isdigit() or holder[1] != socket.gethostname():
+        return False             # an older evohw's lock, or a sweep on another host
+    pid = int(holder[0])
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:      # a process of another user: alive
+        return False
+    return holder[2] != "-" and _start_time(pid) not in (None, holder[2])
+
+
+def _take_over(path, holder, console):
+    """Replace a lock file whose holder is gone; ValueError when it is held by a live sweep."""
+    if not _holder_gone(holder):
+        who = f" (PID {holder[0]} on {holder[1]})" if len(holder) >= 2 else ""
+        raise ValueError(f"{path.parent}: another evohw sweep is running in this directory"
+                         f"{who}; {path} is locked; wait for it to end or stop it") from None
+    console.print(f"{path}: the sweep that held it (PID {holder[0]}) is gone, and processes it "
+                  f"left still hold the lock; taking it over (they stop at their run's next "
+                  f"safe point)")
+    try:
+        path.unlink()
+    except FileNotFoundError:
+        pass
 
 
 def _run_locked(sweep, out, session, *, backend, jobs, address, console, should_stop,
