@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS", "bounded"]
 
 #: command -> (module, one-line help)
 COMMANDS = {
@@ -95,8 +95,21 @@ def main(argv=None):
         mute(sys.stdout)                # (the flush at exit would fail again, with a message)
         return 0
     except (ValueError, OSError) as exc:
-        print(f"evohw {args.command}: error: {exc}", file=sys.stderr)
+        print(f"evohw {args.command}: error: {bounded(str(exc))}", file=sys.stderr)
         return 1
+
+
+#: An error message's lines are cut to about this many characters: a message may quote what
+#: it refuses (a line of a chromosome file), and a file's line can be 100 KB.
+MESSAGE_LINE = 300
+
+
+def bounded(message, most=MESSAGE_LINE):
+    """``message`` with each line longer than ``most`` characters cut, saying how long it
+    was."""
+    return "\n".join(line if len(line) <= most else
+                     f"{line[:most]}... (cut to {most} of its {len(line):,} characters)"
+                     for line in message.split("\n"))
 
 
 if __name__ == "__main__":

@@ -359,6 +359,52 @@ def test_the_server_serves_runs_under_its_root_only(runs):
         stop()
 
 
+def _get_with(url, headers):
+    try:
+        with urllib.request.urlopen(urllib.request.Request(url, headers=headers),
+                                    timeout=10) as r:
+            return r.status, r.read()
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read()
+
+
+def test_the_server_reads_only_regular_files_inside_and_answers_bad_requests_with_4xx(
+        runs, tmp_path):
+    """A file link out of a run (it used to serve the file's content), a NUL byte in run=
+    (it used to answer 500 with a traceback) and a foreign Host header (DNS rebinding: it
+    used to answer) are refused; loopback names with a port are served."""
+    root = tmp_path / "root"
+    root.mkdir()
+    shutil.copytree(runs / "ch9", root / "inside")
+    secret = tmp_path / "secret.json"
+    secret.write_text(json.dumps(dict(secret="the user's file", generations=1,
+                                      best_fitness_ms=1, success=True)))
+    leak = shutil.copytree(runs / "ch9", root / "leak")
+    (leak / "summary.json").unlink()
+    (leak / "summary.json").symlink_to(secret)
+    (root / "inside" / "same.json").symlink_to(root / "inside" / "config.json")  # inside: fine
+    url, stop = start_live_server(root)
+    port = url.rstrip("/").rsplit(":", 1)[1]
+    try:
+        status, body = _get_with(url + "api/run?run=leak", {})
+        assert status == 403 and b"outside the served directory" in body
+        assert b"the user's file" not in body
+        for query in ("run=%00", "run=inside%00x", "run=" + "x" * 5000):
+            status, body = _get_with(url + "api/run?" + query, {})
+            assert status == 400 and b"is not a directory name" in body, (query, status)
+            assert _get_with(url + "api/motion?" + query, {})[0] == 400
+        assert _get_with(url + "api/run?run=inside", {})[0] == 200
+        for host in (f"localhost:{port}", f"127.0.0.1:{port}", f"[::1]:{port}", "localhost"):
+            assert _get_with(url + "api/run?run=inside", {"Host": host})[0] == 200, host
+        for host in (f"evil.example:{port}", "evil.example", f"127.0.0.1.evil.example:{port}",
+                     ""):
+            for route in ("", "api/run?run=inside", "static/main.js", "api/events?run=inside"):
+                status, body = _get_with(url + route, {"Host": host})
+                assert status == 403 and b"answers only to" in body, (host, route, status)
+    finally:
+        stop()
+
+
 def test_server_sent_events_follow_a_growing_log(runs, tmp_path):
     run = _copy(runs, "ch9", tmp_path)
     entries = RunRecord.open(run).read_log()

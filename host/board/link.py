@@ -6,17 +6,41 @@ A real board is a serial device (``/dev/ttyUSB0``); the simulated one a TCP sock
 """
 
 import time
+from urllib.parse import urlsplit
 
 import serial
 
 from evohw.params.board import BAUD, command
 from evohw.sim.board.packets import encode, report_parser
 
-__all__ = ["BoardLink", "BoardTimeout"]
+__all__ = ["BoardLink", "BoardTimeout", "check_port"]
 
 
 class BoardTimeout(TimeoutError):
     """The board did not answer in time."""
+
+
+def check_port(url):
+    """Refuse a network URL (``socket://HOST:PORT``, ``rfc2217://...``) without a host or with
+    a port number out of 1..65535, naming it (pyserial's own message for a bad port is
+    garbled: "'debug|info|warning|error'"). Device paths and other URLs are pyserial's."""
+    if "://" not in url or url.startswith("loop://"):
+        return url
+    parts = urlsplit(url)
+    if not parts.netloc:
+        return url
+    try:
+        port = parts.port
+    except ValueError:
+        port = -1
+    if port is None and (":" not in parts.netloc or not parts.netloc.rpartition(":")[2]):
+        raise ValueError(f"--port {url}: no port number ({parts.scheme}://HOST:PORT)")
+    if port is None or not 1 <= port <= 65535:
+        raise ValueError(f"--port {url}: the port number must be 1..65535, got "
+                         f"{parts.netloc.rpartition(':')[2]}")
+    if not parts.hostname:
+        raise ValueError(f"--port {url}: no host name ({parts.scheme}://HOST:PORT)")
+    return url
 
 
 class BoardLink:
@@ -30,6 +54,7 @@ class BoardLink:
     """
 
     def __init__(self, url, baud=BAUD):
+        check_port(url)
         try:
             self.port = serial.serial_for_url(url, baudrate=baud, timeout=0.05)
         except (serial.SerialException, ValueError) as exc:

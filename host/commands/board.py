@@ -15,6 +15,7 @@ from evohw.host.commands.options import (
     seed,
     spec_from_args,
 )
+from evohw.host.board.link import check_port
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
 from evohw.host.records.progress import EvolutionProgress
@@ -69,6 +70,8 @@ def add_arguments(parser):
 def run(args):
     if args.report_every is not None and args.report_every < 0:
         raise ValueError(f"--report-every must be >= 0, got {args.report_every}")
+    if args.port is not None:
+        check_port(args.port)                  # before a run directory is made
     engine = make_engine("board", port=args.port, sim=args.sim, baud=args.baud,
                          **({} if args.calibration is None else
                             dict(calibration=args.calibration)),

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from evohw.host.engines.registry import make_engine
 from evohw.host.plots.evolution import plot_evolution, plot_replay
-from evohw.host.records.record import RunRecord, read_replay
+from evohw.host.records.record import EVOLUTION_FIELDS, RunRecord, read_replay
 from evohw.params.systems import SystemSpec
 
 __all__ = ["create_run", "open_run", "finished_summary", "resume_or_create", "evolve",
@@ -28,8 +28,10 @@ def finished_summary(run_dir):
     """The summary of a run that finished (None for one that was interrupted or never got
     to write a summary)."""
     record = RunRecord.open(run_dir)
-    summary = record.summary() if record.path("summary.json").exists() else None
-    return summary if isinstance(summary, dict) and not summary.get("interrupted") else None
+    if not record.path("summary.json").exists():
+        return None
+    summary = record.summary(EVOLUTION_FIELDS)       # a wrong-shaped one is named, as corrupt
+    return None if summary.get("interrupted") else summary
 
 
 def open_run(run_dir):
@@ -109,7 +111,7 @@ def plot_run(record, summary=None, rows=None):
     paths written."""
     spec = SystemSpec.from_dict(record.config["config"]["spec"])
     seed = record.config["seed"]
-    summary = summary if summary is not None else record.summary()
+    summary = summary if summary is not None else record.summary(EVOLUTION_FIELDS)
     rows = rows if rows is not None else read_replay(record)
     interrupted = " (interrupted)" if summary.get("interrupted") else ""
     written = [plot_evolution(record.path("evolution.png"),

@@ -36,7 +36,8 @@ from evohw.host.records.files import provenance, write_json_atomic
 
 __all__ = ["RunRecord", "RunFileError", "CheckpointError", "DEFAULT_RUNS_DIR",
            "write_checkpoint", "read_checkpoint", "read_replay", "LOG", "REPLAY", "STOP_FILE",
-           "WAVES", "check_new_run_dir", "check_folder_is_ours", "check_export_target"]
+           "WAVES", "EVOLUTION_FIELDS", "check_new_run_dir", "check_folder_is_ours",
+           "check_export_target"]
 
 #: The log and the replay of a run directory (column files); older runs wrote JSON lines
 #: (``log.jsonl``, ``replay.jsonl``), which are still read.
@@ -235,8 +236,16 @@ class RunRecord:
         self.flush_log()
         return self.write_json("summary.json", summary)
 
-    def summary(self):
-        return _read_json(self.path("summary.json"))
+    def summary(self, fields=None):
+        """The run's summary (a dict). One that is not a JSON object, or lacks one of
+        ``fields`` (name -> type) or has another type there, is refused like a corrupt one:
+        :class:`RunFileError` naming the file and what is wrong."""
+        path = self.path("summary.json")
+        data = _read_json(path)
+        problem = _shape_problem(data, fields or {})
+        if problem:
+            raise RunFileError(f"{path}: not a run summary ({problem})")
+        return data
 
 
 def _listing(names, most=6):
@@ -284,6 +293,33 @@ def check_export_target(run_dir, target, option):
     if os.path.commonpath([run, os.path.realpath(target)]) == run:
         raise ValueError(f"{option} {target}: that is a file of the run directory {run_dir}, "
                          f"which an export does not overwrite; choose another file")
+
+
+#: The fields every summary of an evolution (evohw evolve, evohw board) has, with their types.
+EVOLUTION_FIELDS = {"generations": int, "best_fitness_ms": int, "success": bool}
+
+
+_TYPE_NAMES = {int: "an integer", bool: "true or false", str: "a string", dict: "an object",
+               list: "a list", float: "a number"}
+
+
+def _shape_problem(data, fields):
+    """What makes ``data`` not a JSON object with ``fields`` (name -> type), or None."""
+    if not isinstance(data, dict):
+        found = "null" if data is None else _TYPE_NAMES.get(type(data), type(data).__name__)
+        return f"a JSON object expected, found {found}"
+    for name, kind in fields.items():
+        if name not in data:
+            return f"no {name!r}"
+        value = data[name]
+        if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+            return f"{name!r} is {_short(json.dumps(value))}, not {_TYPE_NAMES.get(kind, kind)}"
+    return None
+
+
+def _short(text, most=80):
+    """``text``, cut to ``most`` characters (a message never echoes a huge value)."""
+    return text if len(text) <= most else f"{text[:most]}... ({len(text):,} characters)"
 
 
 def _digest(state):

@@ -11,11 +11,19 @@ outside the root is served):
 * ``GET /api/motion?run=&k=`` - motion ``k``'s columns (``{"columns": ...}``);
 * ``GET /api/events?run=`` - server-sent events of :class:`evohw.host.view.follow.Follower`.
 
+Every answer is ``403`` to a request whose ``Host`` is not a loopback name (``localhost``,
+``127.0.0.1``, ``[::1]``, any port: a page of another site that rebinds its name to 127.0.0.1
+is refused); ``400`` for a ``run`` that is no directory name; ``403`` for a run holding a link
+out of the served directory or a file that is not a regular file (only regular files inside it
+are read).
+
 :class:`ViewServer` runs it in a background thread with its own event loop.
 """
 
 import asyncio
 import json
+import os
+import stat
 import threading
 from pathlib import Path
 
@@ -26,7 +34,7 @@ from evohw.host.view.follow import Follower, directory_signature
 from evohw.host.view.page import curve_reader, load_run
 from evohw.host.view.template import render, static_file, static_names
 
-__all__ = ["make_app", "ViewServer", "HOST"]
+__all__ = ["make_app", "ViewServer", "HOST", "LOOPBACK_NAMES", "unsafe_entry"]
 
 HOST = "127.0.0.1"
 _HEARTBEAT_S = 15
@@ -43,13 +51,22 @@ class _State:
         self.lock = asyncio.Lock()
 
     def resolve(self, request):
-        """The run directory a request names; HTTPNotFound outside the root."""
+        """The run directory a request names: HTTPBadRequest for a name that is no path (a
+        NUL byte, too long), HTTPNotFound outside the root, HTTPForbidden when it holds a
+        link out of the root or a file that is not a regular file."""
         rel = request.query.get("run", "")
-        path = (self.root / rel).resolve()
+        try:
+            path = (self.root / rel).resolve()
+            path.is_dir()                     # (the name too long for the system: OSError)
+        except (ValueError, OSError) as exc:
+            raise _http(web.HTTPBadRequest, f"run={rel!r} is not a directory name: "
+                                            f"{exc}") from None
         if path != self.root and self.root not in path.parents:
-            raise web.HTTPNotFound(text=_dumps(dict(error=f"{rel!r} is outside the served "
-                                                          f"directory {self.root}")),
-                                   content_type="application/json")
+            raise _http(web.HTTPNotFound, f"{rel!r} is outside the served directory "
+                                          f"{self.root}")
+        problem = unsafe_entry(path, self.root)
+        if problem is not None:
+            raise _http(web.HTTPForbidden, problem)
         return path
 
     async def run(self, path):
@@ -75,6 +92,70 @@ class _State:
 
 
 STATE = web.AppKey("state", _State)
+HOSTS = web.AppKey("hosts", frozenset)
+
+#: The names a page served here may be reached by (with any port): a page of another site
+#: that rebinds its own name to 127.0.0.1 sends its name instead, and is refused.
+LOOPBACK_NAMES = ("localhost", "127.0.0.1", "[::1]")
+#: How deep below a served run the check for links out of it looks (its runs' files).
+_CHECK_DEPTH = 3
+
+
+def _http(kind, message):
+    return kind(text=_dumps(dict(error=message)), content_type="application/json")
+
+
+def unsafe_entry(path, root, depth=_CHECK_DEPTH):
+    """Why the viewer may not read the directory ``path`` (served from ``root``), or None: it
+    reads only regular files and folders, and a symbolic link only when it stays inside
+    ``root`` (a link to a file elsewhere would serve that file; a FIFO would hang a read)."""
+    todo = [(path, 0)]
+    while todo:
+        directory, level = todo.pop()
+        try:
+            entries = list(os.scandir(directory))
+        except OSError:
+            continue
+        for entry in entries:
+            problem = _entry_problem(entry, root)
+            if problem is not None:
+                return problem
+            if level < depth and entry.is_dir(follow_symlinks=False):
+                todo.append((entry.path, level + 1))
+    return None
+
+
+def _entry_problem(entry, root):
+    try:
+        if entry.is_symlink():
+            target = Path(os.path.realpath(entry.path))
+            if target != root and root not in target.parents:
+                return f"{entry.path}: a link to {target}, outside the served directory"
+            return None if target.is_dir() or target.is_file() else \
+                f"{entry.path}: a link to something that is not a regular file"
+        mode = entry.stat(follow_symlinks=False).st_mode
+    except OSError:                           # removed while we looked
+        return None
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        return f"{entry.path}: not a regular file"
+    return None
+
+
+def _host_name(host):
+    """The name of a Host header without its port (``[::1]:8000`` -> ``[::1]``)."""
+    if host.startswith("["):
+        return host[:host.find("]") + 1] if "]" in host else host
+    return host.rsplit(":", 1)[0] if host.count(":") == 1 else host
+
+
+@web.middleware
+async def _loopback_only(request, handler):
+    """Refuse a request whose Host header is not a loopback name (DNS rebinding)."""
+    host = request.headers.get("Host", "")
+    if _host_name(host).lower() not in request.app[HOSTS]:
+        return _error(403, f"Host {host!r}: this server answers only to "
+                           f"{', '.join(sorted(request.app[HOSTS]))}")
+    return await handler(request)
 
 
 def _error(status, message):
@@ -166,10 +247,12 @@ async def _close_followers(app):
         follower.close()
 
 
-def make_app(root):
-    """The aiohttp application serving the run directory ``root`` (and the runs under it)."""
-    app = web.Application()
+def make_app(root, host=HOST):
+    """The aiohttp application serving the run directory ``root`` (and the runs under it) on
+    ``host``, to requests that name a loopback host (or ``host``)."""
+    app = web.Application(middlewares=[_loopback_only])
     app[STATE] = _State(root)
+    app[HOSTS] = frozenset({*LOOPBACK_NAMES, _host_name(host).lower()})
     app.router.add_get("/", _page)
     app.router.add_get("/static/{name}", _static)
     app.router.add_get("/favicon.ico", _no_icon)
@@ -209,7 +292,7 @@ class ViewServer:
     def _main(self):
         loop = self._loop = asyncio.new_event_loop()
         asyncio.set_event_loop(loop)
-        app = make_app(self.root)
+        app = make_app(self.root, self.host)
         if self.preloaded is not None:
             state = app[STATE]
             state.loaded[state.root] = self.preloaded
