@@ -4,9 +4,14 @@ the command line records a run like `evohw evolve`, and the simulator's loops ar
 
 import asyncio
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from evohw.host.access.model import ModelAccess
@@ -104,3 +109,76 @@ def test_the_simulator_exits_when_nobody_connects(bridge):
     process, _ = start_bridge(bridge, accept_seconds=0.5)
     assert process.wait(timeout=30) == 3
     assert "nobody connected" in process.stderr.read()
+
+
+def _children(pid):
+    """The PIDs whose parent is ``pid`` (Linux /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            if int(stat.read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(stat.parent.name))
+        except (OSError, IndexError, ValueError):
+            continue
+    return found
+
+
+def _board_until_the_replay(out, seed=1, target_ms=20_000):
+    """`evohw board --sim` started, returned once its replay has begun (the summary written
+    before the replay appears). Seed 1 reaches 300,000 ms (the whole replay) at generation
+    20,370: seconds of evolution, then about ten seconds of replay."""
+    process = subprocess.Popen([sys.executable, "-m", "evohw.host.cli", "board", "--sim",
+                                "--seed", str(seed), "--target-ms", str(target_ms),
+                                "--out", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 600
+    while not (out / "summary.json").exists():
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()[0]
+        time.sleep(0.02)
+    return process
+
+
+def _evolution_kept(out, seed=1, target_ms=20_000):
+    """The finished evolution's records are whole: the log to its last generation, the
+    read-back chromosome and a summary; returns the summary."""
+    record = RunRecord.open(out)
+    summary = record.summary()
+    engine = CompiledEvolution(SPEC, seed, target_ms=target_ms)
+    engine.run()
+    assert summary["generations"] == engine.generation and summary["readback_ok"]
+    log = record.read_log()
+    assert len(log) == engine.generation + 1 and log[-1]["best"] == engine.best
+    assert record.path("best.chrom").exists() and record.path("units.npy").exists()
+    assert (np.load(record.path("units.npy"))[0] == engine.parent[0]).all()
+    return summary
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_stop_during_the_replay_keeps_the_evolution_and_exits_130(tmp_path, signum):
+    """Ctrl-C during the replay used to be ignored (even three times), SIGTERM killed the
+    run at once with only config.json and part of log.bin, and a stopped run exited 0."""
+    out = tmp_path / "run"
+    process = _board_until_the_replay(out)
+    t0 = time.monotonic()
+    process.send_signal(signum)
+    text, _ = process.communicate(timeout=60)
+    assert process.returncode == 130 and time.monotonic() - t0 < 10, text
+    assert "stopped during the replay; the evolution had ended" in text
+    summary = _evolution_kept(out)
+    assert summary["replay"] == "stopped" and "replay_ok" not in summary
+    assert read_replay(RunRecord.open(out)) is None
+
+
+def test_the_bridge_dying_during_the_replay_keeps_the_evolution_and_says_so(tmp_path):
+    """The log used to lack its last entries and there was no best.chrom nor summary."""
+    out = tmp_path / "run"
+    process = _board_until_the_replay(out)
+    bridges = _children(process.pid)
+    assert bridges, "no simulated board"
+    for pid in bridges:
+        os.kill(pid, signal.SIGKILL)
+    text, _ = process.communicate(timeout=120)
+    assert process.returncode == 1, text
+    assert "the replay failed" in text and f"are in {out}/" in text
+    summary = _evolution_kept(out)
+    assert summary["replay"] == "failed" and summary["replay_error"]

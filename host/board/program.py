@@ -28,7 +28,8 @@ from evohw.sim.beam.model import decode_sensor_word
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.vfpga.codec import int_to_bits
 
-__all__ = ["run_on_board", "BoardError", "board_entry", "LogDecoder", "replay_checksums"]
+__all__ = ["run_on_board", "BoardError", "ReplayStopped", "board_entry", "LogDecoder",
+           "replay_checksums"]
 
 #: Seconds without any report before the host asks the board for its fitness, and then gives up.
 _QUIET_S, _DEAD_S = 5.0, 30.0
@@ -213,9 +214,6 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     readback_ok = bool(engine.generation == generations and engine.best == best
                        and np.array_equal(engine.parent[0], bits))
 
-    rows = None
-    if replay and result["flags"] & 2:
-        rows = _replay(link, spec, [bits], graphics_period, on_beam)
     summary = summarize(spec, seed, generations=generations, evaluations=generations + 1,
                         best=best, target_ms=target, wall_s=wall,
                         simulated_ms=sum(e["fitness"] for e in log), cycles=result["cycles"])
@@ -228,11 +226,47 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     summary["board"] = link.url
     if clock_hz:
         summary["board_seconds"] = round(result["cycles"] / clock_hz, 3)
-    if rows is not None:
-        summary["replay_ok"] = True          # every state received equals the model's
+    replaying = replay and bool(result["flags"] & 2)
+    summary["replay"] = "started" if replaying else "skipped"
+    # The evolution has ended and its chromosome is read back and checked: its records are
+    # written now, so that a replay that fails or is stopped (it takes minutes on the
+    # simulated board) loses none of it; the summary then says how the replay ended.
     if record is not None:
-        write_results(record, spec, seed, [bits], best, rows, summary)
+        write_results(record, spec, seed, [bits], best, None, summary)
+    rows = None
+    if replaying:
+        rows = _recorded_replay(link, spec, [bits], graphics_period, on_beam, should_stop,
+                                record, summary)
     return summary, rows
+
+
+class ReplayStopped(Exception):
+    """A stop was asked for during the replay."""
+
+
+def _recorded_replay(link, spec, units, period, on_beam, should_stop, record, summary):
+    """The replay, its end recorded in ``summary`` (and the record): ``replay`` "done" (with
+    ``replay_ok``; the rows written), "stopped" (a stop request: the rows are None) or "failed"
+    (``replay_error`` says why; the error is raised again)."""
+    try:
+        rows = _replay(link, spec, units, period, on_beam, should_stop)
+    except ReplayStopped:
+        summary.update(replay="stopped", interrupted=True)
+        rows = None
+    except BaseException as exc:              # the link died, a wrong state, a second Ctrl-C
+        summary.update(replay="stopped" if isinstance(exc, KeyboardInterrupt) else "failed",
+                       interrupted=isinstance(exc, KeyboardInterrupt),
+                       replay_error=f"{type(exc).__name__}: {exc}")
+        if record is not None:
+            record.finish(summary)
+        raise
+    else:
+        summary.update(replay="done", replay_ok=True)   # every state received = the model's
+    if record is not None:
+        if rows is not None:
+            record.write_replay(rows)
+        record.finish(summary)
+    return rows
 
 
 def replay_checksums(rows):
@@ -247,15 +281,36 @@ def replay_checksums(rows):
     return out
 
 
-def _replay(link, spec, units, period, on_beam):
+def _next_beam(link, should_stop, timeout=30.0):
+    """The next beam-state report, waited for in short slices so that a stop request is seen
+    within about a quarter of a second (ReplayStopped: "graphics off" is sent); BoardTimeout
+    after ``timeout`` s without one."""
+    deadline = time.monotonic() + timeout
+    while True:
+        if should_stop is not None and should_stop():
+            try:
+                link.send("graphics_off")
+            except OSError:
+                pass                          # (the link is going anyway)
+            raise ReplayStopped
+        try:
+            return link.wait_for("beam", min(0.25, max(0.0, deadline - time.monotonic())))
+        except BoardTimeout:
+            if time.monotonic() >= deadline:
+                raise BoardTimeout(f"{link.url}: no beam state of the replay within "
+                                   f"{timeout:g} s; the board stopped answering") from None
+
+
+def _replay(link, spec, units, period, on_beam, should_stop=None):
     """The board's single-step replay, every received state checked against the model's
     replay, and every step in between by the board's running checksum; returns the model's
-    rows (all of them, whatever the period)."""
+    rows (all of them, whatever the period). ReplayStopped when ``should_stop()`` turns
+    true."""
     expected = replay_rows(spec, units)
     checksums = replay_checksums(expected)
     link.send("graphics_on", period=period, max_ms=0)
     while True:
-        packet = link.wait_for("beam", 30.0)
+        packet = _next_beam(link, should_stop)
         f = packet.fields
         row = expected[f["ms"]] if f["ms"] < len(expected) else None
         ball, speed, beam = decode_sensor_word(f["state"])

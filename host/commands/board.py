@@ -2,9 +2,6 @@
 gateware; the host talks the thesis' packet protocol and records the run like `evohw evolve`."""
 
 import json
-import signal
-import threading
-
 
 from evohw.host.commands.options import (
     MAX_SEED,
@@ -16,9 +13,12 @@ from evohw.host.commands.options import (
     spec_from_args,
 )
 from evohw.host.board.link import check_port
+from evohw.host.board.program import BoardError
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
+from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
+from evohw.host.records.record import LOG
 from evohw.host.records.terminal import console as terminal_console
 from evohw.params.board import BAUD, EVALUATIONS
 
@@ -84,17 +84,29 @@ def run(args):
                         out=args.out)
     console = terminal_console(stderr=args.json, soft_wrap=True)
     console.print(f"run directory: {record.dir}")
-    stop = threading.Event()
-    try:
-        signal.signal(signal.SIGINT, lambda signum, frame: stop.set())
-    except ValueError:                         # not the main thread (tests)
-        pass
-    with EvolutionProgress(console, spec, engine, args.generations) as view:
-        summary, _ = evolve(record, spec, args.seed, engine, generations=args.generations,
-                            replay=replay, on_generation=view.update, should_stop=stop.is_set)
+    # Ctrl-C or SIGTERM: the evolution stops at its next generation, or the replay at its
+    # next state (the evolution's records are written before the replay starts); a second
+    # one stops at once.
+    with stop_requests() as stop:
+        try:
+            with EvolutionProgress(console, spec, engine, args.generations) as view:
+                summary, _ = evolve(record, spec, args.seed, engine,
+                                    generations=args.generations, replay=replay,
+                                    on_generation=view.update, should_stop=stop.is_set)
+        except KeyboardInterrupt:
+            record.flush_log()                 # what the log has so far, at least
+            raise
+        except (BoardError, OSError) as exc:   # the board or its link failed
+            record.flush_log()
+            raise ValueError(_failed(exc, record)) from None
+        stopped = stop.is_set()
+    code = INTERRUPTED_EXIT if stopped else 0 if summary["readback_ok"] else 1
     if args.json:
         print(json.dumps(summary))
-        return 0
+        return code
+    if stopped:
+        console.print(_stopped(summary, record))
+        return code
     console.print(
         f"{'reached' if summary['success'] else 'did not reach'} {summary['target_ms']:,} ms: "
         f"best {summary['best_fitness_ms']:,} ms after {summary['generations']:,} generations, "
@@ -103,4 +115,31 @@ def run(args):
         f"{'matches' if summary['readback_ok'] else 'DIFFERS FROM'} the model"
         + ("; the replay matches the model" if summary.get("replay_ok") else "")
         + f"\nrecords: {record.dir}/")
-    return 0 if summary["readback_ok"] else 1
+    return code
+
+
+def _failed(exc, record):
+    """The message of a board run that failed: what went wrong, and what was kept."""
+    try:
+        replay = record.summary().get("replay")
+    except (OSError, ValueError):
+        replay = None
+    if replay == "failed":
+        return (f"the replay failed: {exc}\nthe evolution had ended: its log, read-back "
+                f"chromosome (best.chrom) and summary are in {record.dir}/ (the summary "
+                f"says replay: failed)")
+    return f"{exc} (the records so far are in {record.dir}/)"
+
+
+def _stopped(summary, record):
+    """What a stopped board run kept."""
+    if summary.get("replay") == "stopped":
+        what = (f"stopped during the replay; the evolution had ended (best "
+                f"{summary['best_fitness_ms']:,} ms after {summary['generations']:,} "
+                f"generations, read-back {'matches' if summary['readback_ok'] else 'DIFFERS'})")
+    else:
+        what = (f"stopped at generation {summary['generations']:,} (best "
+                f"{summary['best_fitness_ms']:,} ms)")
+    return (f"{what}: {LOG}, best.chrom and summary.json written to {record.dir}/; a board "
+            f"run cannot be resumed (the hardware cannot load a GA state): the same --seed "
+            f"repeats it")
