@@ -8,7 +8,10 @@ needs (numba, Amaranth, cocotb and matplotlib each take a large fraction of a se
 
 import argparse
 import importlib
+import signal
 import sys
+
+from evohw.host.records.interrupts import INTERRUPTED_EXIT
 
 __all__ = ["main", "build_parser", "COMMANDS", "bounded"]
 
@@ -81,15 +84,33 @@ def _command(argv):
     return next((a for a in argv if not a.startswith("-")), None)
 
 
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _sigterm_as_ctrl_c():
+    """SIGTERM stops a command as Ctrl-C does (exit 130) where the command does not take
+    either itself (the long runs do: they stop at their next safe point); so `evohw
+    bitstream` and `evohw synth` end their tools and say so instead of dying at once.
+    Returns the handler to put back (None: nothing changed)."""
+    try:
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            return signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:                  # not the main thread
+        pass
+    return None
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else list(argv)
     command = _command(argv)
     args = build_parser([command] if command in COMMANDS else ()).parse_args(argv)
+    previous = _sigterm_as_ctrl_c()
     try:
         return args.handler(args)
     except KeyboardInterrupt:
         print("evohw: interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED_EXIT
     except BrokenPipeError:             # `evohw ... | head`: the reader went away, not an error
         from evohw.host.records.terminal import mute
         mute(sys.stdout)                # (the flush at exit would fail again, with a message)
@@ -97,6 +118,9 @@ def main(argv=None):
     except (ValueError, OSError) as exc:
         print(f"evohw {args.command}: error: {bounded(str(exc))}", file=sys.stderr)
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 #: An error message's lines are cut to about this many characters: a message may quote what

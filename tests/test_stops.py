@@ -80,6 +80,20 @@ def test_sigint_stops_the_model_engine_and_the_run_resumes_to_the_same_end(tmp_p
     assert main(["evolve", "--resume", str(out)]) == 0
 
 
+def test_sigterm_stops_a_run_as_ctrl_c_does_with_130(tmp_path):
+    """The convention: SIGTERM is a stop request like Ctrl-C (the records written, exit
+    130)."""
+    out = tmp_path / "run"
+    process = _start("--engine", "model", "--seed", "3", "--generations", "12000",
+                     "--no-replay", "--out", str(out))
+    _wait_for(process, out, lambda e: e["generation"] >= 300)
+    process.send_signal(signal.SIGTERM)
+    text, _ = process.communicate(timeout=15)
+    assert process.returncode == 130, text
+    _, summary = _interrupted_files(out)
+    assert summary["resumable"]
+
+
 def test_sigint_after_the_fast_engines_evolution_is_not_swallowed(tmp_path):
     """Once the target is reached only the replay and the plots are left: a stop then either
     ends the run before its replay (resume finishes it) or finds it finished; either way the
