@@ -64,8 +64,8 @@ def _not_a_build(path):
         return "not a folder"
     marker = path / BUILD_MARKER
     if marker.is_symlink() or not marker.is_file():
-        return (f"no {BUILD_MARKER} marker: not a build evohw made (a build from before "
-                f"builds were marked is remade with one on its next use)")
+        return (f"no {BUILD_MARKER} marker: not a build evohw made (one made before builds "
+                f"were marked gets the marker at its next use)")
     return None
 
 
