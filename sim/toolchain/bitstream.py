@@ -68,7 +68,10 @@ def build_bitstream(device="85F", spec=None, build_dir=None, *, seed=1):
     message names the log)."""
     if not isinstance(seed, int) or isinstance(seed, bool) or not 1 <= seed < 2**31:
         raise ValueError(f"the placer seed must be an integer in 1..2^31-1, not {seed!r}")
-    build_dir = Path(build_dir) if build_dir else BUILD_DIR / "bitstream" / device
+    if build_dir is None:                         # a plain board beside the default one
+        plain = spec is not None and spec.evaluation == "plain"
+        build_dir = BUILD_DIR / "bitstream" / (f"{device}-plain" if plain else device)
+    build_dir = Path(build_dir)
     env = {var: tool(command) for var, command in TOOLS.items()}
     platform = platform_class(device)()
     saved = {var: os.environ.get(var) for var in env}
