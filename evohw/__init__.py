@@ -4,15 +4,23 @@
     summary, run_dir = evohw.evolve(system="ch9", seed=3, engine="fast")
     log = evohw.load_run(run_dir).read_log_columns()      # numpy columns
 
+    task = evohw.task("ch9", controller="ram-table")     # the plant for any optimiser
+    fitness_ms = task.evaluate(batch)                     # (P, 570) bits -> int64 (P,)
+
+    env = gymnasium.make("evohw/BallBeam-v0")             # the plant one ms at a time
+
 Every run is recorded in a run directory exactly as ``evohw evolve`` records it, so ``evohw
 view``, ``evohw plot`` and ``--resume`` work on it too.
 
 Everything evohw has is importable under this one name: :mod:`evohw.params` (the parameters of
 the hardware), :mod:`evohw.hdl` (the gateware), :mod:`evohw.sim` (the bit-exact models and the
 simulator glue) and :mod:`evohw.host` (the control program, engines, runs, sweeps, viewer, CLI).
-Importing ``evohw`` itself loads none of them: the functions below import what they use.
+Importing ``evohw`` itself loads none of them: the functions below import what they use. The
+Gymnasium environments (docs/task.md) are registered as soon as both ``evohw`` and
+``gymnasium`` are imported, in either order, without importing Gymnasium here.
 """
 
+import sys
 from pathlib import Path
 
 # In the repository the four layers are top-level folders beside this one (an installed wheel
@@ -21,7 +29,65 @@ _CHECKOUT = Path(__file__).resolve().parent.parent
 if (_CHECKOUT / "pyproject.toml").is_file() and (_CHECKOUT / "params" / "paths.py").is_file():
     __path__.append(str(_CHECKOUT))
 
-__all__ = ["evolve", "resume", "load_run", "ENGINES"]
+__all__ = ["evolve", "resume", "load_run", "task", "ENGINES", "ENVIRONMENTS"]
+
+#: The Gymnasium environments of the package: id -> entry point (docs/task.md).
+ENVIRONMENTS = {
+    "evohw/BallBeam-v0": "evohw.host.envs.beam:BallBeamEnv",
+    "evohw/MobilePendulum-v0": "evohw.host.envs.pendulum:MobilePendulumEnv",
+}
+
+
+def _register_environments():
+    from gymnasium.envs.registration import register, registry
+    for env_id, entry_point in ENVIRONMENTS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry_point)
+
+
+class _RegisterWhenGymnasiumLoads:
+    """A meta-path finder that lets Gymnasium load as usual, then registers the environments
+    (so ``import evohw`` stays as cheap as it was, and ``gymnasium.make("evohw/...")`` works
+    whichever of the two was imported first). It removes itself after its one use."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name != "gymnasium":
+            return None
+        import importlib.util
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
+            return spec
+        exec_module = spec.loader.exec_module
+
+        def exec_and_register(module):
+            exec_module(module)
+            _register_environments()
+
+        spec.loader.exec_module = exec_and_register
+        return spec
+
+
+if "gymnasium" in sys.modules:
+    _register_environments()
+elif not any(isinstance(f, _RegisterWhenGymnasiumLoads) for f in sys.meta_path):
+    sys.meta_path.insert(0, _RegisterWhenGymnasiumLoads())
+
+
+def task(name="ch9", **options):
+    """One of the plants as an optimisation task (docs/task.md): ``evaluate(batch)`` (int64
+    fitness per individual, the engines' exact fitness), ``goal`` (the score that solves it)
+    and ``evaluations`` (a counter).
+
+    ``name``: "ch9" (``controller`` "ram-table" (default), "reducing", "fixed", "function"
+    (individuals are functions from the 32-bit sensor word to the motor bit) or a callable
+    ``decode(individual, words) -> 570 motor bits``; ``calibration``, ``target_ms``, ``step``),
+    "ch7-beam" (level tables (19, 10, 3); ``speeds``, ``pulse_ms``, ``start``,
+    ``calibration``) or "pendulum" (level tables (13, 13); ``angles``). Options a task does not
+    take are refused by name (:func:`evohw.host.tasks.make_task`)."""
+    from evohw.host.tasks import make_task
+    return make_task(name, **options)
 
 
 def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=None,

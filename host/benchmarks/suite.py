@@ -29,6 +29,9 @@ BENCHMARKS = {
     "view": ("evohw.host.benchmarks.view",
              "evohw view: a 5-million-generation log's page, ready in "
              "a browser"),
+    "task": ("evohw.host.benchmarks.task",
+             "the task API: evaluations/s of evohw.task for 1,000 tables against the bare "
+             "fitness and the fast engine"),
     "coldstart": ("evohw.host.benchmarks.coldstart",
                   "a new user's first fast run on a fresh clone, "
                   "after make setup's warm-up"),

@@ -15,7 +15,7 @@ from evohw.params.beam import EQ, BeamParams
 from evohw.params.sensors import TABLE_SIZE, flat_index, one_hot_word
 
 __all__ = ["next_state", "next_state_moved", "bin_index", "track_bin", "cell_index", "sensor_word",
-           "BeamBatch", "table_fitness", "edge_arrays", "params_tuple"]
+           "BeamBatch", "table_fitness", "table_fitnesses", "edge_arrays", "params_tuple"]
 
 #: :func:`evohw.params.sensors.flat_index` compiled: the table cell [ball, beam, speed] of a state.
 cell_index = njit(cache=True, inline="always")(flat_index)
@@ -169,6 +169,27 @@ def table_fitness(params, table):
     if flat.size != TABLE_SIZE:
         raise ValueError(f"a controller table has {TABLE_SIZE} cells, got {flat.size}")
     return int(_table_fitness(flat, *params_tuple(params)))
+
+
+@njit(cache=True)
+def _table_fitnesses(tables, out, x, v, b, step, limit, stop_left, stop_right, max_fitness,
+                     ball_edges, speed_edges, beam_edges):
+    for i in range(tables.shape[0]):
+        out[i] = _table_fitness(tables[i], x, v, b, step, limit, stop_left, stop_right,
+                                max_fitness, ball_edges, speed_edges, beam_edges)
+
+
+def table_fitnesses(params, tables):
+    """:func:`table_fitness` of many tables (uint8 0/1, shape (n, 570) or (n, 19, 10, 3)) in one
+    compiled call: int64 (n,)."""
+    flat = np.ascontiguousarray(tables, dtype=np.uint8)
+    flat = flat.reshape(len(flat), -1) if flat.ndim else flat
+    if flat.ndim != 2 or flat.shape[1] != TABLE_SIZE:
+        raise ValueError(f"controller tables have shape (n, {TABLE_SIZE}), got "
+                         f"{np.shape(tables)}")
+    out = np.empty(len(flat), np.int64)
+    _table_fitnesses(flat, out, *params_tuple(params))
+    return out
 
 
 @njit(cache=True)
