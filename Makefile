@@ -12,7 +12,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,synth,cluster]'
+	$(PY) -m pip install --quiet -e '.[test,synth,cluster,peers]'
 	$(PY) -m evohw.sim.warm
 	touch $(STAMP)
 

@@ -15,7 +15,8 @@ from evohw.params.beam import EQ, BeamParams
 from evohw.params.sensors import TABLE_SIZE, flat_index, one_hot_word
 
 __all__ = ["next_state", "next_state_moved", "bin_index", "track_bin", "cell_index", "sensor_word",
-           "BeamBatch", "table_fitness", "table_fitnesses", "edge_arrays", "params_tuple"]
+           "BeamBatch", "table_fitness", "table_fitnesses", "edge_arrays", "params_tuple",
+           "step_and_bins", "bins_of"]
 
 #: :func:`evohw.params.sensors.flat_index` compiled: the table cell [ball, beam, speed] of a state.
 cell_index = njit(cache=True, inline="always")(flat_index)
@@ -69,6 +70,21 @@ def sensor_word(x, v, b, ball_edges, speed_edges, beam_edges):
     """The 32-bit one-hot sensor word (docs/beam.md, Sensors)."""
     return _one_hot_word(bin_index(x, ball_edges), bin_index(b, beam_edges),
                          bin_index(v, speed_edges))
+
+
+@njit(cache=True)
+def bins_of(x, v, b, ball_edges, speed_edges, beam_edges):
+    """The (ball, speed, beam) bins of a state."""
+    return bin_index(x, ball_edges), bin_index(v, speed_edges), bin_index(b, beam_edges)
+
+
+@njit(cache=True)
+def step_and_bins(x, v, b, motor, step, limit, ball_edges, speed_edges, beam_edges):
+    """One 1-ms step (:func:`next_state`) and the new state's bins, in one compiled call (the
+    Gymnasium environment steps the plant with it): ``(x, v, b, ball, speed, beam)``."""
+    x, v, b = next_state(x, v, b, motor, step, limit)
+    return (x, v, b, bin_index(x, ball_edges), bin_index(v, speed_edges),
+            bin_index(b, beam_edges))
 
 
 @njit(cache=True)
