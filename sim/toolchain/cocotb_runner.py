@@ -25,6 +25,7 @@ from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, TIMESCALE, write_verilog
 from evohw.params.paths import mark_build
 from evohw.sim.testbenches.config import CONFIG_ENV
+from evohw.sim.toolchain.netlist import netlist_sources, synthesize_netlist
 from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["BenchFailed", "run_bench", "build_dir_for", "STAMP"]
@@ -35,17 +36,17 @@ class BenchFailed(AssertionError):
     """A cocotb bench reported failures (or the simulator crashed)."""
 
 
-def build_dir_for(design, params, simulator, waves=False):
+def build_dir_for(design, params, simulator, waves=False, netlist=False):
     """The build directory of one design variant (parameter set) on one simulator (a build
-    with waveform tracing is another)."""
+    with waveform tracing is another, and so is the gate-level netlist's)."""
     design = get_design(design) if isinstance(design, str) else design
-    suffix = "-waves" if waves else ""
+    suffix = ("-netlist" if netlist else "") + ("-waves" if waves else "")
     return BUILD_DIR / "cocotb" / f"{design.name}-{simulator}-{design.digest(params)}{suffix}"
 
 
 def run_bench(design, params=None, *, bench_module, config=None, simulator="verilator",
               testcase=None, waves=False, build_args=(), extra_env=None, sources=(),
-              quiet=True):
+              quiet=True, netlist=False):
     """Build ``design`` (a :class:`evohw.hdl.designs.Design` or its name) with ``params`` as
     Verilog, build it in the simulator and run the cocotb bench on it.
 
@@ -68,6 +69,9 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
     quiet : bool
         Send the simulator's and cocotb's log to ``test.log`` in the build directory instead of
         standard output.
+    netlist : bool
+        Simulate the design's gate-level netlist (Yosys' ``synth_ecp5`` and the ECP5 cell
+        models, :mod:`evohw.sim.toolchain.netlist`) instead of its RTL: same ports, same bench.
 
     Returns the results XML path; raises :class:`BenchFailed` naming the failing tests.
     """
@@ -78,19 +82,27 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
         raise RuntimeError(f"simulator {simulator} is not available")
     design = get_design(design) if isinstance(design, str) else design
     name = design.name
-    build_dir = build_dir_for(design, params, simulator, waves)
+    build_dir = build_dir_for(design, params, simulator, waves, netlist)
     build_dir.mkdir(parents=True, exist_ok=True)
     mark_build(build_dir)
     component = design.build(params)
     args = list(build_args)
-    if simulator == "icarus":
+    if simulator == "icarus" and not netlist:
         args.append("-g2005")               # Amaranth emits `always @*` blocks
+    # (the cell models need SystemVerilog's $error in generate blocks: the runner's -g2012)
     elif simulator == "verilator":
         args += ["-Wno-fatal", "-O3"]
     # One build at a time per directory (test workers may ask for the same design at once).
     with open(build_dir / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         verilog = write_verilog(component, name, build_dir / f"{name}.v")
+        if netlist:
+            verilog = synthesize_netlist(verilog, name, build_dir)
+            cells, include = netlist_sources(build_dir, simulator)
+            sources = [*cells, *sources]
+            args += [f"-I{include}"] + (["-Wno-lint", "-Wno-style", "-Wno-MULTIDRIVEN",
+                                         "-Wno-TIMESCALEMOD"] if simulator == "verilator"
+                                        else [])
         built = simulator == "verilator" and _built(build_dir, name, verilog, sources, args,
                                                     waves)
         runner = _BuiltVerilator() if built else _runner(simulator)

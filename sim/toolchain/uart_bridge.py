@@ -147,10 +147,12 @@ int main(int argc, char** argv) {
 """
 
 
-def build_bridge(spec):
-    """Build the bridge program for a :class:`evohw.params.board.BoardSpec`; returns its path."""
+def build_bridge(spec, *, netlist=False):
+    """Build the bridge program for a :class:`evohw.params.board.BoardSpec`; returns its path.
+    ``netlist``: around the board's gate-level netlist (synth_ecp5 and the ECP5 cell models,
+    :mod:`evohw.sim.toolchain.netlist`) instead of its RTL."""
     program, _ = verilate(DESIGNS["board_sim"], spec, kind="bridge", shared=False,
-                          source=BRIDGE_SOURCE % dict(divisor=spec.divisor))
+                          source=BRIDGE_SOURCE % dict(divisor=spec.divisor), netlist=netlist)
     return program
 
 

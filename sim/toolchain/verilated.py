@@ -23,6 +23,7 @@ import json
 import shutil
 import subprocess
 import time
+from pathlib import Path
 
 from amaranth.hdl import Value
 from amaranth.lib import wiring
@@ -31,6 +32,7 @@ from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, write_verilog
 from evohw.params.paths import mark_build
 from evohw.sim.toolchain import verilator_runtime
+from evohw.sim.toolchain.netlist import netlist_sources, synthesize_netlist
 from evohw.sim.toolchain.simulators import setup_verilator
 
 __all__ = ["VerilatedModel", "build_model", "verilate"]
@@ -263,11 +265,15 @@ def _harness_source(ports):
     return _HARNESS % dict(setters="\n".join(setters), getters="\n".join(getters))
 
 
-def verilate(design, params, *, kind, source, shared, on_build=None, trace=False):
+def verilate(design, params, *, kind, source, shared, on_build=None, trace=False,
+             netlist=False):
     """Verilate ``design`` (a :class:`evohw.hdl.designs.Design` or its name) built with ``params``
     and link it with C++ code into a shared library (``shared``) or a program. ``source`` is the
     C++ text, or a function of the component returning it. ``trace`` builds in Verilator's VCD
     tracing (``EVOHW_TRACE`` is defined for the C++ code): a separate, slower build.
+    ``netlist`` Verilates the design's gate-level netlist instead of its RTL (Yosys'
+    ``synth_ecp5`` with the ECP5 cell models: :mod:`evohw.sim.toolchain.netlist`), with the
+    same ports, so the same C++ code drives it.
 
     One build directory per design, parameters and ``kind`` under ``build/verilated/``; rebuilt
     only when the Verilog, the source or the commands change. Returns ``(output path,
@@ -277,6 +283,7 @@ def verilate(design, params, *, kind, source, shared, on_build=None, trace=False
     design = get_design(design) if isinstance(design, str) else design
     name = design.name
     kind = f"{kind}-trace" if trace else kind
+    kind = f"{kind}-netlist" if netlist else kind
     build = BUILD_DIR / "verilated" / f"{name}-{kind}-{design.digest(params)}"
     build.mkdir(parents=True, exist_ok=True)
     mark_build(build)
@@ -285,13 +292,23 @@ def verilate(design, params, *, kind, source, shared, on_build=None, trace=False
     with open(build / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         return _verilate_locked(design, params, build, kind, source, shared, root, on_build,
-                                trace)
+                                trace, netlist)
 
 
-def _verilate_locked(design, params, build, kind, source, shared, root, on_build, trace):
+def _verilate_locked(design, params, build, kind, source, shared, root, on_build, trace,
+                     netlist=False):
     name = design.name
     component = design.build(params)
     verilog = write_verilog(component, name, build / f"{name}.v")
+    sources, flags = [verilog], ["-O3"]
+    if netlist:
+        # The gate-level netlist and the cell models; a flat netlist of some 20,000 cells
+        # compiles in a fraction of the time at -O1 and runs nearly as fast.
+        verilog = synthesize_netlist(verilog, name, build)
+        cells, include = netlist_sources(build)
+        sources = [verilog, *cells]
+        flags = ["-O3", f"-I{include}", "-Wno-lint", "-Wno-style", "-Wno-MULTIDRIVEN",
+                 "-Wno-TIMESCALEMOD"]
     if callable(source):
         source = source(component)
     harness = build / f"{kind}.cpp"
@@ -299,18 +316,19 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
         harness.write_text(source)
     output = build / (f"lib{kind}.so" if shared else kind)
     obj = build / "obj"
-    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", "-O3",
+    cflags = "-fPIC -O1 --std=c++20" if netlist else "-fPIC -O3 --std=c++20"
+    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", *flags,
                     "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
                     "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
                     *(["--trace"] if trace else []),
-                    "-CFLAGS", "-fPIC -O3 --std=c++20", str(verilog)]
+                    "-CFLAGS", cflags, *map(str, sources)]
     link = ["c++", *(["-shared"] if shared else []), *(["-DEVOHW_TRACE"] if trace else []),
             "-fPIC", "-O3", "--std=c++20", f"-I{obj}",
             f"-I{root / 'include'}", f"-I{root / 'include' / 'vltstd'}", str(harness),
             "-Wl,--whole-archive", str(obj / "libVtop.a"), str(obj / "libverilated.a"),
             "-Wl,--no-whole-archive", "-pthread", "-o", str(output)]
     stamp = build / "built-from.sha256"
-    inputs = hashlib.sha256(verilog.read_bytes() + source.encode()
+    inputs = hashlib.sha256(b"".join(Path(f).read_bytes() for f in sources) + source.encode()
                             + json.dumps([verilate_cmd, link]).encode()).hexdigest()
     if not output.exists() or not stamp.exists() or stamp.read_text() != inputs:
         t0 = time.perf_counter()
