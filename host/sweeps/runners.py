@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from evohw.host.peers.registry import PEERS, sweep_runner
 from evohw.host.studies import random_search
 from evohw.host.swga import chromosome as swga
 from evohw.host.engines.registry import make_engine
@@ -180,3 +181,7 @@ register_runner("software-ga", swga.sweep_run, check=swga.check_sweep_options,
                 warm=swga.sweep_warm)
 register_runner("random-search", random_search.sweep_run,
                 check=random_search.check_sweep_options)
+# The peers on the same plant, each through its own library (docs/peers.md).
+for _peer in PEERS:
+    _run, _check = sweep_runner(_peer)
+    register_runner(_peer, _run, check=_check)
