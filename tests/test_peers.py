@@ -1,4 +1,4 @@
-"""The peers on the same plant (DEAP, pycma): each solves an easy setting in a small budget,
+"""The peers on the same plant (DEAP, pycma, neat-python): each solves an easy setting in a small budget,
 counts its evaluations as random search does, is reproducible from its seed, runs as a sweep
 runner that resumes after a stop, and bad options or a missing library are named."""
 
@@ -9,13 +9,15 @@ import pytest
 
 from evohw.host.peers.cma_peers import threshold_tables, word_bits
 from evohw.host.peers.common import Scorer
+from evohw.host.peers.neat_peer import CONFIG, bin_inputs, network_table
 from evohw.host.peers.registry import PEERS, run_peer
 from evohw.host.sweeps.sweep import SweepInterrupted, make_sweep, read_results, run_sweep
 from evohw.host.tasks import Ch9Task
+from evohw.params.sensors import flat_index
 
 EASY = dict(calibration="trace", target_ms=20_000, budget=20_000)
 SMALL = {"deap-ga": dict(population=50), "deap-1+1": dict(controller="ram-table"),
-         "cma-es": {}, "sep-cma": {}}
+         "cma-es": {}, "sep-cma": {}, "neat": {}}
 
 
 def _same(a, b):
@@ -39,8 +41,11 @@ def test_the_one_plus_one_ea_evolves_the_reducing_layer():
 
 @pytest.mark.parametrize("name", sorted(SMALL))
 def test_a_spent_budget_is_counted_exactly(name):
-    result = run_peer(name, 3, target_ms=300_000, budget=400, **SMALL[name])
-    assert not result["success"] and result["evaluations"] == 400
+    # (NEAT on the ordinal bins reaches 300 s within a few hundred networks, seed 3's within
+    # 5: a short budget and seed 1, which needs 262)
+    budget, seed = (20, 1) if name == "neat" else (400, 3)
+    result = run_peer(name, seed, target_ms=300_000, budget=budget, **SMALL[name])
+    assert not result["success"] and result["evaluations"] == budget
     assert 0 < result["best_fitness_ms"] < 300_000
 
 
@@ -71,6 +76,24 @@ def test_the_threshold_unit_reads_the_one_hot_word():
     w[:19] = -2.0                        # any ball bit outweighs the bias
     assert threshold_tables(w, 0).sum() == 0
     assert threshold_tables(np.zeros(33 * 2 + 3), 2).shape == (1, 570)
+
+
+def test_neat_reads_the_bins_in_table_order_and_its_networks_answer_as_neat_does(tmp_path):
+    import neat
+    inputs = bin_inputs()
+    assert inputs.shape == (570, 3) and inputs.min() == -1 and inputs.max() == 1
+    assert inputs[flat_index(18, 0, 2)].tolist() == [1, -1, 1]
+    path = tmp_path / "config"
+    path.write_text(CONFIG.format(pop_size=30))
+    config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                         neat.DefaultStagnation, str(path))
+    population = neat.Population(config, seed=4)
+    for genome in population.population.values():       # grown networks, hidden nodes too
+        for _ in range(6):
+            genome.mutate(config.genome_config)
+        net = neat.nn.FeedForwardNetwork.create(genome, config)
+        assert network_table(net, inputs).tolist() == \
+            [int(net.activate(x)[0] > 0.5) for x in inputs.tolist()]
 
 
 def test_bad_options_and_a_missing_library_are_named(monkeypatch):
