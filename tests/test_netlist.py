@@ -10,12 +10,14 @@ from pathlib import Path
 import pytest
 from amaranth.hdl import Module, signed
 from amaranth.lib import wiring
+from amaranth.lib.memory import Memory
 from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.designs import DESIGNS, Design
 from evohw.params.beam import BeamParams
 from evohw.sim.toolchain.cocotb_runner import run_bench
-from evohw.sim.toolchain.netlist import check_multipliers, mult18x18d_model
+from evohw.sim.toolchain.netlist import (check_block_rams, check_multipliers, dp16kd_model,
+                                         mult18x18d_model)
 from tests.support import simulator_params
 
 pytestmark = pytest.mark.skipif(
@@ -42,6 +44,45 @@ class Products(wiring.Component):
 
 PRODUCTS = Design("mult_probe", "three 18 x 18 multipliers (the MULT18X18D model's test)",
                   Products)
+
+
+class Memories(wiring.Component):
+    """The two memory shapes of the board: 2,048 x 9 (as each bit slice of the incremental
+    unit's record) and 512 x 36 written in 9-bit bytes (as the generation log's FIFO), each
+    with one synchronous, non-transparent read port: synth_ecp5 maps them to DP16KD."""
+
+    def __init__(self, _params=None):
+        super().__init__({"n_wen": In(1), "n_waddr": In(11), "n_wdata": In(9), "n_raddr": In(11),
+                          "n_rdata": Out(9), "w_wen": In(4), "w_waddr": In(9), "w_wdata": In(36),
+                          "w_raddr": In(9), "w_rdata": Out(36)})
+
+    def elaborate(self, platform):
+        m = Module()
+        m.submodules.narrow = narrow = Memory(shape=9, depth=2048, init=[])
+        m.submodules.wide = wide = Memory(shape=36, depth=512, init=[])
+        for memory, prefix, granularity in ((narrow, "n", None), (wide, "w", 9)):
+            wr = memory.write_port(granularity=granularity)
+            rd = memory.read_port()
+            port = lambda name: getattr(self, f"{prefix}_{name}")
+            m.d.comb += [wr.en.eq(port("wen")), wr.addr.eq(port("waddr")),
+                         wr.data.eq(port("wdata")), rd.addr.eq(port("raddr")),
+                         port("rdata").eq(rd.data)]
+        return m
+
+
+MEMORIES = Design("memory_probe", "the board's two memory shapes (the DP16KD model's test)",
+                  Memories)
+
+
+@pytest.mark.parametrize("simulator", simulator_params())
+def test_the_block_ram_model_gives_the_rtls_memories(simulator, tmp_path):
+    out = tmp_path / "checked.json"
+    for netlist in (False, True):                  # the bench holds for the RTL too
+        results = run_bench(MEMORIES, bench_module="tests.testbenches.memories",
+                            simulator=simulator, netlist=netlist,
+                            config=dict(seed=9, clocks=4000, out=str(out)))
+        assert json.loads(out.read_text()) == {"reads": 4000}
+    assert check_block_rams((results.parent / "memory_probe.netlist.v").read_text()) >= 2
 
 
 @pytest.mark.parametrize("simulator", simulator_params())
@@ -84,3 +125,25 @@ def test_the_model_refuses_other_parameters_at_elaboration():
     text = mult18x18d_model()
     assert 'REG_OUTPUT_CLK != "NONE"' in text and "$fatal" in text
     assert text.count("module MULT18X18D") == 1 and text.rstrip().endswith("endmodule")
+
+
+def test_a_block_ram_the_model_does_not_cover_is_refused():
+    ties = "".join(f"    .{p}(1'h0),\n" for p in ("RSTA", "RSTB", "CSA0", "CSA1", "CSA2", "CSB0",
+                                                   "CSB1", "CSB2"))
+    def ram(params, extra=""):
+        return f"  DP16KD #(\n{params}\n  ) \\r  (\n{ties}{extra}    .WEB(1'h0)\n  );\n"
+    wide = "    .DATA_WIDTH_A(32'd36),\n    .DATA_WIDTH_B(32'd36)"
+    narrow = ("    .DATA_WIDTH_A(32'd9),\n    .DATA_WIDTH_B(32'd9),\n"
+              "    .WRITEMODE_A(\"READBEFOREWRITE\"),\n    .WRITEMODE_B(\"READBEFOREWRITE\")")
+    assert check_block_rams(ram(wide) + ram(narrow)) == 2
+    for params, problem in ((wide.replace("36)", "18)"), "widths 18/18"),
+                            (narrow.replace("READBEFOREWRITE\"),\n    .WRITEMODE_B",
+                                            "NORMAL\"),\n    .WRITEMODE_B"), "WRITEMODE_A"),
+                            (wide + ",\n    .REGMODE_B(\"OUTREG\")", "REGMODE_B"),
+                            (wide + ",\n    .INITVAL_00(320'h1)", "initial contents")):
+        with pytest.raises(ValueError, match=problem):
+            check_block_rams(ram(params))
+    with pytest.raises(ValueError, match="RSTB not tied low"):
+        check_block_rams(ram(wide).replace(".RSTB(1'h0)", ".RSTB(rst)"))
+    text = dp16kd_model()
+    assert text.count("module DP16KD") == 1 and "$fatal" in text and "blackbox" not in text

@@ -33,6 +33,10 @@ def add_arguments(parser):
     where.add_argument("--sim", action="store_true",
                        help="the simulated board: the gateware Verilated behind a local TCP "
                             "socket")
+    parser.add_argument("--netlist", action="store_true",
+                        help="with --sim: simulate the board's gate-level netlist (Yosys' "
+                             "synth_ecp5 output with the ECP5 cell models) instead of its RTL; "
+                             "the first build takes several minutes")
     parser.add_argument("--seed", type=seed, required=True,
                         help=f"seed of the GA's LFSR, 0..{MAX_SEED}")
     # The board's system is its bitstream's; only the target can be lowered.
@@ -77,7 +81,8 @@ def run(args):
                             dict(calibration=args.calibration)),
                          report_every=args.report_every,
                          report_improvements=not args.no_report_improvements,
-                         graphics_period=args.graphics_period, evaluation=args.evaluation)
+                         graphics_period=args.graphics_period, evaluation=args.evaluation,
+                         netlist=args.netlist)
     spec = spec_from_args(args, base=engine.board.system_spec())
     replay = not args.no_replay
     record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,

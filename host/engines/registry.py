@@ -242,14 +242,19 @@ class BoardEngine(Engine):
     description = "a board running the control unit in gateware (--port URL, or the simulated " \
                   "one)"
     options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
-               "live_beam", "calibration", "evaluation")
+               "live_beam", "calibration", "evaluation", "netlist")
 
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=None,
                  report_improvements=True, graphics_period=1000, live_beam=False,
-                 calibration=DEFAULT_CALIBRATION, evaluation="incremental"):
+                 calibration=DEFAULT_CALIBRATION, evaluation="incremental", netlist=False):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
                              "(--sim), not both")
+        if netlist and not sim:
+            raise ValueError("--netlist simulates the board's gate-level netlist: it goes with "
+                             "--sim, not a serial port")
+        # the simulated board's gate-level netlist (synth_ecp5) instead of its RTL
+        self.netlist = bool(netlist)
         self.port, self.sim, self.baud = port, sim, baud
         self.report_every, self.report_improvements = report_every, report_improvements
         self.graphics_period = graphics_period
@@ -282,7 +287,8 @@ class BoardEngine(Engine):
                 record.append_jsonl("live_beam.jsonl", [row])
         process, url = None, self.port
         if self.sim:
-            process, tcp_port = start_bridge(build_bridge(self.board), max_seconds=24 * 3600)
+            process, tcp_port = start_bridge(build_bridge(self.board, netlist=self.netlist),
+                                             max_seconds=24 * 3600)
             url = f"socket://127.0.0.1:{tcp_port}"
         try:
             with BoardLink(url, self.baud) as link:

@@ -101,7 +101,8 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
             cells, include = netlist_sources(build_dir, simulator)
             sources = [*cells, *sources]
             args += [f"-I{include}"] + (["-Wno-lint", "-Wno-style", "-Wno-MULTIDRIVEN",
-                                         "-Wno-TIMESCALEMOD"] if simulator == "verilator"
+                                         "-Wno-TIMESCALEMOD", "-Wno-SPECIFYIGN"]
+                                        if simulator == "verilator"
                                         else [])
         built = simulator == "verilator" and _built(build_dir, name, verilog, sources, args,
                                                     waves)

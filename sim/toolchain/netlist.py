@@ -8,12 +8,15 @@ netlist is the last stage whose function can be simulated. What it checks is wha
 the design (memories, multipliers, initial values, resets, optimisations); what it cannot check
 is the routing and the bitstream packing (docs/board.md, The netlist).
 
-Yosys simulates every ECP5 cell this flow instantiates (``LUT4``, ``PFUMX``, ``L6MUX21``,
-``CCU2C``, ``TRELLIS_FF``, ``TRELLIS_DPR16X4``, ``DP16KD``) but ships ``MULT18X18D`` as a
-blackbox. :func:`mult18x18d_model` writes a behavioural model of exactly the configuration
-``synth_ecp5`` instantiates (every parameter at its default: no input, pipeline or output
-register, multiplier not bypassed), which refuses any other parameter setting at elaboration,
-and :func:`check_multipliers` refuses a netlist that sets one or cascades multipliers.
+Yosys simulates the logic cells this flow instantiates (``LUT4``, ``PFUMX``, ``L6MUX21``,
+``CCU2C``, ``TRELLIS_FF``, ``TRELLIS_DPR16X4``) but ships the multiplier (``MULT18X18D``) and
+the block RAM (``DP16KD``) as blackboxes. :func:`mult18x18d_model` and :func:`dp16kd_model`
+write behavioural models of exactly the configurations ``synth_ecp5`` instantiates here (the
+multiplier with every parameter at its default: no register, not bypassed; the block RAM as
+2,048 x 9 bits read before write, or 512 x 36 bits written through port A with byte enables and
+read through port B, no output register), which refuse any other parameter setting at
+elaboration; :func:`check_multipliers` and :func:`check_block_rams` refuse a netlist that the
+models do not cover before anything is built.
 """
 
 import hashlib
@@ -22,8 +25,8 @@ from pathlib import Path
 
 from evohw.sim.toolchain.synth import tool
 
-__all__ = ["cell_library", "mult18x18d_model", "check_multipliers", "synthesize_netlist",
-           "netlist_sources", "NETLIST_STAGE"]
+__all__ = ["cell_library", "mult18x18d_model", "dp16kd_model", "check_multipliers",
+           "check_block_rams", "synthesize_netlist", "netlist_sources", "NETLIST_STAGE"]
 
 #: Where the simulated netlist comes from (for reports).
 NETLIST_STAGE = "after synthesis (Yosys synth_ecp5)"
@@ -119,6 +122,114 @@ def check_multipliers(netlist_text):
     return count
 
 
+def _cell_declaration(name):
+    """The (blackbox) declaration of ``name`` in Yosys' ECP5 cell models, without its body's
+    end."""
+    text = cell_library().read_text()
+    match = re.search(rf"(\(\*\s*blackbox\s*\*\)\s*)?module {name}\(.*?endmodule", text, re.S)
+    if match is None:
+        raise OSError(f"no {name} declaration in Yosys' ECP5 cell models")
+    return match
+
+
+def dp16kd_model():
+    """A behavioural ``DP16KD`` on the declaration of the installed Yosys (its ports and
+    parameters): the two configurations ``synth_ecp5`` maps evohw's memories to, with no
+    output register. 9/9 bits wide: 2,048 words, address ``AD[13:3]``, each port writing with
+    ``WE`` and reading the word before the write (``READBEFOREWRITE``). 36/36 bits wide (the
+    pseudo-dual-port mode): 512 words written through port A (address ``ADA[13:5]``, data
+    ``{DIB, DIA}``, ``ADA[3:0]`` the enables of its four 9-bit bytes) and read through port B
+    (address ``ADB[13:5]``, data ``{DOB, DOA}``). Reads on one port see the other port's write
+    of the same clock only on the next one. The contents start at zero (``synth_ecp5`` maps
+    evohw's memories with no initial contents)."""
+    declaration = _cell_declaration("DP16KD").group(0)
+    head = re.sub(r"^\(\*\s*blackbox\s*\*\)\s*", "", declaration).rsplit("endmodule", 1)[0]
+
+    def bus(prefix, width, low=0):
+        return "{" + ", ".join(f"{prefix}{i}" for i in reversed(range(low, width))) + "}"
+
+    body = f"""
+    // evohw: behavioural model of the configurations synth_ecp5 instantiates for evohw.
+    localparam WIDE = DATA_WIDTH_A == 36 && DATA_WIDTH_B == 36;
+    localparam NARROW = DATA_WIDTH_A == 9 && DATA_WIDTH_B == 9;
+    initial if (!(WIDE || NARROW) || REGMODE_A != "NOREG" || REGMODE_B != "NOREG"
+                || CSDECODE_A != "0b000" || CSDECODE_B != "0b000"
+                || (NARROW && (WRITEMODE_A != "READBEFOREWRITE"
+                               || WRITEMODE_B != "READBEFOREWRITE")))
+        $fatal(1, "DP16KD: only the 9/9 and 36/36 configurations without output registers");
+    wire [13:0] ada = {bus("ADA", 14)};
+    wire [13:0] adb = {bus("ADB", 14)};
+    wire [17:0] dia = {bus("DIA", 18)};
+    wire [17:0] dib = {bus("DIB", 18)};
+    reg [35:0] mem [0:511];
+    integer i;
+    initial for (i = 0; i < 512; i = i + 1) mem[i] = 36'd0;
+    reg [17:0] doa = 18'd0, dob = 18'd0;
+    // a 9-bit word k: byte k[1:0] of the 36-bit row k[10:2]
+    wire [10:0] ka = ada[13:3], kb = adb[13:3];
+    always @(posedge CLKA) if (CEA) begin
+        if (NARROW) begin
+            doa <= {{9'd0, mem[ka[10:2]][9 * ka[1:0] +: 9]}};
+            if (WEA) mem[ka[10:2]][9 * ka[1:0] +: 9] <= dia[8:0];
+        end else if (WEA) begin
+            if (ada[0]) mem[ada[13:5]][8:0] <= dia[8:0];
+            if (ada[1]) mem[ada[13:5]][17:9] <= dia[17:9];
+            if (ada[2]) mem[ada[13:5]][26:18] <= dib[8:0];
+            if (ada[3]) mem[ada[13:5]][35:27] <= dib[17:9];
+        end
+    end
+    always @(posedge CLKB) if (CEB) begin
+        if (NARROW) begin
+            dob <= {{9'd0, mem[kb[10:2]][9 * kb[1:0] +: 9]}};
+            if (WEB) mem[kb[10:2]][9 * kb[1:0] +: 9] <= dib[8:0];
+        end else
+            {{dob, doa}} <= mem[adb[13:5]];
+    end
+    assign {bus("DOA", 18)} = doa;
+    assign {bus("DOB", 18)} = dob;
+endmodule
+"""
+    return head + body
+
+
+def check_block_rams(netlist_text):
+    """Refuse a netlist whose ``DP16KD`` cells :func:`dp16kd_model` does not cover: another
+    width, an output register, a chip-select decode, a reset or chip select not tied low, or
+    initial contents. Returns the number of block RAMs."""
+    count = 0
+    for match in re.finditer(r"^\s*DP16KD\s*#\((.*?)\)\s*(\\\S+|\w+)\s*\((.*?)\n\s*\);",
+                             netlist_text, re.S | re.M):
+        params, name, ports = match.groups()
+        values = dict(re.findall(r"\.(\w+)\(([^)]*)\)", params))
+        widths = (values.get("DATA_WIDTH_A", "18"), values.get("DATA_WIDTH_B", "18"))
+        widths = tuple(w.split("'d")[-1] for w in widths)
+        problems = []
+        if widths not in (("9", "9"), ("36", "36")):
+            problems.append(f"widths {'/'.join(widths)}")
+        for key in ("REGMODE_A", "REGMODE_B"):
+            if values.get(key, '"NOREG"') != '"NOREG"':
+                problems.append(f"{key} {values[key]}")
+        if widths == ("9", "9"):
+            for key in ("WRITEMODE_A", "WRITEMODE_B"):
+                if values.get(key) != '"READBEFOREWRITE"':
+                    problems.append(f"{key} {values.get(key, 'NORMAL')}")
+        if any(k.startswith("INITVAL") and set(v.split("'h")[-1]) - {"0"}
+               for k, v in values.items()):
+            problems.append("initial contents")
+        for port in ("RSTA", "RSTB", "CSA0", "CSA1", "CSA2", "CSB0", "CSB1", "CSB2"):
+            tie = re.search(rf"\.{port}\(([^)]*)\)", ports)
+            if tie is None or tie.group(1).strip() != "1'h0":
+                problems.append(f"{port} not tied low")
+        if problems:
+            raise ValueError(f"DP16KD {name}: {', '.join(problems)}: the gate-level model "
+                             f"covers only the 9/9 read-before-write and 36/36 configurations "
+                             f"with no output register, reset or initial contents")
+        count += 1
+    if count != len(re.findall(r"^\s*DP16KD\b", netlist_text, re.M)):
+        raise ValueError("could not read every DP16KD instance of the netlist")
+    return count
+
+
 def synthesize_netlist(verilog, name, build):
     """``synth_ecp5`` of ``verilog`` (top ``name``) into ``build/<name>.netlist.v``, redone only
     when the Verilog changes; returns the netlist's path. Yosys runs in ``build`` (the
@@ -142,7 +253,9 @@ def synthesize_netlist(verilog, name, build):
                           capture_output=True, text=True)
     if proc.returncode or not netlist.exists():
         raise RuntimeError(f"synth_ecp5 of {name} failed (exit {proc.returncode}); see {log}")
-    check_multipliers(netlist.read_text())
+    text = netlist.read_text()
+    check_multipliers(text)
+    check_block_rams(text)
     stamp.write_text(digest)
     return netlist
 
@@ -153,23 +266,29 @@ def _write_if_changed(path, text):
 
 
 def netlist_sources(build, simulator="verilator"):
-    """The Verilog files a gate-level simulation needs besides the netlist (the cell models
-    and the multiplier model) and the include directory of the cell models.
+    """The Verilog files a gate-level simulation needs besides the netlist, and the include
+    directory of the cell models.
 
-    For Icarus the cell models are copied into ``build/ecp5-cells`` with their one
-    ``$error`` elaboration task (SystemVerilog in a generate block, which Icarus 11 does not
-    parse) turned into an ``initial`` that stops the simulation with the same message."""
+    The cell models are copied into ``build/ecp5-cells``: ``cells_sim.v`` with its ``DP16KD``
+    blackbox replaced by :func:`dp16kd_model`, and (for Icarus) the one ``$error``
+    elaboration task (SystemVerilog in a generate block, which Icarus 11 does not parse)
+    turned into an ``initial`` that stops the simulation with the same message. The
+    multiplier model is a file of its own."""
     build = Path(build)
     model = build / "mult18x18d_model.v"
     _write_if_changed(model, mult18x18d_model())
     cells = cell_library()
-    if simulator != "icarus":
-        return [cells, model], cells.parent
     local = build / "ecp5-cells"
     local.mkdir(exist_ok=True)
     for source in cells.parent.iterdir():
-        if source.suffix in (".v", ".vh"):
+        if source.suffix not in (".v", ".vh"):
+            continue
+        text = source.read_text()
+        if source.name == cells.name:
+            match = _cell_declaration("DP16KD")
+            text = text[:match.start()] + dp16kd_model() + text[match.end():]
+        if simulator == "icarus":
             text = re.sub(r"\$error\((.*?)\);", r"initial begin $display(\1); $finish; end",
-                          source.read_text())
-            _write_if_changed(local / source.name, text)
+                          text)
+        _write_if_changed(local / source.name, text)
     return [local / cells.name, model], local

@@ -1,0 +1,72 @@
+"""The board's gate-level netlist (Yosys' synth_ecp5 output with the ECP5 cell models and the
+MULT18X18D model) behind the same socket bridge as the RTL board, driven by the same host
+program: it evolves in lockstep with the fast engine and with the RTL board, reads its
+chromosome back and replays it. The netlist's first build takes several minutes (slow)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from evohw.host.board.link import BoardLink
+from evohw.host.board.program import run_on_board
+from evohw.host.control.program import comparable
+from evohw.params.board import BoardSpec
+from evohw.sim.engine.compiled import CompiledEvolution
+from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
+
+pytestmark = [pytest.mark.cocotb, pytest.mark.slow]
+SPEC = BoardSpec().system_spec()
+
+
+def _on_board(bridge, seed, **options):
+    process, port = start_bridge(bridge, max_seconds=1800)
+    try:
+        with BoardLink(f"socket://127.0.0.1:{port}") as link:
+            return run_on_board(link, SPEC, seed, **options)
+    finally:
+        _, log = process.communicate(timeout=60)
+        assert "the host disconnected" in log, log
+
+
+@pytest.mark.parametrize("evaluation", ["incremental", "plain"])
+def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
+    netlist = build_bridge(BoardSpec(), netlist=True)
+    rtl = build_bridge(BoardSpec())
+    entries = {}
+    summaries = {}
+    for name, bridge in (("netlist", netlist), ("rtl", rtl)):
+        entries[name] = []
+        summaries[name], _ = _on_board(bridge, 2, max_generations=300, replay=False,
+                                       evaluation=evaluation,
+                                       on_generation=entries[name].append)
+    engine = CompiledEvolution(SPEC, 2)
+    engine.run(300)
+    assert comparable(entries["netlist"]) == comparable(entries["rtl"])
+    assert [e["best"] for e in entries["netlist"]] == [e["best"] for e in engine.log[:301]]
+    for key in ("generations", "best_fitness_ms", "cycles", "steps_simulated",
+                "neutral_offspring", "resumed_offspring", "readback_ok"):
+        assert summaries["netlist"][key] == summaries["rtl"][key], key
+    assert summaries["netlist"]["readback_ok"]
+
+
+def test_evohw_board_sim_netlist_reads_back_and_replays(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--netlist",
+                           "--seed", "7", "--target-ms", "20000", "--json",
+                           "--out", str(tmp_path / "run")],
+                          capture_output=True, text=True, timeout=3600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads(proc.stdout.strip().splitlines()[-1])
+    engine = CompiledEvolution(SPEC, 7, target_ms=20000)
+    engine.run()
+    assert (summary["generations"], summary["best_fitness_ms"]) == (engine.generation,
+                                                                    engine.best)
+    assert summary["readback_ok"] and summary["replay_ok"]
+
+
+def test_netlist_needs_the_simulated_board():
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--port",
+                           "socket://127.0.0.1:9", "--netlist", "--seed", "1"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "--netlist" in proc.stderr
