@@ -45,7 +45,9 @@ def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
     engine.run(300)
     assert comparable(entries["netlist"]) == comparable(entries["rtl"])
     assert [e["best"] for e in entries["netlist"]] == [e["best"] for e in engine.log[:301]]
-    for key in ("generations", "best_fitness_ms", "cycles", "steps_simulated",
+    # (not the clocks: after 5 s without a report the host asks for the fitness, and the board
+    # answers between generations, so the clocks count the wall time of a slow simulator too)
+    for key in ("generations", "best_fitness_ms", "steps_simulated",
                 "neutral_offspring", "resumed_offspring", "readback_ok"):
         assert summaries["netlist"][key] == summaries["rtl"][key], key
     assert summaries["netlist"]["readback_ok"]
