@@ -136,3 +136,19 @@ def evolved_chromosome(arch):
     engine.run()
     assert engine.success, f"{system} seed {seed} no longer reaches the target"
     return spec, spec.vfpga_config(engine.parent)
+
+
+def on_simulated_board(bridge, spec, seed, *, max_seconds=600, **options):
+    """Run the host program (:func:`evohw.host.board.program.run_on_board`) on a simulated
+    board's bridge program; returns its ``(summary, rows)`` once the bridge has seen the host
+    disconnect."""
+    from evohw.host.board.link import BoardLink
+    from evohw.host.board.program import run_on_board
+    from evohw.sim.toolchain.uart_bridge import start_bridge
+    process, port = start_bridge(bridge, max_seconds=max_seconds)
+    try:
+        with BoardLink(f"socket://127.0.0.1:{port}") as link:
+            return run_on_board(link, spec, seed, **options)
+    finally:
+        _, log = process.communicate(timeout=60)
+        assert "the host disconnected" in log, log

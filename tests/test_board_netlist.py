@@ -9,25 +9,18 @@ import sys
 
 import pytest
 
-from evohw.host.board.link import BoardLink
-from evohw.host.board.program import run_on_board
 from evohw.host.control.program import comparable
 from evohw.params.board import BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
-from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
+from evohw.sim.toolchain.uart_bridge import build_bridge
+from tests.support import on_simulated_board
 
 pytestmark = [pytest.mark.cocotb, pytest.mark.slow]
 SPEC = BoardSpec().system_spec()
 
 
 def _on_board(bridge, seed, **options):
-    process, port = start_bridge(bridge, max_seconds=1800)
-    try:
-        with BoardLink(f"socket://127.0.0.1:{port}") as link:
-            return run_on_board(link, SPEC, seed, **options)
-    finally:
-        _, log = process.communicate(timeout=60)
-        assert "the host disconnected" in log, log
+    return on_simulated_board(bridge, SPEC, seed, max_seconds=1800, **options)
 
 
 @pytest.mark.parametrize("evaluation", ["incremental", "plain"])

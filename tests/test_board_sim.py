@@ -15,14 +15,13 @@ import numpy as np
 import pytest
 
 from evohw.host.access.model import ModelAccess
-from evohw.host.board.link import BoardLink
-from evohw.host.board.program import run_on_board
 from evohw.host.control.program import ControlProgram, comparable
 from evohw.host.engines.program_run import replay_rows
 from evohw.host.records.record import RunRecord, read_replay
 from evohw.params.board import BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
+from tests.support import on_simulated_board
 
 pytestmark = pytest.mark.cocotb
 SPEC = BoardSpec().system_spec()
@@ -34,13 +33,7 @@ def bridge():
 
 
 def _on_board(bridge, seed, **options):
-    process, port = start_bridge(bridge, max_seconds=600)
-    try:
-        with BoardLink(f"socket://127.0.0.1:{port}") as link:
-            return run_on_board(link, SPEC, seed, **options)
-    finally:
-        _, log = process.communicate(timeout=60)
-        assert "the host disconnected" in log, log
+    return on_simulated_board(bridge, SPEC, seed, **options)
 
 
 @pytest.mark.parametrize("seed,evaluation,report_every", [
