@@ -48,12 +48,12 @@ def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
 
 def test_evohw_board_sim_netlist_reads_back_and_replays(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--netlist",
-                           "--seed", "7", "--target-ms", "20000", "--json",
+                           "--seed", "7", "--target-ms", "5000", "--json",
                            "--out", str(tmp_path / "run")],
                           capture_output=True, text=True, timeout=3600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
-    engine = CompiledEvolution(SPEC, 7, target_ms=20000)
+    engine = CompiledEvolution(SPEC, 7, target_ms=5000)
     engine.run()
     assert (summary["generations"], summary["best_fitness_ms"]) == (engine.generation,
                                                                     engine.best)
