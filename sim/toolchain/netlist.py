@@ -21,6 +21,7 @@ models do not cover before anything is built.
 
 import hashlib
 import re
+import subprocess
 from pathlib import Path
 
 from evohw.sim.toolchain.synth import tool
@@ -103,7 +104,6 @@ def check_multipliers(netlist_text):
     """Refuse a netlist whose ``MULT18X18D`` cells the model does not cover: one with a
     parameter set, or one whose cascade inputs (``SOURCEA``, ``SOURCEB``) are not tied low.
     Returns the number of multipliers."""
-    instances = re.findall(r"^\s*MULT18X18D\s*(#\s*\()?.*?\);", netlist_text, re.S | re.M)
     count = 0
     for match in re.finditer(r"^\s*MULT18X18D\b(.*?)\n\s*\);", netlist_text, re.S | re.M):
         text = match.group(1)
@@ -117,7 +117,7 @@ def check_multipliers(netlist_text):
                 raise ValueError(f"MULT18X18D {head.strip()}: {port} is not tied low (a "
                                  f"cascade, which the gate-level model does not cover)")
         count += 1
-    if count != len(instances):
+    if count != len(re.findall(r"^\s*MULT18X18D\b", netlist_text, re.M)):
         raise ValueError("could not read every MULT18X18D instance of the netlist")
     return count
 
@@ -234,7 +234,6 @@ def synthesize_netlist(verilog, name, build):
     """``synth_ecp5`` of ``verilog`` (top ``name``) into ``build/<name>.netlist.v``, redone only
     when the Verilog changes; returns the netlist's path. Yosys runs in ``build`` (the
     WebAssembly Yosys sees only the directory it runs in)."""
-    import subprocess
     build = Path(build)
     verilog = Path(verilog)
     netlist = build / f"{name}.netlist.v"
