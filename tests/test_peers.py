@@ -1,5 +1,5 @@
-"""The peers on the same plant (DEAP, pycma, neat-python): each solves an easy setting in a small budget,
-counts its evaluations as random search does, is reproducible from its seed, runs as a sweep
+"""The peers on the same plant (DEAP, pycma, neat-python): each solves an easy setting in a small
+budget, counts its evaluations as random search does, is reproducible from its seed, runs as a sweep
 runner that resumes after a stop, and bad options or a missing library are named."""
 
 import sys

@@ -1,4 +1,5 @@
-"""The hardware simulation unit: maths, registered sensor word, fitness, completion and clock speed."""
+"""The hardware simulation unit: maths, registered sensor word, fitness, completion, clock
+speed."""
 
 from amaranth.hdl import Module, Mux, Signal, signed
 from amaranth.lib import wiring

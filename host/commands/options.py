@@ -15,8 +15,8 @@ from evohw.params.systems import (
     with_target,
 )
 
-__all__ = ["positive", "number_in", "seed", "MAX_SEED", "MAX_RUNS", "check_seeds", "add_run_dir", "add_json",
-           "add_system_options", "spec_from_args", "flag"]
+__all__ = ["positive", "number_in", "seed", "MAX_SEED", "MAX_RUNS", "check_seeds", "add_run_dir",
+           "add_json", "add_system_options", "spec_from_args", "flag"]
 
 #: Seeds are 0..MAX_SEED: the LFSR has PERIOD non-zero states, one per seed, so no two seeds
 #: in the range start the same run (and every command takes the same range).
