@@ -25,7 +25,8 @@ from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, TIMESCALE, write_verilog
 from evohw.params.paths import mark_build
 from evohw.sim.testbenches.config import CONFIG_ENV
-from evohw.sim.toolchain.netlist import netlist_sources, synthesize_netlist
+from evohw.sim.toolchain.netlist import (VERILATOR_NETLIST_WARNINGS, netlist_sources,
+                                         synthesize_netlist)
 from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 
 __all__ = ["BenchFailed", "run_bench", "build_dir_for", "STAMP"]
@@ -100,10 +101,8 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
             verilog = synthesize_netlist(verilog, name, build_dir)
             cells, include = netlist_sources(build_dir, simulator)
             sources = [*cells, *sources]
-            args += [f"-I{include}"] + (["-Wno-lint", "-Wno-style", "-Wno-MULTIDRIVEN",
-                                         "-Wno-TIMESCALEMOD", "-Wno-SPECIFYIGN"]
-                                        if simulator == "verilator"
-                                        else [])
+            args += [f"-I{include}",
+                     *(VERILATOR_NETLIST_WARNINGS if simulator == "verilator" else ())]
         built = simulator == "verilator" and _built(build_dir, name, verilog, sources, args,
                                                     waves)
         runner = _BuiltVerilator() if built else _runner(simulator)

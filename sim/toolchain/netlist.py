@@ -29,6 +29,11 @@ from evohw.sim.toolchain.synth import tool
 __all__ = ["cell_library", "mult18x18d_model", "dp16kd_model", "check_multipliers",
            "check_block_rams", "synthesize_netlist", "netlist_sources", "NETLIST_STAGE"]
 
+#: Verilator's warnings a flat netlist with Yosys' cell models sets off by the thousand (style,
+#: unused cell pins, timing specify blocks), none of them about the design.
+VERILATOR_NETLIST_WARNINGS = ("-Wno-lint", "-Wno-style", "-Wno-MULTIDRIVEN", "-Wno-TIMESCALEMOD",
+                              "-Wno-SPECIFYIGN")
+
 #: Where the simulated netlist comes from (for reports).
 NETLIST_STAGE = "after synthesis (Yosys synth_ecp5)"
 
@@ -57,14 +62,17 @@ def cell_library():
     return path
 
 
-def _blackbox_declaration(name):
-    text = (_yosys_share() / "ecp5" / "cells_bb.v").read_text()
-    match = re.search(rf"\(\*[^)]*\*\)\s*module {name}\(.*?endmodule|module {name}\(.*?endmodule",
-                      text, re.S)
+def _declaration(path, name):
+    """The match of module ``name``'s declaration (with its attributes, to ``endmodule``) in
+    one of Yosys' ECP5 files."""
+    match = re.search(rf"(\(\*[^)]*\*\)\s*)?module {name}\(.*?endmodule", path.read_text(), re.S)
     if match is None:
-        raise OSError(f"no {name} declaration in Yosys' cells_bb.v")
-    body = match.group(0)
-    return re.sub(r"^\(\*[^)]*\*\)\s*", "", body)
+        raise OSError(f"no {name} declaration in Yosys' {path.name}")
+    return match
+
+
+def _without_attributes(declaration):
+    return re.sub(r"^\(\*[^)]*\*\)\s*", "", declaration)
 
 
 def mult18x18d_model():
@@ -72,8 +80,8 @@ def mult18x18d_model():
     ports and parameters are its own) with a combinational 18 x 18 product, A and B signed or
     not by ``SIGNEDA``/``SIGNEDB``. Any parameter of :data:`MULT_PARAMETERS` at another value
     stops the simulation at elaboration (``$fatal``)."""
-    declaration = _blackbox_declaration("MULT18X18D")
-    head, _ = declaration.rsplit("endmodule", 1)
+    declaration = _declaration(_yosys_share() / "ecp5" / "cells_bb.v", "MULT18X18D").group(0)
+    head, _ = _without_attributes(declaration).rsplit("endmodule", 1)
 
     def bus(prefix, width):
         return "{" + ", ".join(f"{prefix}{i}" for i in reversed(range(width))) + "}"
@@ -122,16 +130,6 @@ def check_multipliers(netlist_text):
     return count
 
 
-def _cell_declaration(name):
-    """The (blackbox) declaration of ``name`` in Yosys' ECP5 cell models, without its body's
-    end."""
-    text = cell_library().read_text()
-    match = re.search(rf"(\(\*\s*blackbox\s*\*\)\s*)?module {name}\(.*?endmodule", text, re.S)
-    if match is None:
-        raise OSError(f"no {name} declaration in Yosys' ECP5 cell models")
-    return match
-
-
 def dp16kd_model():
     """A behavioural ``DP16KD`` on the declaration of the installed Yosys (its ports and
     parameters): the two configurations ``synth_ecp5`` maps evohw's memories to, with no
@@ -142,8 +140,8 @@ def dp16kd_model():
     (address ``ADB[13:5]``, data ``{DOB, DOA}``). Reads on one port see the other port's write
     of the same clock only on the next one. The contents start at zero (``synth_ecp5`` maps
     evohw's memories with no initial contents)."""
-    declaration = _cell_declaration("DP16KD").group(0)
-    head = re.sub(r"^\(\*\s*blackbox\s*\*\)\s*", "", declaration).rsplit("endmodule", 1)[0]
+    declaration = _declaration(cell_library(), "DP16KD").group(0)
+    head = _without_attributes(declaration).rsplit("endmodule", 1)[0]
 
     def bus(prefix, width, low=0):
         return "{" + ", ".join(f"{prefix}{i}" for i in reversed(range(low, width))) + "}"
@@ -284,7 +282,7 @@ def netlist_sources(build, simulator="verilator"):
             continue
         text = source.read_text()
         if source.name == cells.name:
-            match = _cell_declaration("DP16KD")
+            match = _declaration(cells, "DP16KD")
             text = text[:match.start()] + dp16kd_model() + text[match.end():]
         if simulator == "icarus":
             text = re.sub(r"\$error\((.*?)\);", r"initial begin $display(\1); $finish; end",

@@ -32,7 +32,8 @@ from evohw.hdl.designs import get_design
 from evohw.hdl.export import BUILD_DIR, write_verilog
 from evohw.params.paths import mark_build
 from evohw.sim.toolchain import verilator_runtime
-from evohw.sim.toolchain.netlist import netlist_sources, synthesize_netlist
+from evohw.sim.toolchain.netlist import (VERILATOR_NETLIST_WARNINGS, netlist_sources,
+                                         synthesize_netlist)
 from evohw.sim.toolchain.simulators import setup_verilator
 
 __all__ = ["VerilatedModel", "build_model", "verilate"]
@@ -307,8 +308,7 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
         verilog = synthesize_netlist(verilog, name, build)
         cells, include = netlist_sources(build)
         sources = [verilog, *cells]
-        flags = ["-O3", f"-I{include}", "-Wno-lint", "-Wno-style", "-Wno-MULTIDRIVEN",
-                 "-Wno-TIMESCALEMOD"]
+        flags = ["-O3", f"-I{include}", *VERILATOR_NETLIST_WARNINGS]
     if callable(source):
         source = source(component)
     harness = build / f"{kind}.cpp"
