@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test check sim bench verilog synth bitstream program calibrate clean
+.PHONY: setup test check sim bench results verilog synth bitstream program calibrate clean
 
 setup: $(STAMP)
 
@@ -46,6 +46,13 @@ sim: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/evohw bench $(BENCH_ARGS)
+
+# Every figure the docs publish, measured and written as records under docs/results/, then the
+# marked tables of README.md and docs/*.md regenerated from them (docs/results.md). The quick set
+# takes minutes; FULL=1 measures everything the docs cite (hours; resumable: a rerun at the same
+# commit keeps what is recorded). RESULTS_ARGS: e.g. NAME..., --force, --render-only, --jobs 2.
+results: $(STAMP)
+	$(VENV)/bin/evohw results $(if $(FULL),--full) $(RESULTS_ARGS)
 
 verilog: $(STAMP)
 	$(VENV)/bin/evohw verilog $(CAL_ARG) $(VERILOG_ARGS)

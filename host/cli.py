@@ -45,6 +45,9 @@ COMMANDS = {
                                    "controller chromosome, to compare with the hardware GA"),
     "clean": ("evohw.host.commands.clean", "prune the simulator builds under build/ that are no "
                                      "longer needed"),
+    "results": ("evohw.host.commands.results",
+                "measure the figures the docs publish and regenerate their tables "
+                "(docs/results.md)"),
     "view": ("evohw.host.commands.view",
              "a run directory as a local web page (live while it runs), HTML file or GIF"),
 }

@@ -1,0 +1,84 @@
+"""`evohw results` (`make results`): measure the figures the docs publish, write their records
+under docs/results/ and regenerate every marked table of README.md and docs/*.md."""
+
+import time
+
+from evohw.host.records.results import (
+    QUICK,
+    RESULTS,
+    Context,
+    is_fresh,
+    read_record,
+    render,
+    rewrite_blocks,
+    write_record,
+)
+from evohw.host.records.terminal import console as terminal_console
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser):
+    parser.add_argument("names", nargs="*", metavar="NAME",
+                        help="results to measure (default: the quick set; --full: all): "
+                             + ", ".join(RESULTS))
+    parser.add_argument("--full", action="store_true",
+                        help="every result the docs cite (hours); resumable: a result already "
+                             "recorded at this commit with the current parameters is kept")
+    parser.add_argument("--force", action="store_true",
+                        help="measure even the results whose records are fresh")
+    parser.add_argument("--render-only", action="store_true",
+                        help="measure nothing: re-render the marked tables from the records")
+    parser.add_argument("--list", action="store_true",
+                        help="list the results, their commands and whether each is quick")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="processes for the experiments and studies")
+    parser.add_argument("--backend", choices=("local", "dask"), default="local",
+                        help="the sweep backend of the experiments (docs/sweeps.md)")
+    parser.add_argument("--address", help="the dask scheduler for --backend dask")
+    parser.add_argument("--work", default="runs/results",
+                        help="where the producers keep their runs (a folder per commit)")
+
+
+def run(args):
+    from evohw.host.records.files import provenance
+
+    unknown = [n for n in args.names if n not in RESULTS]
+    if unknown:
+        raise ValueError(f"unknown result(s): {', '.join(unknown)}; known: "
+                         f"{', '.join(RESULTS)}")
+    if args.jobs < 1:
+        raise ValueError("--jobs must be at least 1")
+    console = terminal_console(soft_wrap=True)
+    if args.list:
+        for name, r in RESULTS.items():
+            console.print(f"{name:<30} {'quick' if r.quick else 'full ':<6} {r.command}",
+                          highlight=False)
+        return 0
+    names = [] if args.render_only else (args.names or (list(RESULTS) if args.full else QUICK))
+    commit = ((provenance()[1] or {}).get("commit")) or "no-commit"
+    context = Context(f"{args.work}/{commit[:12]}", jobs=args.jobs, backend=args.backend,
+                      address=args.address, console=console)
+    t_all = time.perf_counter()
+    for i, name in enumerate(names, 1):
+        result = RESULTS[name]
+        head = f"[{i}/{len(names)}] {name}: {result.command}"
+        if not args.force and is_fresh(result, read_record(name), commit):
+            console.print(f"{head}: fresh at this commit, kept", highlight=False)
+            continue
+        console.print(f"{head} ...", highlight=False)
+        t0 = time.perf_counter()
+        produced = result.produce(context)
+        seconds = time.perf_counter() - t0
+        path = write_record(result, produced, seconds)
+        # the table at once, so a long run shows its figures as they come
+        console.print(render(read_record(name)), highlight=False, markup=False)
+        console.print(f"  {seconds:.1f} s, wrote {path}", highlight=False)
+        # each result's tables are rewritten as soon as it is recorded: an interrupted
+        # --full run leaves the docs consistent with every record it made
+        rewrite_blocks(names=[name])
+    changed = rewrite_blocks()
+    console.print(f"{len(names)} result(s) in {time.perf_counter() - t_all:.0f} s; tables "
+                  f"rewritten in: {', '.join(str(p) for p in changed) or 'none changed'}",
+                  highlight=False)
+    return 0

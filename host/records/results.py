@@ -1,0 +1,519 @@
+"""Result records: every figure the docs publish, measured by one command and rendered into the
+Markdown between markers, so that no figure is typed by hand and none can go stale silently.
+
+A result (:data:`RESULTS`) names the command whose figures it records, the parameter groups of
+:mod:`evohw.params` those figures depend on, and a producer that measures them. ``evohw results``
+(``make results``) runs the producers and writes one record per result,
+``docs/results/<name>.json``: the tables, the raw figures, the command, the commit, the date, the
+machine and a hash per parameter group. Then it rewrites every block of README.md and
+``docs/*.md`` between ``<!-- results: NAME -->`` and ``<!-- /results -->`` with the record
+rendered as Markdown and a caption saying when, where and how it was made.
+
+:func:`check_blocks` is what the test suite runs (it measures nothing): a block whose record is
+missing, whose parameter hashes differ from the current code's, or whose text differs from its
+rendering is a problem, named with the command that regenerates it.
+"""
+
+import dataclasses
+import hashlib
+import importlib
+import json
+import os
+import platform
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from evohw.host.records.files import provenance, write_json_atomic
+from evohw.params.paths import SOURCE_CHECKOUT
+
+__all__ = ["GROUPS", "EVOLUTION", "Result", "RESULTS", "QUICK", "group_hash", "params_hashes",
+           "render", "read_record", "write_record", "machine", "blocks", "rewrite_blocks",
+           "check_blocks", "markdown_files", "is_fresh", "results_dir", "Problem"]
+
+#: The parameter groups a result can depend on: modules of :mod:`evohw.params`.
+GROUPS = ("beam", "sensors", "vfpga", "controllers", "ga", "systems", "board", "thesis")
+#: What every evolution depends on: the plant, its sensors, the controller, the GA, the system.
+EVOLUTION = ("beam", "sensors", "vfpga", "controllers", "ga", "systems")
+
+
+# --- the parameter hash -----------------------------------------------------------------------
+
+def _canonical(value):
+    """``value`` as JSON-able data with a fixed order, or ``_SKIP`` for what is code, not a
+    parameter (functions, classes, modules). An object of another kind is refused: its repr
+    could carry an address and change the hash from one process to the next."""
+    if isinstance(value, (bool, int, str)) or value is None:
+        return value
+    if isinstance(value, float):
+        return repr(value)              # exact: 0.1 and 0.1000000001 must differ
+    if isinstance(value, type) or callable(value) or type(value).__name__ == "module":
+        return _SKIP
+    if dataclasses.is_dataclass(value):
+        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, (set, frozenset)):
+        return sorted((_canonical(v) for v in value), key=repr)
+    if hasattr(value, "tolist"):        # numpy arrays and scalars
+        return _canonical(value.tolist())
+    raise TypeError(f"no canonical form for a {type(value).__name__} parameter: {value!r:.80}")
+
+
+_SKIP = object()
+
+
+def group_hash(group):
+    """A 16-hex-digit hash of one parameter group's values: the data names of
+    ``evohw.params.<group>.__all__`` (a calibration's constants, a system's spec, ...),
+    recomputed from the objects as they are now, so a changed constant changes it."""
+    if group not in GROUPS:
+        raise ValueError(f"unknown parameter group {group!r}; known: {', '.join(GROUPS)}")
+    module = importlib.import_module(f"evohw.params.{group}")
+    data = {}
+    for name in sorted(module.__all__):
+        value = _canonical(getattr(module, name))
+        if value is not _SKIP:
+            data[name] = value
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=_no_skip)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _no_skip(value):
+    # (a function inside a data structure, e.g. a default factory: code, not a value)
+    if value is _SKIP:
+        return None
+    raise TypeError(repr(value))
+
+
+def params_hashes(groups):
+    """``{group: hash}`` of ``groups``."""
+    return {g: group_hash(g) for g in groups}
+
+
+# --- the results ------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Result:
+    """One published set of figures: the command a reader would run to see them, the parameter
+    groups they depend on, and ``produce(context) -> {"tables": [...], "figures": [...]}``."""
+    name: str
+    command: str
+    depends: tuple
+    produce: object
+    quick: bool = True
+    about: str = ""
+
+
+class Context:
+    """What a producer gets: where it may keep its runs (a folder per commit, so a rerun of
+    the same commit resumes and a new commit starts afresh), the jobs and the sweep backend."""
+
+    def __init__(self, work, jobs=1, backend="local", address=None, console=None):
+        self.work, self.jobs, self.backend, self.address = Path(work), jobs, backend, address
+        self.console = console
+
+    def folder(self, name):
+        return self.work / name
+
+
+def _fmt(value, spec=None):
+    """A figure as a table cell: thousands separators for large values, three significant
+    digits for small ones (the benchmarks' own convention, ``figure_table``)."""
+    if value is None:
+        return "–"
+    if isinstance(value, str):
+        return value
+    if spec:
+        return format(value, spec)
+    if isinstance(value, int) or abs(value) >= 100:
+        return f"{value:,.0f}"
+    return f"{value:.3g}"
+
+
+def _bench(name, quick):
+    def produce(context):
+        from evohw.host.benchmarks.suite import run_benchmark
+        figures, _ = run_benchmark(name, quick)
+        raw = [dict(name=f.name, value=float(f.value), unit=f.unit, note=f.note)
+               for f in figures]
+        rows = [[f["name"], _fmt(f["value"]), f["unit"], f["note"]] for f in raw]
+        return dict(tables=[dict(columns=["figure", "value", "unit", "how"], rows=rows)],
+                    figures=raw)
+    return produce
+
+
+def _triple(q, spec):
+    return " / ".join(_fmt(v, spec) for v in q)
+
+
+def _experiment(name, runs):
+    def produce(context):
+        from evohw.host.studies.experiment import run_experiment
+        _, summary = run_experiment(name, runs=runs, jobs=context.jobs,
+                                    out=context.folder(f"experiment-{name}-{runs}"),
+                                    backend=context.backend, address=context.address,
+                                    console=context.console)
+        rows = []
+        for label, s in summary["variants"].items():
+            rows.append([label, f"{s['successes']}/{s['runs']}",
+                         _triple(s["generations_q1_median_q3"], ",.0f"),
+                         _triple(s["wall_s_q1_median_q3"], ".2f"),
+                         _fmt(s["lut_7_starts_s_q1_median_q3"][1], ".1f")])
+        columns = ["variant", "reach the target", "generations to it (q1 / median / q3)",
+                   "wall s per run (q1 / median / q3)", "ch. 7 task, median s of 420"]
+        figures = [dict(variant=label, **{k: v for k, v in s.items() if k != "seeds"})
+                   for label, s in summary["variants"].items()]
+        return dict(tables=[dict(columns=columns, rows=rows)], figures=figures)
+    return produce
+
+
+def _make_sim(context):
+    """`make sim`'s run (the ch.9 system on the Verilated RTL, seed 18), timed as a command."""
+    import subprocess
+    import sys
+    out = context.folder("make-sim")
+    if out.exists():                   # a run directory is never reused; a rerun starts afresh
+        import shutil
+        shutil.rmtree(out)
+    command = [sys.executable, "-m", "evohw", "evolve", "--system", "ch9", "--engine",
+               "verilator", "--seed", "18", "--vfpga", "combinational", "--json",
+               "--out", str(out)]
+    t0 = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, check=True)
+    whole = time.perf_counter() - t0
+    summary = json.loads(done.stdout.strip().splitlines()[-1])
+    clocks = summary.get("cycles")
+    rows = [["generations to 300 s (Verilated RTL)", _fmt(summary["generations"])],
+            ["wall time of the evolution", f"{summary['wall_s']:.1f} s"],
+            ["the whole command (read-back, 300 s replay, plots)", f"{whole:.1f} s"]]
+    if clocks:
+        rows += [["clocks simulated", _fmt(clocks)],
+                 ["clock rate", f"{clocks / summary['wall_s'] / 1e6:.2f} M clocks/s"]]
+    if "readback_ok" in summary:
+        rows.append(["serial read-back", "matched the model's parent"
+                     if summary["readback_ok"] else "DIFFERED from the model's parent"])
+    return dict(tables=[dict(columns=["figure", "value"], rows=rows)],
+                figures=dict(summary, command_wall_s=round(whole, 2)))
+
+
+def _freeroll(context):
+    """Thesis Table 9-3 beside the model's free roll under each calibration."""
+    from evohw.params.beam import CALIBRATIONS, BeamParams
+    from evohw.params.thesis import TABLE_9_3
+    from evohw.sim.beam.model import freeroll_rows
+    evohw = {}
+    for cal in CALIBRATIONS:
+        evohw[cal] = {(r["ball"], r["speed"], r["beam"]): r["ms"]
+                      for r in freeroll_rows(BeamParams().calibrated(cal))}
+    rows, worst = [], {cal: 0 for cal in CALIBRATIONS}
+    for ball, speed, beam, ms in TABLE_9_3:
+        row = [str(ball), str(speed), str(beam), _fmt(ms, ",")]
+        for cal in CALIBRATIONS:
+            got = evohw[cal].get((ball, speed, beam))
+            if got is None:
+                row.append("not reached")
+                continue
+            worst[cal] = max(worst[cal], abs(got - ms))
+            row.append(_fmt(got, ",") + ("" if got == ms else f" ({got - ms:+d})"))
+        rows.append(row)
+    columns = ["ball", "speed", "beam", "thesis ms",
+               *(f"evohw ms, `{cal}`" for cal in CALIBRATIONS)]
+    return dict(tables=[dict(columns=columns, rows=rows)],
+                figures=dict(worst_difference_ms=worst))
+
+
+def _synth(context):
+    """`make synth`: Yosys synth_ecp5 of the designs, nextpnr-ecp5 of the systems."""
+    from evohw.sim.toolchain.synth import CELL_GROUPS, place_and_route, synthesize
+    rows, raw = [], []
+    for names, pnr in ((("vfpga_fixed", "vfpga_reducing", "vfpga_reducing_pipelined"), False),
+                       (("beam_simulator", "system_ch9", "system_ch9_comb", "system_ch8"), True)):
+        for name in names:
+            _say(context, f"synth_ecp5 {name}" + (", nextpnr-ecp5 3 seeds" if pnr else ""))
+            r = synthesize(name)
+            if pnr:
+                place_and_route(r, seeds=range(1, 4))
+            raw.append(r.to_dict())
+            rows.append([name, _fmt(r.total), *(_fmt(r.group(t)) for _, t in CELL_GROUPS),
+                         _fmt(r.comb) if pnr else "", f"{r.fmax_median:.1f}" if pnr else ""])
+    columns = ["design", "cells", *(h for h, _ in CELL_GROUPS), "packed logic cells",
+               "Fmax (MHz, median of 3 seeds)"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
+def _study(faults_per_evaluation):
+    def produce(context):
+        from evohw.host.studies.robustness import run_study
+        from evohw.host.studies.stats import quartiles
+        out = context.folder(f"vfpga-study-k{faults_per_evaluation}")
+        if (out / "summary.json").exists():
+            summary = json.loads((out / "summary.json").read_text())
+        else:
+            _, summary = run_study(out, runs=10, jobs=context.jobs,
+                                   faults_per_evaluation=faults_per_evaluation)
+        rows = []
+        for name, s in summary["variants"].items():
+            c = s["controllers"]
+            rows.append([name, f"{s['tried']} ({len(s['failed_seeds'])})",
+                         " / ".join(_fmt(v, ".3f") for v in
+                                    quartiles([r["keep_target"] for r in c])),
+                         " / ".join(_fmt(v, ".3f") for v in
+                                    quartiles([r["retained_mean"] for r in c]))])
+        tables = [dict(columns=["variant", "runs tried (failed)",
+                                "keep 300 s (q1 / median / q3)",
+                                "mean fitness retained (q1 / median / q3)"], rows=rows)]
+        tables.append(dict(columns=["comparison", "measure", "median a", "median b", "p"],
+                           rows=[[c["question"], c["measure"], _fmt(c["median_a"], ".3f"),
+                                  _fmt(c["median_b"], ".3f"), _fmt(c["p"], ".2g")]
+                                 for c in summary["comparisons"]]))
+        if summary.get("sizes"):
+            size_rows = []
+            for arch, g in summary["sizes"].items():
+                c = summary["variants"][arch]["controllers"]
+                cells = []
+                for key in ("ecp5_cells", "lut4", "gates"):
+                    q1, m, q3 = quartiles([r[key] for r in c])
+                    cells.append(f"{m:g} ({q1:g}–{q3:g})")
+                size_rows.append([arch, f"{g['ecp5_cells']:,} / {g['lut4']:,} / {g['gates']:,}",
+                                  *cells])
+            tables.append(dict(columns=["architecture",
+                                        "generic vFPGA: ECP5 cells / LUT4 / gates",
+                                        "evolved: ECP5 cells", "LUT4", "gates"],
+                               rows=size_rows))
+        return dict(tables=tables, figures={k: v for k, v in summary.items()})
+    return produce
+
+
+def _say(context, text):
+    if context.console is not None:
+        context.console.print(f"  {text}")
+
+
+_RESULTS = (
+    Result("freeroll", "evohw freeroll; evohw freeroll --calibration trace",
+           ("beam", "sensors", "thesis"), _freeroll,
+           about="thesis Table 9-3 beside the model's free roll"),
+    Result("experiment-ch9", "evohw experiment ch9 --runs 10", EVOLUTION,
+           _experiment("ch9", 10), about="the ch.9 evolution over 10 seeds, fast engine"),
+    Result("experiment-fixed-vs-reducing", "evohw experiment fixed-vs-reducing --runs 5",
+           EVOLUTION, _experiment("fixed-vs-reducing", 5), about="fixed vs reducing layer"),
+    Result("experiment-ch8-1ms", "evohw experiment ch8-1ms --runs 10", EVOLUTION,
+           _experiment("ch8-1ms", 10), about="the ch.8 system, a pulse every 1 ms"),
+    Result("experiment-ch8-2ms", "evohw experiment ch8-2ms --runs 10", EVOLUTION,
+           _experiment("ch8-2ms", 10), about="the ch.8 system, a pulse every 2 ms"),
+    Result("make-sim", "make sim", EVOLUTION, _make_sim,
+           about="the ch.9 system's Verilog, Verilated, seed 18"),
+    Result("bench-engine-quick", "evohw bench --quick engine", EVOLUTION,
+           _bench("engine", True), about="fast engine, seeds 1-5"),
+    Result("bench-vfpga", "evohw bench vfpga", ("vfpga", "sensors"), _bench("vfpga", False),
+           about="vFPGA model speeds"),
+    Result("bench-task", "evohw bench --quick task", EVOLUTION, _bench("task", True)),
+    Result("bench-systems-quick", "evohw bench --quick systems", EVOLUTION,
+           _bench("systems", True), about="hardware vs software simulation"),
+    Result("bench-lut-quick", "evohw bench --quick lut", ("beam", "sensors"),
+           _bench("lut", True)),
+    Result("bench-faults", "evohw bench --quick faults", EVOLUTION, _bench("faults", True)),
+    Result("bench-board-quick", "evohw bench --quick board", (*EVOLUTION, "board"),
+           _bench("board", True), about="the simulated board, seed 1"),
+    # The full set: minutes to hours each.
+    Result("bench-engine", "evohw bench engine", EVOLUTION, _bench("engine", False),
+           quick=False, about="fast engine, seeds 1-10"),
+    Result("bench-systems", "evohw bench systems", EVOLUTION, _bench("systems", False),
+           quick=False),
+    Result("bench-beam", "evohw bench beam", ("beam", "sensors"), _bench("beam", False),
+           quick=False),
+    Result("bench-lut", "evohw bench lut", ("beam", "sensors"), _bench("lut", False),
+           quick=False),
+    Result("bench-board", "evohw bench board", (*EVOLUTION, "board"), _bench("board", False),
+           quick=False, about="the simulated board, seeds 1-10, both calibrations"),
+    Result("synth", "make synth", EVOLUTION, _synth, quick=False),
+    Result("vfpga-study", "evohw vfpga study --runs 10", EVOLUTION, _study(1), quick=False),
+    Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
+           EVOLUTION, _study(4), quick=False),
+)
+
+#: name -> Result, in the order ``evohw results`` runs them.
+RESULTS = {r.name: r for r in _RESULTS}
+#: The quick set (``make results``): minutes in all on one core.
+QUICK = tuple(r.name for r in _RESULTS if r.quick)
+
+
+# --- records ----------------------------------------------------------------------------------
+
+def results_dir(root=None):
+    """``docs/results/`` of the checkout (``root``: another tree, for tests)."""
+    root = Path(root) if root is not None else SOURCE_CHECKOUT
+    if root is None:
+        raise OSError("evohw results needs a source checkout (its docs/ are what it writes)")
+    return Path(root) / "docs" / "results"
+
+
+def machine():
+    """The machine a record was made on: its cores and CPU."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return dict(cores=os.cpu_count(), cpu=cpu, system=platform.system())
+
+
+def write_record(result, produced, wall_s, root=None):
+    """Write ``docs/results/<name>.json`` for one measured result; returns its path."""
+    versions, git = provenance()
+    record = dict(name=result.name, command=result.command, about=result.about,
+                  date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                  commit=(git or {}).get("commit"), dirty=(git or {}).get("dirty"),
+                  machine=machine(), wall_s=round(wall_s, 1),
+                  calibration=_default_calibration() if "beam" in result.depends else None,
+                  params=params_hashes(result.depends), versions=versions,
+                  tables=produced["tables"], figures=produced.get("figures"))
+    return write_json_atomic(results_dir(root) / f"{result.name}.json", record)
+
+
+def _default_calibration():
+    from evohw.params.beam import DEFAULT_CALIBRATION
+    return DEFAULT_CALIBRATION
+
+
+def read_record(name, root=None):
+    """The record of result ``name``, or None when it has none."""
+    path = results_dir(root) / f"{name}.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _stale_groups(result, record):
+    """The parameter groups whose hash differs from the record's (all of them when the result
+    now declares other groups)."""
+    now = params_hashes(result.depends)
+    recorded = record.get("params", {})
+    if set(recorded) != set(now):
+        return sorted(set(recorded) ^ set(now) | {g for g in now if recorded.get(g) != now[g]})
+    return [g for g in result.depends if recorded[g] != now[g]]
+
+
+def is_fresh(result, record, commit):
+    """Whether ``record`` still stands for this checkout: made at ``commit`` with the current
+    parameters (so a rerun of an interrupted ``--full`` skips it)."""
+    return (record is not None and record.get("commit") == commit
+            and not _stale_groups(result, record))
+
+
+# --- Markdown ---------------------------------------------------------------------------------
+
+def _cell(text):
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def render(record):
+    """The Markdown a block holds: the record's tables and a caption of its provenance."""
+    parts = []
+    for table in record["tables"]:
+        lines = ["| " + " | ".join(_cell(c) for c in table["columns"]) + " |",
+                 "|" + "---|" * len(table["columns"])]
+        lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in table["rows"]]
+        parts.append("\n".join(lines))
+    m = record["machine"]
+    commit = (record["commit"] or "no commit")[:7] + (" + uncommitted changes"
+                                                      if record.get("dirty") else "")
+    params = ", ".join(f"{g} {h[:8]}" for g, h in record["params"].items())
+    caption = (f"<sub>Made by `{record['command']}` (`evohw results {record['name']}`) on "
+               f"{record['date']} at {commit}, {m['cores']} cores, {m['cpu']}; took "
+               f"{_duration(record['wall_s'])}."
+               + (f" Beam calibration `{record['calibration']}`." if record.get("calibration")
+                  else "")
+               + f" Parameter hashes: {params}.</sub>")
+    return "\n\n".join(parts + [caption])
+
+
+def _duration(seconds):
+    if seconds < 90:
+        return f"{seconds:.1f} s"
+    minutes, s = divmod(round(seconds), 60)
+    return f"{minutes} min {s} s" if minutes < 60 else f"{minutes // 60} h {minutes % 60} min"
+
+
+_BLOCK = re.compile(r"(<!-- results: (?P<name>[\w.-]+) -->\n)(?P<body>.*?)(<!-- /results -->)",
+                    re.S)
+
+
+def markdown_files(root=None):
+    """README.md and every page of docs/ (where blocks may live)."""
+    root = Path(root) if root is not None else SOURCE_CHECKOUT
+    return [root / "README.md", *sorted((root / "docs").rglob("*.md"))]
+
+
+def blocks(text):
+    """``[(name, body)]`` of the marked blocks of a Markdown text."""
+    return [(m["name"], m["body"]) for m in _BLOCK.finditer(text)]
+
+
+def rewrite_blocks(root=None, names=None):
+    """Re-render every marked block (of ``names``, default all) from its record; returns the
+    files changed. A block whose record is missing is left as it is."""
+    changed = []
+    for path in markdown_files(root):
+        text = path.read_text()
+
+        def sub(m):
+            record = read_record(m["name"], root) if m["name"] in RESULTS else None
+            if record is None or (names is not None and m["name"] not in names):
+                return m[0]
+            return m[1] + render(record) + "\n" + m[4]
+
+        new = _BLOCK.sub(sub, text)
+        if new != text:
+            path.write_text(new)
+            changed.append(path)
+    return changed
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A block that does not stand: where it is, which result, and why."""
+    path: str
+    name: str
+    why: str
+
+    def __str__(self):
+        return f"{self.path}: {self.name}: {self.why}"
+
+
+def check_blocks(root=None):
+    """Every problem of every marked block: an unknown result, a missing record, parameters
+    changed since it was measured, or text that is not its record's rendering."""
+    root = Path(root) if root is not None else SOURCE_CHECKOUT
+    problems = []
+    for path in markdown_files(root):
+        where = str(path.relative_to(root))
+        for name, body in blocks(path.read_text()):
+            result = RESULTS.get(name)
+            if result is None:
+                problems.append(Problem(where, name, f"no result of that name (known: "
+                                                     f"{', '.join(RESULTS)})"))
+                continue
+            record = read_record(name, root)
+            if record is None:
+                problems.append(Problem(where, name, f"no record docs/results/{name}.json; "
+                                                     f"make it with `evohw results {name}`"))
+                continue
+            stale = _stale_groups(result, record)
+            if stale:
+                problems.append(Problem(
+                    where, name, f"parameters changed since it was measured "
+                                 f"({', '.join(stale)}); re-measure with `evohw results "
+                                 f"{name}`" + ("" if result.quick else " (part of "
+                                                                       "`make results FULL=1`)")))
+            if body != render(record) + "\n":
+                problems.append(Problem(where, name, "the text between the markers is not its "
+                                                     "record's rendering (edited by hand?); "
+                                                     "`evohw results --render-only` restores "
+                                                     "it"))
+    return problems
