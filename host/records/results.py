@@ -18,9 +18,11 @@ import dataclasses
 import hashlib
 import importlib
 import json
+import math
 import os
 import platform
 import re
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -127,6 +129,8 @@ def _fmt(value, spec=None):
         return "–"
     if isinstance(value, str):
         return value
+    if value != value or value in (float("inf"), float("-inf")):
+        return "not reached"           # a benchmark's median over unsolved runs
     if spec:
         return format(value, spec)
     if isinstance(value, int) or abs(value) >= 100:
@@ -138,9 +142,10 @@ def _bench(name, quick):
     def produce(context):
         from evohw.host.benchmarks.suite import run_benchmark
         figures, _ = run_benchmark(name, quick)
-        raw = [dict(name=f.name, value=float(f.value), unit=f.unit, note=f.note)
-               for f in figures]
-        rows = [[f["name"], _fmt(f["value"]), f["unit"], f["note"]] for f in raw]
+        rows = [[f.name, _fmt(float(f.value)), f.unit, f.note] for f in figures]
+        # (JSON has no infinity: an unsolved median is recorded as null)
+        raw = [dict(name=f.name, value=float(f.value) if math.isfinite(f.value) else None,
+                    unit=f.unit, note=f.note) for f in figures]
         return dict(tables=[dict(columns=["figure", "value", "unit", "how"], rows=rows)],
                     figures=raw)
     return produce
@@ -150,13 +155,17 @@ def _triple(q, spec):
     return " / ".join(_fmt(v, spec) for v in q)
 
 
-def _experiment(name, runs):
+def _experiment(name, runs, plots=None):
+    """An experiment's summary as a table; ``plots`` ({the experiment's plot: the docs'
+    file}) are copied into docs/, so the published plots are of the same runs."""
     def produce(context):
         from evohw.host.studies.experiment import run_experiment
-        _, summary = run_experiment(name, runs=runs, jobs=context.jobs,
-                                    out=context.folder(f"experiment-{name}-{runs}"),
-                                    backend=context.backend, address=context.address,
-                                    console=context.console)
+        out, summary = run_experiment(name, runs=runs, jobs=context.jobs,
+                                      out=context.folder(f"experiment-{name}-{runs}"),
+                                      backend=context.backend, address=context.address,
+                                      console=context.console)
+        for source, target in (plots or {}).items():
+            shutil.copyfile(out / source, results_dir().parent / target)
         rows = []
         for label, s in summary["variants"].items():
             rows.append([label, f"{s['successes']}/{s['runs']}",
@@ -177,7 +186,6 @@ def _make_sim(context):
     import sys
     out = context.folder("make-sim")
     if out.exists():                   # a run directory is never reused; a rerun starts afresh
-        import shutil
         shutil.rmtree(out)
     command = [sys.executable, "-m", "evohw", "evolve", "--system", "ch9", "--engine",
                "verilator", "--seed", "18", "--vfpga", "combinational", "--json",
@@ -298,7 +306,10 @@ _RESULTS = (
            ("beam", "sensors", "thesis"), _freeroll,
            about="thesis Table 9-3 beside the model's free roll"),
     Result("experiment-ch9", "evohw experiment ch9 --runs 10", EVOLUTION,
-           _experiment("ch9", 10), about="the ch.9 evolution over 10 seeds, fast engine"),
+           _experiment("ch9", 10, plots={"fitness_vs_generation.png":
+                                         "experiment_ch9_generations.png",
+                                         "fitness_vs_time.png": "experiment_ch9_time.png"}),
+           about="the ch.9 evolution over 10 seeds, fast engine"),
     Result("experiment-fixed-vs-reducing", "evohw experiment fixed-vs-reducing --runs 5",
            EVOLUTION, _experiment("fixed-vs-reducing", 5), about="fixed vs reducing layer"),
     Result("experiment-ch8-1ms", "evohw experiment ch8-1ms --runs 10", EVOLUTION,
