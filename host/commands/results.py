@@ -8,6 +8,7 @@ from evohw.host.records.results import (
     RESULTS,
     Context,
     is_fresh,
+    machine,
     read_record,
     render,
     rewrite_blocks,
@@ -58,7 +59,7 @@ def run(args):
     names = [] if args.render_only else (args.names or (list(RESULTS) if args.full else QUICK))
     commit = ((provenance()[1] or {}).get("commit")) or "no-commit"
     context = Context(f"{args.work}/{commit[:12]}", jobs=args.jobs, backend=args.backend,
-                      address=args.address, console=console)
+                      address=args.address, console=console, force=args.force)
     t_all = time.perf_counter()
     for i, name in enumerate(names, 1):
         result = RESULTS[name]
@@ -67,10 +68,10 @@ def run(args):
             console.print(f"{head}: fresh at this commit, kept", highlight=False)
             continue
         console.print(f"{head} ...", highlight=False)
-        t0 = time.perf_counter()
+        started_on, t0 = machine(), time.perf_counter()
         produced = result.produce(context)
         seconds = time.perf_counter() - t0
-        path = write_record(result, produced, seconds)
+        path = write_record(result, produced, seconds, started_on=started_on)
         # the table at once, so a long run shows its figures as they come
         console.print(render(read_record(name)), highlight=False, markup=False)
         console.print(f"  {seconds:.1f} s, wrote {path}", highlight=False)

@@ -114,12 +114,18 @@ class Context:
     """What a producer gets: where it may keep its runs (a folder per commit, so a rerun of
     the same commit resumes and a new commit starts afresh), the jobs and the sweep backend."""
 
-    def __init__(self, work, jobs=1, backend="local", address=None, console=None):
+    def __init__(self, work, jobs=1, backend="local", address=None, console=None,
+                 force=False):
         self.work, self.jobs, self.backend, self.address = Path(work), jobs, backend, address
-        self.console = console
+        self.console, self.force = console, force
 
     def folder(self, name):
-        return self.work / name
+        """A producer's own folder; emptied under ``--force``, so that a forced result is
+        measured again rather than resumed from the runs it kept."""
+        path = self.work / name
+        if self.force and path.exists():
+            shutil.rmtree(path)
+        return path
 
 
 def _fmt(value, spec=None):
@@ -373,16 +379,21 @@ def machine():
                 break
     except OSError:
         pass
-    return dict(cores=os.cpu_count(), cpu=cpu, system=platform.system())
+    try:                                # how busy it was: timings shift with the load
+        load = round(os.getloadavg()[0], 1)
+    except OSError:
+        load = None
+    return dict(cores=os.cpu_count(), cpu=cpu, system=platform.system(), load=load)
 
 
-def write_record(result, produced, wall_s, root=None):
-    """Write ``docs/results/<name>.json`` for one measured result; returns its path."""
+def write_record(result, produced, wall_s, root=None, started_on=None):
+    """Write ``docs/results/<name>.json`` for one measured result; returns its path.
+    ``started_on``: :func:`machine` as the measurement began (its load then)."""
     versions, git = provenance()
     record = dict(name=result.name, command=result.command, about=result.about,
                   date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                   commit=(git or {}).get("commit"), dirty=(git or {}).get("dirty"),
-                  machine=machine(), wall_s=round(wall_s, 1),
+                  machine=started_on or machine(), wall_s=round(wall_s, 1),
                   calibration=_default_calibration() if "beam" in result.depends else None,
                   params=params_hashes(result.depends), versions=versions,
                   tables=produced["tables"], figures=produced.get("figures"))
@@ -436,8 +447,9 @@ def render(record):
                                                       if record.get("dirty") else "")
     params = ", ".join(f"{g} {h[:8]}" for g, h in record["params"].items())
     caption = (f"<sub>Made by `{record['command']}` (`evohw results {record['name']}`) on "
-               f"{record['date']} at {commit}, {m['cores']} cores, {m['cpu']}; took "
-               f"{_duration(record['wall_s'])}."
+               f"{record['date']} at {commit}, {m['cores']} cores, {m['cpu']}"
+               + (f", load {m['load']} at the start" if m.get("load") is not None else "")
+               + f"; took {_duration(record['wall_s'])}."
                + (f" Beam calibration `{record['calibration']}`." if record.get("calibration")
                   else "")
                + f" Parameter hashes: {params}.</sub>")
