@@ -302,6 +302,104 @@ def _study(faults_per_evaluation):
     return produce
 
 
+#: The lookup-table GA runs of thesis ch. 7 on the beam: (speeds, pulse ms, start set).
+_LUT_CASES = ((2, 4, "12"), (3, 4, "12"), (5, 4, "12"), (11, 4, "12"), (2, 4, "6"),
+              (3, 4, "6"), (5, 4, "6"), (11, 4, "6"), (2, 8, "12"), (11, 8, "12"),
+              (2, 8, "hardware"))
+
+
+def _lut_runs(context):
+    """`evohw lut` on the beam, seeds 1-5 a case: solved, median generations and wall time
+    (a median over unsolved runs is none)."""
+    import statistics
+    import subprocess
+    import sys
+    rows, raw = [], []
+    for speeds, pulse_ms, start in _LUT_CASES:
+        out = context.folder(f"lut-{speeds}-{pulse_ms}-{start}")
+        if out.exists():                # `evohw lut` refuses a finished set's folder
+            shutil.rmtree(out)
+        where = ["--start", "hardware"] if start == "hardware" else (
+            ["--spread", "6"] if start == "6" else [])
+        command = [sys.executable, "-m", "evohw", "lut", "--plant", "beam", "--speeds",
+                   str(speeds), "--pulse-ms", str(pulse_ms), "--seed", "1", "--runs", "5",
+                   *where, "--no-plots", "--json", "--out", str(out)]
+        _say(context, " ".join(command[3:-2]))
+        done = subprocess.run(command, capture_output=True, text=True, check=True)
+        summary = json.loads(done.stdout.strip().splitlines()[-1])
+        runs = sorted(summary["runs"], key=lambda r: (not r["success"], r["generations"]))
+        solved = sum(r["success"] for r in runs)
+        middle = runs[len(runs) // 2]        # the median run, unsolved ones last
+        task = {"12": "±12°", "6": "±6° (420 s)", "hardware": "ch. 9 task (300 s)"}[start]
+        rows.append([str(speeds), f"{pulse_ms} ms", task, f"{solved}/{len(runs)}",
+                     f"{middle['generations']:,} / {middle['wall_s']:.1f} s"
+                     if middle["success"] else "–"])
+        raw.append(dict(speeds=speeds, pulse_ms=pulse_ms, start=start, solved=solved,
+                        runs=[{k: r[k] for k in ("seed", "success", "generations", "wall_s",
+                                                 "best_fitness_s") if k in r} for r in runs],
+                        median_generations=statistics.median_low(r["generations"]
+                                                                 for r in runs)))
+    columns = ["speeds", "pulse", "task", "solved", "median generations / wall (per run)"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
+def _tables_vs_vfpgas(context):
+    """Every kind of controller on the same plant, on both tasks: lookup tables evolved on the
+    ch. 7 and the ch. 9 task (seed 1 each), the vFPGAs of the experiments, a hand-made linear
+    table (``compare_tables`` and ``evaluate_bit_tables`` of :mod:`evohw.sim.lut.beam`)."""
+    import statistics
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from evohw.params.beam import DEFAULT_CALIBRATION, BeamParams, step_for_pulse
+    from evohw.sim.beam.reference import linear_table
+    from evohw.sim.lut.beam import compare_tables, evaluate_bit_tables
+    from evohw.sim.lut.tables import level_moves
+    params = BeamParams().calibrated(DEFAULT_CALIBRATION)
+    rows = []
+    for speeds, pulse_ms, start in ((2, 8, "lut"), (11, 8, "lut"), (2, 4, "lut"),
+                                    (2, 8, "hardware")):
+        out = context.folder(f"tables-lut-{speeds}-{pulse_ms}-{start}")
+        if out.exists():
+            shutil.rmtree(out)
+        _say(context, f"evohw lut --speeds {speeds} --pulse-ms {pulse_ms} --start {start}")
+        subprocess.run([sys.executable, "-m", "evohw", "lut", "--plant", "beam", "--speeds",
+                        str(speeds), "--pulse-ms", str(pulse_ms), "--start", start, "--seed",
+                        "1", "--runs", "1", "--no-plots", "--json", "--out", str(out)],
+                       capture_output=True, text=True, check=True)
+        levels = np.load(out / "s1" / "best_table.npy")
+        moves = level_moves(speeds, step_for_pulse(pulse_ms))[levels]
+        [row] = compare_tables({"": moves}, params)
+        task = "ch. 7" if start == "lut" else "ch. 9"
+        rows.append([f"LUT evolved on {task}, {speeds} speeds, {pulse_ms} ms (seed 1)",
+                     f"{row['lut_s']:.1f}", f"{row['hardware_s']:.1f}"])
+    for name, runs, label in (("ch9", 10, "reducing"), ("fixed-vs-reducing", 5, "fixed")):
+        summary = _experiment(name, runs)(context)["figures"]
+        [v] = [f for f in summary if f["variant"] == label]
+        quality = statistics.median(
+            r["lut_7_starts_s"] for r in _experiment_runs(context, name, runs, label)
+            if r["success"])
+        rows.append([f"{label}-layer vFPGA evolved on ch. 9 (median of {v['successes']})",
+                     f"{quality:.1f}", f"300.0 ({v['successes']} of {v['runs']} reached it)"])
+    bits = linear_table(params)
+    lin = [evaluate_bit_tables(bits, params, step=step_for_pulse(ms)) for ms in (8, 4)]
+    rows.append(["hand-made linear table, 8 ms / 4 ms",
+                 " / ".join(f"{float(e['lut_ms']) / 1000:.1f}" for e in lin),
+                 " / ".join(f"{float(e['hardware_ms']) / 1000:.1f}" for e in lin)])
+    columns = ["controller", "ch. 7 task, 7 starts (s, max 420)",
+               "ch. 9 task from reset (s, max 300)"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=rows)
+
+
+def _experiment_runs(context, name, runs, label):
+    """The per-run results of an experiment the producers ran (its summary.json)."""
+    summary = json.loads((context.work / f"experiment-{name}-{runs}" / "summary.json")
+                         .read_text())
+    return summary["runs"][label]
+
+
 def _say(context, text):
     if context.console is not None:
         context.console.print(f"  {text}")
@@ -347,6 +445,12 @@ _RESULTS = (
            quick=False),
     Result("bench-board", "evohw bench board", (*EVOLUTION, "board"), _bench("board", False),
            quick=False, about="the simulated board, seeds 1-10, both calibrations"),
+    Result("lut-runs", "evohw lut --plant beam --speeds S --pulse-ms P --seed 1 --runs 5 "
+           "[--spread 6 | --start hardware]", ("beam", "sensors"), _lut_runs, quick=False,
+           about="the ch. 7 lookup-table GA on the beam, 11 cases"),
+    Result("tables-vs-vfpgas", "evohw lut ... --seed 1; evohw experiment ch9 / "
+           "fixed-vs-reducing; compare_tables", EVOLUTION, _tables_vs_vfpgas, quick=False,
+           about="lookup tables and vFPGAs on both tasks"),
     Result("synth", "make synth", EVOLUTION, _synth, quick=False),
     Result("vfpga-study", "evohw vfpga study --runs 10", EVOLUTION, _study(1), quick=False),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
