@@ -19,11 +19,11 @@ def _run(simulator, params, seeds, cycles, testcase=None):
               config=dict(params=params.to_dict(), seeds=seeds, cycles=cycles))
 
 
-#: Every STEP is a build of its own. The slowest and the fastest run in the default suite; the
-#: two between are slow-marked: amaranth.sim checks every STEP against the model there
-#: (tests/test_beam_amaranth.py), and they differ from these only in the constant.
-STEP_PARAMS = [step if step in (min(STEPS), max(STEPS)) else
-               pytest.param(step, marks=pytest.mark.slow) for step in STEPS]
+#: Every STEP is a build of its own. The ch.9 STEP (the slowest) runs in the default suite; the
+#: others are slow-marked: amaranth.sim checks every STEP against the model there
+#: (tests/test_beam_amaranth.py), and they differ from this one only in the constant.
+STEP_PARAMS = [step if step == min(STEPS) else pytest.param(step, marks=pytest.mark.slow)
+               for step in STEPS]
 
 
 @pytest.mark.parametrize("simulator", simulator_params())
@@ -32,6 +32,9 @@ def test_beam_simulator_matches_model(simulator, step):
     _run(simulator, BeamParams(step=step), SEEDS, CYCLES)
 
 
+# Slow-marked: the default suite runs the other calibration's gateware in lockstep with its model
+# in a whole ch.9 system on Verilator (tests/test_calibrations.py).
+@pytest.mark.slow
 @pytest.mark.parametrize("simulator", simulator_params())
 @pytest.mark.parametrize("calibration", [c for c in CALIBRATIONS if c != DEFAULT_CALIBRATION])
 def test_the_other_calibrations_gateware_matches_its_model(simulator, calibration):
@@ -40,6 +43,9 @@ def test_the_other_calibrations_gateware_matches_its_model(simulator, calibratio
     _run(simulator, BeamParams().calibrated(calibration), SEEDS[:10], CYCLES)
 
 
+# Slow-marked: amaranth.sim checks the completion unit's cap in the default suite
+# (tests/test_beam_amaranth.py), and the whole systems stop at their targets under cocotb.
+@pytest.mark.slow
 @pytest.mark.parametrize("simulator", simulator_params())
 def test_beam_simulator_fitness_cap(simulator):
     # A cap below the free-roll time: done must come from the cap, not an end-stop.

@@ -117,6 +117,10 @@ def test_malformed_input_is_discarded_and_counted_while_the_evolution_runs(tmp_p
     assert [name for name, _ in result["reports"]].count("io") == 1
 
 
+# Slow-marked: each divisor is a board build of its own, and amaranth.sim runs the UART at
+# divisors 4, 5, 8 and 17 and its framing errors in the default suite
+# (tests/test_board_amaranth.py); the default board's UART is driven by every test above.
+@pytest.mark.slow
 @pytest.mark.parametrize("divisor", [7])
 def test_the_uart_at_other_divisors(tmp_path, divisor):
     spec = BoardSpec(divisor=divisor, timeout=64 * divisor)

@@ -116,10 +116,15 @@ def _children(pid):
     return found
 
 
-def _board_until_the_replay(out, seed=1, target_ms=20_000):
+#: A run that reaches its target early with a long replay: seed 41 passes 20,000 ms at
+#: generation 840 with a controller that balances the whole 300,000 ms (a second of evolution,
+#: then seconds of replay to stop or break).
+REPLAY_SEED, REPLAY_TARGET_MS = 41, 20_000
+
+
+def _board_until_the_replay(out, seed=REPLAY_SEED, target_ms=REPLAY_TARGET_MS):
     """`evohw board --sim` started, returned once its replay has begun (the summary written
-    before the replay appears). Seed 1 reaches 300,000 ms (the whole replay) at generation
-    20,370: seconds of evolution, then about ten seconds of replay."""
+    before the replay appears)."""
     process = subprocess.Popen([sys.executable, "-m", "evohw.host.cli", "board", "--sim",
                                 "--seed", str(seed), "--target-ms", str(target_ms),
                                 "--out", str(out)],
@@ -131,7 +136,7 @@ def _board_until_the_replay(out, seed=1, target_ms=20_000):
     return process
 
 
-def _evolution_kept(out, seed=1, target_ms=20_000):
+def _evolution_kept(out, seed=REPLAY_SEED, target_ms=REPLAY_TARGET_MS):
     """The finished evolution's records are whole: the log to its last generation, the
     read-back chromosome and a summary; returns the summary."""
     record = RunRecord.open(out)

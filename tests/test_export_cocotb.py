@@ -46,7 +46,7 @@ def _run(simulator, arch, bits, path, name, tmp_path):
     assert json.loads(out.read_text()) == {"vectors": 570 + N_RANDOM, "reachable": 570}
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("simulator", simulator_params(icarus="slow"))
 @pytest.mark.parametrize("arch", ["reducing", "fixed"])
 def test_exported_module_matches_the_model(simulator, arch, exported, tmp_path):
     bits, result = exported[arch]

@@ -16,8 +16,19 @@ SEEDS = {"verilator": range(500, 560), "icarus": range(500, 510)}
 N_RANDOM = {"verilator": 300, "icarus": 50}
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
-@pytest.mark.parametrize("design", FAULT_DESIGNS)
+#: The reducing layer's variant on Verilator runs in the default suite; the fixed layer's, and
+#: both on Icarus, are slow-marked: tests/test_faults_amaranth.py checks both variants' RTL
+#: against the model under random faults there, and the generated Verilog of each is the same
+#: vFPGA as the one the default suite checks plus the masks.
+CASES = [pytest.param(simulator.values[0], design, id=f"{design}-{simulator.id}",
+                      marks=[*simulator.marks,
+                             *([] if (design, simulator.id) == ("vfpga_reducing_faults",
+                                                                "verilator")
+                               else [pytest.mark.slow])])
+         for design in FAULT_DESIGNS for simulator in simulator_params()]
+
+
+@pytest.mark.parametrize("simulator,design", CASES)
 def test_fault_injection_rtl_matches_model(simulator, design, tmp_path):
     out = tmp_path / "checked.json"
     seeds = list(SEEDS[simulator])

@@ -16,7 +16,7 @@ from tests.support import simulator_params
 SCENARIOS = ["random:1", "random:2", "edges", "no parent"]
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("simulator", simulator_params(icarus="slow"))
 def test_rig_matches_model(simulator, tmp_path):
     out = tmp_path / "checked.json"
     run_bench(DESIGNS["incremental_rig"], PARAMS, bench_module="tests.testbenches.incremental",

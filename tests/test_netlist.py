@@ -74,7 +74,7 @@ MEMORIES = Design("memory_probe", "the board's two memory shapes (the DP16KD mod
                   Memories)
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("simulator", simulator_params(icarus="slow"))
 def test_the_block_ram_model_gives_the_rtls_memories(simulator, tmp_path):
     out = tmp_path / "checked.json"
     for netlist in (False, True):                  # the bench holds for the RTL too
@@ -96,7 +96,7 @@ def test_the_multiplier_model_gives_the_rtls_products(simulator, tmp_path):
     assert json.loads(out.read_text()) == {"vectors": 6 * 6 * 5 * 5 + 3000}
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("simulator", simulator_params(icarus="slow"))
 def test_the_beam_simulators_netlist_matches_the_model(simulator):
     # every STEP's maths is the same netlist but for a constant: the ch.9 STEP, 10 vector sets
     # of 2,000 clocks (3 on Icarus, about ten times slower on a netlist)

@@ -11,7 +11,7 @@ from evohw.sim.toolchain.cocotb_runner import run_bench
 from tests.support import N_RANDOM, SEEDS, simulator_params
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
+@pytest.mark.parametrize("simulator", simulator_params(icarus="slow"))
 def test_rtl_matches_model(simulator, tmp_path):
     seeds, n = (SEEDS, N_RANDOM) if simulator == "verilator" else (SEEDS[:50], 100)
     out = tmp_path / "checked.json"

@@ -85,9 +85,11 @@ def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generatio
 @pytest.mark.cocotb
 @pytest.mark.parametrize("spec,seed,generations", [
     # (short windows: cocotb drives every clock from Python; the Verilated harness above runs
-    # the same systems for longer)
+    # the same systems for longer. The fixed layer's is slow-marked: that harness lockstep
+    # checks its gateware and control lines in the default suite, and its build is its own,
+    # while the RAM table's cocotb build is shared with the every-engine test below.)
     pytest.param(RAM_CH9, 11, 60, id="ram-ch9"),
-    pytest.param(FIXED_CH9, 12, 25, id="fixed-ch9"),
+    pytest.param(FIXED_CH9, 12, 25, id="fixed-ch9", marks=pytest.mark.slow),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, spec, seed, generations):
     record = RunRecord.create("test", spec.to_dict(), seed=seed, out=tmp_path / "rtl")

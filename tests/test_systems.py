@@ -45,10 +45,12 @@ def _rtl_run(tmp_path, spec, seed, generations, simulator="verilator"):
 @pytest.mark.parametrize("spec,seed,generations", [
     # (cocotb drives every clock from Python: short windows here, which still exercise every
     # control line and the read-back and replay; the Verilated harness below runs the same
-    # systems for longer in lockstep, and the simulated board 2,000 generations)
+    # systems for longer in lockstep, and the simulated board 2,000 generations. ch.8 is
+    # slow-marked: its build is its own, and the harness's lockstep below checks the same
+    # gateware and control lines in the default suite.)
     pytest.param(CH9_COMB, 11, 60, id="ch9-combinational"),
     pytest.param(CH9_PIPE, 12, 8, id="ch9-pipelined"),
-    pytest.param(CH8, 13, 20, id="ch8-1ms"),
+    pytest.param(CH8, 13, 20, id="ch8-1ms", marks=pytest.mark.slow),
 ])
 def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, spec, seed,
                                                           generations):

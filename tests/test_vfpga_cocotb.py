@@ -33,8 +33,18 @@ def _run(simulator, design, seeds, n_random, tmp_path):
     assert checked == {"chromosomes": len(seeds), "vectors": len(seeds) * (570 + n_random)}
 
 
-@pytest.mark.parametrize("simulator", simulator_params())
-@pytest.mark.parametrize("design", DESIGNS)
+#: In the default suite: both layers on Verilator and the reducing layer on Icarus. Slow-marked:
+#: the pipelined variant (its Verilog is checked in the default suite inside the pipelined ch.9
+#: system, in lockstep with the model under cocotb, and its RTL by amaranth.sim in
+#: tests/test_vfpga_amaranth.py) and the fixed layer on Icarus (the same bench on Verilator).
+CASES = [pytest.param(simulator.values[0], design, id=f"{design}-{simulator.id}",
+                      marks=[*simulator.marks,
+                             *([pytest.mark.slow] if design == "vfpga_reducing_pipelined"
+                               or (design, simulator.id) == ("vfpga_fixed", "icarus") else [])])
+         for design in DESIGNS for simulator in simulator_params()]
+
+
+@pytest.mark.parametrize("simulator,design", CASES)
 def test_rtl_matches_model(simulator, design, tmp_path):
     if simulator == "verilator":
         _run(simulator, design, SEEDS, N_RANDOM, tmp_path)
