@@ -8,10 +8,10 @@ from evohw.host.records.results import (
     RESULTS,
     Context,
     is_fresh,
-    machine,
     read_record,
     render,
     rewrite_blocks,
+    start_of_measurement,
     write_record,
 )
 from evohw.host.records.terminal import console as terminal_console
@@ -58,6 +58,7 @@ def run(args):
         return 0
     names = [] if args.render_only else (args.names or (list(RESULTS) if args.full else QUICK))
     commit = ((provenance()[1] or {}).get("commit")) or "no-commit"
+    # (the work folder and freshness are of the commit the run starts at)
     context = Context(f"{args.work}/{commit[:12]}", jobs=args.jobs, backend=args.backend,
                       address=args.address, console=console, force=args.force)
     t_all = time.perf_counter()
@@ -68,10 +69,10 @@ def run(args):
             console.print(f"{head}: fresh at this commit, kept", highlight=False)
             continue
         console.print(f"{head} ...", highlight=False)
-        started_on, t0 = machine(), time.perf_counter()
+        started, t0 = start_of_measurement(), time.perf_counter()
         produced = result.produce(context)
         seconds = time.perf_counter() - t0
-        path = write_record(result, produced, seconds, started_on=started_on)
+        path = write_record(result, produced, seconds, started=started)
         # the table at once, so a long run shows its figures as they come
         console.print(render(read_record(name)), highlight=False, markup=False)
         console.print(f"  {seconds:.1f} s, wrote {path}", highlight=False)

@@ -31,8 +31,9 @@ from evohw.host.records.files import provenance, write_json_atomic
 from evohw.params.paths import SOURCE_CHECKOUT
 
 __all__ = ["GROUPS", "EVOLUTION", "Result", "RESULTS", "QUICK", "group_hash", "params_hashes",
-           "render", "read_record", "write_record", "machine", "blocks", "rewrite_blocks",
-           "check_blocks", "markdown_files", "is_fresh", "results_dir", "Problem"]
+           "render", "read_record", "write_record", "start_of_measurement", "machine", "blocks",
+           "rewrite_blocks", "check_blocks", "markdown_files", "is_fresh", "results_dir",
+           "Problem"]
 
 #: The parameter groups a result can depend on: modules of :mod:`evohw.params`.
 GROUPS = ("beam", "sensors", "vfpga", "controllers", "ga", "systems", "board", "thesis")
@@ -490,16 +491,24 @@ def machine():
     return dict(cores=os.cpu_count(), cpu=cpu, system=platform.system(), load=load)
 
 
-def write_record(result, produced, wall_s, root=None, started_on=None):
-    """Write ``docs/results/<name>.json`` for one measured result; returns its path.
-    ``started_on``: :func:`machine` as the measurement began (its load then)."""
+def start_of_measurement():
+    """What a record says of its measurement, taken as it begins (a long one can outlast a
+    commit): the date, the machine and its load, the versions, the commit."""
     versions, git = provenance()
+    return dict(date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), machine=machine(),
+                versions=versions, git=git or {})
+
+
+def write_record(result, produced, wall_s, root=None, started=None):
+    """Write ``docs/results/<name>.json`` for one measured result; returns its path.
+    ``started``: :func:`start_of_measurement` as the measurement began (default: now)."""
+    started = started or start_of_measurement()
     record = dict(name=result.name, command=result.command, about=result.about,
-                  date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-                  commit=(git or {}).get("commit"), dirty=(git or {}).get("dirty"),
-                  machine=started_on or machine(), wall_s=round(wall_s, 1),
+                  date=started["date"], commit=started["git"].get("commit"),
+                  dirty=started["git"].get("dirty"), machine=started["machine"],
+                  wall_s=round(wall_s, 1),
                   calibration=_default_calibration() if "beam" in result.depends else None,
-                  params=params_hashes(result.depends), versions=versions,
+                  params=params_hashes(result.depends), versions=started["versions"],
                   tables=produced["tables"], figures=produced.get("figures"))
     return write_json_atomic(results_dir(root) / f"{result.name}.json", record)
 
