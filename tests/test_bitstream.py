@@ -9,12 +9,17 @@ import pytest
 
 
 @pytest.mark.slow
-def test_evohw_bitstream_builds_the_ulx3s_85f_with_timing_met():
-    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--device", "85F",
-                           "--json"], capture_output=True, text=True, timeout=3600)
+@pytest.mark.parametrize("board,device", [("ulx3s", "85F"), ("ecpix5", "85F"),
+                                          ("orangecrab", "25F"), ("colorlight-5a-75b", "25F")])
+def test_evohw_bitstream_builds_each_board_with_timing_met(board, device):
+    from evohw.hdl.board.targets import get_target
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--board", board,
+                           "--device", device, "--json"], capture_output=True, text=True,
+                          timeout=3600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert result["fmax_mhz"] >= result["target_mhz"] == 25.0
+    assert result["board"] == board and result["device"] == device
+    assert result["fmax_mhz"] >= result["target_mhz"] == get_target(board).core_hz / 1e6
     used, total = result["utilisation"]["TRELLIS_COMB"]
     assert 5_000 < used < total
     with open(result["path"], "rb") as f:

@@ -1,11 +1,12 @@
-"""`evohw bitstream` (`make bitstream`): the board's bitstream for a Radiona ULX3S, with its
-utilisation and timing; it fails when the clock misses 25 MHz."""
+"""`evohw bitstream` (`make bitstream`): the board's bitstream for one of the boards of
+:data:`evohw.hdl.board.targets.TARGETS` (the Radiona ULX3S by default), with its utilisation and
+timing; it fails when the clock misses the core's (25 MHz; 24 MHz on the OrangeCrab)."""
 
 import json
 
-from evohw.hdl.board.ulx3s import DEVICES
+from evohw.hdl.board.targets import TARGETS, get_target
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
-from evohw.params.board import EVALUATIONS, real_board
+from evohw.params.board import EVALUATIONS
 from evohw.sim.toolchain.bitstream import build_bitstream
 
 __all__ = ["add_arguments", "run"]
@@ -17,8 +18,13 @@ _SHOWN = (("TRELLIS_COMB", "logic cells (LUT4 + carry)"), ("TRELLIS_FF", "flip-f
 
 
 def add_arguments(parser):
-    parser.add_argument("--device", choices=tuple(DEVICES), default="85F",
-                        help="the ULX3S's ECP5 size")
+    parser.add_argument("--board", choices=tuple(TARGETS), default="ulx3s",
+                        help="the board (docs/board.md, Boards); default: ulx3s")
+    parser.add_argument("--device", choices=sorted({d for t in TARGETS.values()
+                                                    for d in t.devices}),
+                        help="the board's ECP5 size (default: the board's first: "
+                             + ", ".join(f"{t.name} {t.default_device}"
+                                         for t in TARGETS.values()) + ")")
     parser.add_argument("--calibration", choices=tuple(CALIBRATIONS),
                         default=DEFAULT_CALIBRATION,
                         help="the beam constants the board's simulation unit is built with")
@@ -32,18 +38,21 @@ def add_arguments(parser):
 
 
 def run(args):
-    result = build_bitstream(args.device, spec=real_board(calibration=args.calibration,
-                                                          evaluation=args.evaluation),
-                             seed=args.seed)
+    target = get_target(args.board)
+    device = args.device or target.default_device
+    target.platform(device)                    # a board without that size: named before a build
+    result = build_bitstream(device, board=target.name, seed=args.seed,
+                             spec=target.spec(calibration=args.calibration,
+                                              evaluation=args.evaluation))
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
-    print(f"{result.path} (ULX3S-{result.device}, LFE5U-{result.device})")
+    print(f"{result.path} ({target.title}, {target.platform(device).device})")
     for cell, what in _SHOWN:
         used, total = result.utilisation.get(cell, (0, 0))
         share = f"{100 * used / total:.1f} %" if total else "-"
         print(f"  {what:<28}{used:>8,} of {total:>7,}  {share}")
     print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required "
           f"(placer seed {result.seed})")
-    print(f"  logs: {result.build_dir}/ (evohw_ulx3s.tim: nextpnr's timing report)")
+    print(f"  logs: {result.build_dir}/ ({result.path.stem}.tim: nextpnr's timing report)")
     return 0

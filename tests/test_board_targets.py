@@ -1,0 +1,127 @@
+"""The boards of `evohw bitstream --board`: every board's top elaborates on its platform with the
+pins the docs name, its clock is the core's (through the PLL where the oscillator is another),
+and a wrong board, a size the board lacks or a design too big for its device is named before or
+instead of a build. (The bitstreams themselves are built by the slow tests of
+tests/test_bitstream.py.)"""
+
+import re
+import subprocess
+import sys
+
+import pytest
+
+from evohw.hdl.board.core import LEDS
+from evohw.hdl.board.targets import TARGETS, BoardTarget, BoardTop, Pll, get_target
+from evohw.params.board import BAUD
+from evohw.sim.toolchain.bitstream import (DeviceTooSmall, bitstream_name, build_bitstream,
+                                           over_capacity)
+
+#: board -> (clock pin, UART TX pin, UART RX pin, LED pins), from the boards' schematics as
+#: amaranth-boards gives them; the header UARTs are where docs/board.md says.
+PINS = {
+    "ulx3s": ("G2", "L4", "M1", ("B2", "C2", "C1", "D2", "D1", "E2", "E1", "H3")),
+    "ecpix5": ("K23", "R24", "R26", ("T23", "U21", "K21", "P21", "R21", "W21", "K24", "R23")),
+    "orangecrab": ("A9", "M18", "N17", ("M3", "J3", "K4")),
+    "colorlight-5a-75b": ("P6", "P11", "M13", ()),
+}
+
+
+def _lpf(board, device=None):
+    target = get_target(board)
+    plan = target.platform(device).prepare(BoardTop(target), name=bitstream_name(board))
+    return plan.files[f"{bitstream_name(board)}.lpf"], plan
+
+
+def _site(lpf, port):
+    found = re.search(rf'LOCATE COMP "{port}" SITE "(\w+)"', lpf)
+    return found and found.group(1)
+
+
+@pytest.mark.parametrize("board", TARGETS)
+def test_every_board_elaborates_with_its_pins_and_its_core_clock(board):
+    target = get_target(board)
+    lpf, plan = _lpf(board)
+    clock, tx, rx, leds = PINS[board]
+    assert _site(lpf, f"{target.clock}_0__io") == clock
+    uart = "header_uart" if target.header_uart else target.uart[0]
+    assert (_site(lpf, f"{uart}_0__tx__io"), _site(lpf, f"{uart}_0__rx__io")) == (tx, rx)
+    sites = [_site(lpf, f"{r}_{n}__{s}__io" if s else f"{r}_{n}__io")
+             for r, n, s, _ in target.leds]
+    assert tuple(sites) == leds
+    assert {name for *_, name in target.leds} <= set(LEDS)
+    # The core's clock is constrained: at the pin, or at the PLL's output.
+    assert f'FREQUENCY PORT "{target.clock}_0__io" {float(target.clock_hz)} HZ' in lpf
+    if target.pll:
+        assert re.search(rf'FREQUENCY NET "[\w.]+" {float(target.core_hz)} HZ', lpf)
+        assert "EHXPLLL" in plan.files[f"{bitstream_name(board)}.il"]
+    # 1 Mbaud exactly from the core clock.
+    spec = target.spec()
+    assert target.core_hz / spec.divisor == BAUD and spec.timeout == target.core_hz // 100
+
+
+@pytest.mark.parametrize("board,device", [(t.name, d) for t in TARGETS.values()
+                                          for d in t.devices])
+def test_every_size_of_every_board_is_its_platforms(board, device):
+    assert get_target(board).platform(device).device.endswith("-" + device)
+
+
+def test_the_plls_make_the_core_clocks_within_the_ecp5s_ranges():
+    assert get_target("ecpix5").core_hz == 25_000_000
+    assert get_target("orangecrab").core_hz == 24_000_000
+    for target in TARGETS.values():
+        if target.pll:
+            target.pll.check(target.clock_hz)
+    with pytest.raises(ValueError, match="phase detector 1 MHz"):
+        Pll(clki_div=48, clkfb_div=25, clkop_div=24).check(48_000_000)
+    with pytest.raises(ValueError, match="VCO 200 MHz"):
+        Pll(clki_div=4, clkfb_div=1, clkop_div=8).check(100_000_000)
+
+
+def test_an_unknown_board_and_a_size_a_board_lacks_are_named(tmp_path):
+    with pytest.raises(ValueError, match="unknown board 'tinyfpga'; known: ulx3s, ecpix5"):
+        build_bitstream(board="tinyfpga", build_dir=tmp_path)
+    with pytest.raises(ValueError, match=r"the OrangeCrab r0.2 comes with 25F, 85F, not '45F'"):
+        build_bitstream("45F", board="orangecrab", build_dir=tmp_path)
+    assert not any(tmp_path.iterdir())
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--board",
+                           "colorlight-5a-75b", "--device", "85F"], capture_output=True,
+                          text=True, cwd=tmp_path)
+    assert proc.returncode == 1
+    assert "the Colorlight 5A-75B r7.0 comes with 25F, not '85F'" in proc.stderr
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--board",
+                           "nope"], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 2 and "invalid choice: 'nope'" in proc.stderr
+
+
+#: nextpnr's utilisation table after packing (from a ULX3S-85F build's log), as it reads when
+#: the design needs more logic cells than a device has.
+TOO_BIG_LOG = """\
+Info: Device utilisation:
+Info: 	          TRELLIS_IO:    12/  197     6%
+Info: 	                DCCA:     1/   56     1%
+Info: 	              DP16KD:    20/   56    35%
+Info: 	          MULT18X18D:    11/   28    39%
+Info: 	        TRELLIS_COMB: 27400/ 24288   112%
+Info: 	          TRELLIS_FF:  3847/ 24288    15%
+"""
+
+
+def test_a_design_too_big_for_its_device_names_the_cells_needed_and_available(tmp_path,
+                                                                                monkeypatch):
+    assert over_capacity(TOO_BIG_LOG) == {"TRELLIS_COMB": (27400, 24288)}
+    assert over_capacity(TOO_BIG_LOG.replace("27400", "17400")) == {}
+
+    class Platform:                            # the flow as nextpnr ends it: after packing
+        device = "LFE5U-25F"
+
+        def build(self, top, name, build_dir, **_):
+            top._MustUse__silence = True         # (not elaborated: the flow stops first)
+            (tmp_path / f"{name}.tim").write_text(TOO_BIG_LOG)
+            raise subprocess.CalledProcessError(1, "nextpnr-ecp5")
+
+    monkeypatch.setattr(BoardTarget, "platform", lambda self, device=None: Platform())
+    with pytest.raises(DeviceTooSmall) as caught:
+        build_bitstream("25F", board="orangecrab", build_dir=tmp_path)
+    message = str(caught.value)
+    assert "does not fit the OrangeCrab r0.2 25F: it needs 27,400 TRELLIS_COMB of its 24,288" \
+        in message and "try --device 85F" in message
