@@ -1,6 +1,7 @@
-"""The peers on the same plant (DEAP, pycma, neat-python): each solves an easy setting in a small
-budget, counts its evaluations as random search does, is reproducible from its seed, runs as a sweep
-runner that resumes after a stop, and bad options or a missing library are named."""
+"""The peers on the same plant (DEAP, pycma, neat-python, random linear policies): each solves an
+easy setting in a small budget, counts its evaluations as random search does, is reproducible from
+its seed, runs as a sweep runner that resumes after a stop, and bad options or a missing library are
+named. The tree GP's circuits answer as their trees do, and their Verilog as their tables."""
 
 import sys
 
@@ -9,15 +10,18 @@ import pytest
 
 from evohw.host.peers.cma_peers import threshold_tables, word_bits
 from evohw.host.peers.common import Scorer
+from evohw.host.peers.gp_peer import INPUT_NAMES, primitive_set, tree_table, verilog
 from evohw.host.peers.neat_peer import CONFIG, bin_inputs, network_table
+from evohw.host.peers.random_linear import bin_threshold_tables
 from evohw.host.peers.registry import PEERS, run_peer
 from evohw.host.sweeps.sweep import SweepInterrupted, make_sweep, read_results, run_sweep
 from evohw.host.tasks import Ch9Task
-from evohw.params.sensors import flat_index
+from evohw.params.sensors import flat_index, reachable_words
 
 EASY = dict(calibration="trace", target_ms=20_000, budget=20_000)
 SMALL = {"deap-ga": dict(population=50), "deap-1+1": dict(controller="ram-table"),
-         "cma-es": {}, "sep-cma": {}, "neat": {}}
+         "cma-es": {}, "sep-cma": {}, "neat": {}, "deap-gp": dict(population=100),
+         "random-linear": {}}
 
 
 def _same(a, b):
@@ -136,3 +140,82 @@ def test_a_sweep_of_peers_resumes_after_a_stop(tmp_path):
         for seed in (1, 2):
             assert done[variant][seed]["success"]
             assert kept(done[variant][seed]) == kept(expected[variant][seed])
+
+
+def _interpret(tree, word):
+    """A tree's motor bit for one sensor word, read node by node (not through DEAP's compile)."""
+    from deap import gp
+    gates = {"and_": lambda a, b: a & b, "or_": lambda a, b: a | b, "xor": lambda a, b: a ^ b,
+             "nand": lambda a, b: 1 - (a & b), "nor": lambda a, b: 1 - (a | b),
+             "not_": lambda a: 1 - a, "mux": lambda c, a, b: a if c else b}
+    stack = []
+    for node in reversed(tree):
+        if isinstance(node, gp.Primitive):
+            stack.append(gates[node.name](*[stack.pop() for _ in range(node.arity)]))
+        elif node.value in INPUT_NAMES:
+            stack.append((int(word) >> INPUT_NAMES.index(node.value)) & 1)
+        else:
+            stack.append(int(node.value))
+    return stack.pop()
+
+
+def _trees(n, seed):
+    import random
+
+    from deap import gp
+    random.seed(seed)
+    pset = primitive_set()
+    return [gp.PrimitiveTree(gp.genGrow(pset, 1, 6)) for _ in range(n)]
+
+
+def test_a_gp_tree_is_a_circuit_on_the_sensor_word():
+    pset = primitive_set()
+    assert INPUT_NAMES[:2] == ["ball0", "ball1"] and INPUT_NAMES[19] == "speed0" and \
+        INPUT_NAMES[22] == "beam0" and len(INPUT_NAMES) == 32
+    assert {p.name for p in pset.primitives[pset.ret]} == \
+        {"and_", "or_", "xor", "nand", "nor", "not_", "mux"}
+    words = reachable_words()
+    for tree in _trees(40, 3):
+        assert tree_table(tree).tolist() == [_interpret(tree, w) for w in words]
+    from deap import gp
+    # ball bin 18 (far right) or the speed bin "moving right", unless the beam is in bin 9
+    tree = gp.PrimitiveTree.from_string("mux(beam9, False, or_(ball18, speed2))", pset)
+    table = tree_table(tree).reshape(19, 10, 3)
+    assert table[18, 0, 0] == 1 and table[0, 0, 2] == 1 and table[0, 0, 1] == 0
+    assert table[18, 9, 2] == 0 and table.sum() == 9 * (19 * 3 - 18 * 2)
+    assert tree_table(gp.PrimitiveTree.from_string("not_(False)", pset)).tolist() == [1] * 570
+
+
+def test_a_gp_circuit_in_verilog_answers_as_its_table(tmp_path):
+    from evohw.sim.toolchain.formal import prove_table
+    tree = max(_trees(20, 5), key=len)
+    path = tmp_path / "gp_controller.v"
+    path.write_text(verilog(tree))
+    table = tree_table(tree)
+    zeros = np.zeros(383, np.uint8)     # prove_table's architecture only names its work files
+    assert prove_table("reducing", zeros, path, "gp_controller", table=table,
+                       work_dir=tmp_path / "ok").proven
+    flipped = table.copy()
+    flipped[123] ^= 1
+    wrong = prove_table("reducing", zeros, path, "gp_controller", table=flipped,
+                        work_dir=tmp_path / "wrong")
+    assert not wrong.proven and wrong.counterexample == int(reachable_words()[123])
+
+
+def test_the_gp_peer_reports_the_tree_that_reached_the_target():
+    from deap import gp
+    result = run_peer("deap-gp", 1, **EASY, **SMALL["deap-gp"])
+    assert result["success"] and result["gp_generations"] >= 1
+    tree = gp.PrimitiveTree.from_string(result["best_tree"], primitive_set())
+    assert len(tree) == result["best_tree_nodes"] and tree.height <= 17
+    fitness = Ch9Task(calibration="trace", target_ms=20_000).evaluate(tree_table(tree)[None])
+    assert fitness[0] >= 20_000
+
+
+def test_random_linear_policies_read_the_bins_in_table_order():
+    w = np.array([1.0, 0.0, 0.0, -0.5])          # the ball right of a quarter of the beam
+    table = bin_threshold_tables(w).reshape(19, 10, 3)
+    assert table[18].all() and not table[13].any() and table[14].all()
+    one = run_peer("random-linear", 2, **EASY)
+    bins = run_peer("random-linear", 2, **EASY, inputs="bins")
+    assert one["success"] and bins["success"] and one["evaluations"] != bins["evaluations"]
