@@ -49,11 +49,14 @@ def test_every_board_elaborates_with_its_pins_and_its_core_clock(board):
              for r, n, s, _ in target.leds]
     assert tuple(sites) == leds
     assert {name for *_, name in target.leds} <= set(LEDS)
-    # The core's clock is constrained: at the pin, or at the PLL's output.
+    # The oscillator is constrained at its pin; nextpnr derives the PLL's output from it.
     assert f'FREQUENCY PORT "{target.clock}_0__io" {float(target.clock_hz)} HZ' in lpf
+    rtlil = plan.files[f"{bitstream_name(board)}.il"]
+    assert ("EHXPLLL" in rtlil) == (target.pll is not None)
     if target.pll:
-        assert re.search(rf'FREQUENCY NET "[\w.]+" {float(target.core_hz)} HZ', lpf)
-        assert "EHXPLLL" in plan.files[f"{bitstream_name(board)}.il"]
+        for name in ("CLKI_DIV", "CLKFB_DIV", "CLKOP_DIV"):
+            value = getattr(target.pll, name.lower())
+            assert re.search(rf"parameter \\{name} {value}\b", rtlil), name
     # 1 Mbaud exactly from the core clock.
     spec = target.spec()
     assert target.core_hz / spec.divisor == BAUD and spec.timeout == target.core_hz // 100

@@ -195,8 +195,9 @@ class BoardTop(Elaboratable):
         else:
             t.pll.check(t.clock_hz)
             locked = Signal()
+            # (no constraint of our own on its output: nextpnr derives the core clock's from
+            # the PLL's dividers and the oscillator's, "Derived frequency constraint" in its log)
             m.submodules.pll = _ehxplll(t.pll, t.clock_hz, clock.i, sync.clk, locked)
-            platform.add_clock_constraint(sync.clk, t.core_hz)
             resets.append(~locked)
         if t.reset is not None:
             m.submodules.button = button = io.Buffer(
