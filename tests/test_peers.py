@@ -10,6 +10,7 @@ import pytest
 
 from evohw.host.peers.cma_peers import threshold_tables, word_bits
 from evohw.host.peers.common import Scorer
+from evohw.host.peers.gp_export import export_tree
 from evohw.host.peers.gp_peer import INPUT_NAMES, primitive_set, tree_table, verilog
 from evohw.host.peers.neat_peer import CONFIG, bin_inputs, network_table
 from evohw.host.peers.random_linear import bin_threshold_tables
@@ -155,7 +156,7 @@ def _interpret(tree, word):
         elif node.value in INPUT_NAMES:
             stack.append((int(word) >> INPUT_NAMES.index(node.value)) & 1)
         else:
-            stack.append(int(node.value))
+            stack.append({"zero": 0, "one": 1}[node.value])
     return stack.pop()
 
 
@@ -179,11 +180,11 @@ def test_a_gp_tree_is_a_circuit_on_the_sensor_word():
         assert tree_table(tree).tolist() == [_interpret(tree, w) for w in words]
     from deap import gp
     # ball bin 18 (far right) or the speed bin "moving right", unless the beam is in bin 9
-    tree = gp.PrimitiveTree.from_string("mux(beam9, False, or_(ball18, speed2))", pset)
+    tree = gp.PrimitiveTree.from_string("mux(beam9, zero, or_(ball18, speed2))", pset)
     table = tree_table(tree).reshape(19, 10, 3)
     assert table[18, 0, 0] == 1 and table[0, 0, 2] == 1 and table[0, 0, 1] == 0
     assert table[18, 9, 2] == 0 and table.sum() == 9 * (19 * 3 - 18 * 2)
-    assert tree_table(gp.PrimitiveTree.from_string("not_(False)", pset)).tolist() == [1] * 570
+    assert tree_table(gp.PrimitiveTree.from_string("not_(zero)", pset)).tolist() == [1] * 570
 
 
 def test_a_gp_circuit_in_verilog_answers_as_its_table(tmp_path):
@@ -200,6 +201,10 @@ def test_a_gp_circuit_in_verilog_answers_as_its_table(tmp_path):
     wrong = prove_table("reducing", zeros, path, "gp_controller", table=flipped,
                         work_dir=tmp_path / "wrong")
     assert not wrong.proven and wrong.counterexample == int(reachable_words()[123])
+    # sized by the vFPGA exports' flow; the gate netlist proven against the tree's table
+    report = export_tree(tree, "gp_sized", tmp_path / "gp_sized.v", work_dir=tmp_path / "x")
+    assert report["table_proven"] and report["gate_count"] > 0 and report["ecp5_lut4"] > 0
+    assert (tmp_path / "gp_sized_gates.v").read_text().count("module gp_sized(") == 1
 
 
 def test_the_gp_peer_reports_the_tree_that_reached_the_target():
@@ -219,3 +224,21 @@ def test_random_linear_policies_read_the_bins_in_table_order():
     one = run_peer("random-linear", 2, **EASY)
     bins = run_peer("random-linear", 2, **EASY, inputs="bins")
     assert one["success"] and bins["success"] and one["evaluations"] != bins["evaluations"]
+
+
+def test_the_comparison_counts_a_run_beyond_the_budget_as_not_within_it(tmp_path):
+    from evohw.host.peers.comparison import peer_rows, table_markdown, write_report
+    variants = {"ga": dict(runner="deap-ga", **EASY, population=50),
+                "lin": dict(runner="random-linear", **EASY)}
+    run_sweep(make_sweep(variants, "1..3"), tmp_path / "s", jobs=1)
+    _, results = read_results(tmp_path / "s")
+    rows = {r["name"]: r for r in peer_rows(tmp_path / "s")}
+    assert rows["lin"]["label"] == "random threshold units (one-hot)" and rows["ga"]["runs"] == 3
+    assert rows["ga"]["evaluations"] == sorted(r["evaluations"] for r in results["ga"].values())
+    # a budget below the slowest run: that run is beyond it
+    cut = sorted(r["evaluations"] for r in results["ga"].values())[1]
+    short = {r["name"]: r for r in peer_rows(tmp_path / "s", budget=cut)}["ga"]
+    assert len(short["evaluations"]) == 2 and short["evaluations_all"][-1] == float("inf")
+    assert "| DEAP GA, table | 2/3 |" in table_markdown([short], budget=cut)
+    plot, table = write_report([tmp_path / "s"], None, tmp_path / "docs")
+    assert plot.stat().st_size > 0 and "3/3" in table.read_text()

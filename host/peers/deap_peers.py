@@ -21,9 +21,11 @@ __all__ = ["GA", "ONE_PLUS_ONE"]
 
 
 def _classes(creator, base):
-    # DEAP's creator makes module-level classes once per process.
+    # DEAP's creator makes module-level classes once per process (the tree GP's shares the
+    # fitness class, and may have made it first).
     if not hasattr(creator, "EvohwFitness"):
         creator.create("EvohwFitness", base.Fitness, weights=(1.0,))
+    if not hasattr(creator, "EvohwIndividual"):
         creator.create("EvohwIndividual", list, fitness=creator.EvohwFitness)
     return creator.EvohwIndividual
 

@@ -9,8 +9,8 @@ crossover ``cxpb`` 0.5, uniform subtree mutation ``mutpb`` 0.2 with ``genGrow`` 
 of 3, ``genFull`` 3-5 trees, the loop of ``algorithms.eaSimple``) with the bloat control of its
 symbolic-regression example (``gp.staticLimit`` on height 17 around crossover and mutation).
 
-A tree is compiled once and run on the 570 reachable sensor words at once (numpy's logical
-functions on bool columns), which gives its 570-cell table. DEAP draws from Python's
+A tree is run on the 570 reachable sensor words at once (its gates on 570-bit integers, bit c
+= cell c), which gives its 570-cell table. DEAP draws from Python's
 ``random``, seeded with the run's seed. :func:`verilog` writes a tree as a Verilog module."""
 
 import operator
@@ -20,66 +20,99 @@ import numpy as np
 
 from evohw.host.peers.cma_peers import word_bits
 from evohw.host.peers.common import Peer, library, positive_int, probability, register
-from evohw.params.sensors import SENSOR_BITS, input_name
+from evohw.params.sensors import SENSOR_BITS, TABLE_SIZE, input_name
 
-__all__ = ["GP", "primitive_set", "tree_table", "verilog", "INPUT_NAMES"]
+__all__ = ["GP", "primitive_set", "tree_value", "tree_table", "verilog", "INPUT_NAMES"]
 
 #: the terminals' names, sensor-word bit i -> ``ball3``, ``speed1``, ``beam0`` ...
 INPUT_NAMES = [input_name(i).replace("[", "").replace("]", "") for i in range(SENSOR_BITS)]
 
 
+#: the 570 cells as the bits of one Python integer: a gate on 570-bit integers answers every
+#: reachable sensor word at once
+MASK = (1 << TABLE_SIZE) - 1
+
+
 def _nand(a, b):
-    return np.logical_not(np.logical_and(a, b))
+    return (a & b) ^ MASK
 
 
 def _nor(a, b):
-    return np.logical_not(np.logical_or(a, b))
+    return (a | b) ^ MASK
+
+
+def _not(a):
+    return a ^ MASK
 
 
 def _mux(condition, then, other):
-    return np.where(condition, then, other)
+    return (condition & then) | (condition ^ MASK) & other
 
 
-#: primitive name -> (function, arity, Verilog of its arguments)
+#: primitive name -> (function on 570-bit integers, arity, Verilog of its arguments)
 GATES = {
-    "and_": (np.logical_and, 2, "({} & {})"),
-    "or_": (np.logical_or, 2, "({} | {})"),
-    "xor": (np.logical_xor, 2, "({} ^ {})"),
+    "and_": (operator.and_, 2, "({} & {})"),
+    "or_": (operator.or_, 2, "({} | {})"),
+    "xor": (operator.xor, 2, "({} ^ {})"),
     "nand": (_nand, 2, "~({} & {})"),
     "nor": (_nor, 2, "~({} | {})"),
-    "not_": (np.logical_not, 1, "~{}"),
+    "not_": (_not, 1, "~{}"),
     "mux": (_mux, 3, "({} ? {} : {})"),
 }
+#: the constant terminals: name -> (570-bit value, Verilog)
+CONSTANTS = {"zero": (0, "1'b0"), "one": (MASK, "1'b1")}
 
 _PSET = []
 
 
 def primitive_set():
-    """The primitive set (built once per process: DEAP's compiled trees name its entries)."""
+    """The primitive set (built once per process: DEAP's trees name its entries)."""
     if not _PSET:
         gp = library("deap.gp", "deap-gp")
         pset = gp.PrimitiveSet("SENSOR", SENSOR_BITS, "IN")
         for name, (function, arity, _) in GATES.items():
             pset.addPrimitive(function, arity, name=name)
-        # bools, not ints: a constant subtree must stay a truth value under NOT
-        pset.addTerminal(False)
-        pset.addTerminal(True)
+        for name, (value, _) in CONSTANTS.items():
+            pset.addTerminal(value, name=name)
         pset.renameArguments(**{f"IN{i}": n for i, n in enumerate(INPUT_NAMES)})
         _PSET.append(pset)
     return _PSET[0]
 
 
-_COLUMNS = []
+_VALUES = {}
+
+
+def _terminal_values():
+    """terminal -> its 570-bit value: sensor bit i's column (bit c = bit i of cell c's word),
+    and the constants. (A terminal's value is its name: a renamed argument's new name, a named
+    constant's name.)"""
+    if not _VALUES:
+        bits = word_bits().astype(np.uint8)
+        for i, name in enumerate(INPUT_NAMES):
+            packed = np.packbits(bits[:, i], bitorder="little").tobytes()
+            _VALUES[name] = int.from_bytes(packed, "little")
+        _VALUES.update({name: value for name, (value, _) in CONSTANTS.items()})
+    return _VALUES
+
+
+def tree_value(tree):
+    """A tree's answers to the 570 reachable sensor words, bit c = cell c, read node by node
+    with its primitives' functions. (``gp.compile`` would build a Python function from the
+    tree's string, which costs more than the fitness evaluation of the table it gives.)"""
+    from deap import gp
+    values, stack = _terminal_values(), []
+    for node in reversed(tree):
+        if isinstance(node, gp.Primitive):
+            stack.append(GATES[node.name][0](*[stack.pop() for _ in range(node.arity)]))
+        else:
+            stack.append(values[node.value])
+    return stack.pop()
 
 
 def tree_table(tree):
     """The 570-cell table (uint8, flat table order) of a tree on the reachable sensor words."""
-    from deap import gp
-    if not _COLUMNS:
-        _COLUMNS.extend(word_bits().astype(bool).T)
-    out = gp.compile(tree, primitive_set())(*_COLUMNS)
-    # a tree without a sensor input is a constant: the same bit for every word
-    return np.broadcast_to(np.asarray(out, np.uint8), (570,))
+    packed = np.frombuffer(tree_value(tree).to_bytes(72, "little"), np.uint8)
+    return np.unpackbits(packed, bitorder="little")[:TABLE_SIZE]
 
 
 def verilog(tree, module="gp_controller"):
@@ -91,10 +124,10 @@ def verilog(tree, module="gp_controller"):
         if isinstance(node, gp.Primitive):
             args = [stack.pop() for _ in range(node.arity)]
             stack.append(GATES[node.name][2].format(*args))
-        elif node.value in INPUT_NAMES:        # an argument (renamed: its value, not its name)
-            stack.append(f"state[{INPUT_NAMES.index(node.value)}]")
+        elif node.value in CONSTANTS:
+            stack.append(CONSTANTS[node.value][1])
         else:
-            stack.append("1'b1" if node.value else "1'b0")
+            stack.append(f"state[{INPUT_NAMES.index(node.value)}]")
     return (f"// evolved by tree GP (DEAP gp): {len(tree)} nodes, height {tree.height}\n"
             f"module {module}(input wire [31:0] state, output wire motor);\n"
             f"  assign motor = {stack.pop()};\nendmodule\n")

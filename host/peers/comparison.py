@@ -1,0 +1,141 @@
+"""The peers' comparison (docs/peers.md): sweeps of peers and of the study's hardware-GA
+methods, drawn as one ECDF of evaluations to the target within the budget, and a table of
+success within the budget, evaluations (median, q1-q3, a run that failed counted as beyond the
+budget) and wall time per run.
+
+    python -m evohw.host.peers.comparison runs/peers runs/peers-slow --study runs/peers-hw \\
+        --docs docs/peers
+
+The study's sweeps are read by :func:`evohw.host.studies.open_questions.study_rows` (its labels
+and evaluations) and drawn by the study's :func:`evohw.host.plots.ecdf.plot_ecdf`. A
+hardware-GA run goes on until it succeeds; here a run that needed more than the budget counts
+as not within it, as a peer's run that spent the budget does."""
+
+import argparse
+import statistics
+from pathlib import Path
+
+import numpy as np
+
+from evohw.host.peers.common import BUDGET
+from evohw.host.plots.ecdf import plot_ecdf
+from evohw.host.studies.open_questions import study_rows
+from evohw.host.sweeps.sweep import parse_seeds, read_results
+
+__all__ = ["peer_rows", "hardware_rows", "table_markdown", "write_report", "main"]
+
+#: a peer sweep's runner (and its options) -> the label of its curve: method, what it searches
+_PEER_LABELS = {
+    "deap-ga": "DEAP GA, table",
+    "deap-1+1": "DEAP (1+1) EA, reducing layer",
+    "cma-es": "CMA-ES, threshold unit (one-hot)",
+    "sep-cma": "sep-CMA-ES, table logits",
+    "neat": "NEAT, ordinal bins",
+    "deap-gp": "tree GP, Boolean circuit",
+    ("random-linear", "one-hot"): "random threshold units (one-hot)",
+    ("random-linear", "bins"): "random threshold units (ordinal bins)",
+    "random-search": "random tables",
+}
+#: the study's labels (open_questions) -> the labels here
+_STUDY_LABELS = {"reducing, hardware GA": "hardware GA, reducing layer",
+                 "fixed, hardware GA": "hardware GA, fixed layer",
+                 "ram-table, hardware GA": "hardware GA, RAM table",
+                 "reducing, software GA": "ch.7 software GA, reducing layer"}
+
+
+def _peer_label(variant):
+    runner, options = variant["runner"], variant["options"]
+    if runner == "random-linear":
+        return _PEER_LABELS[runner, options.get("inputs", "one-hot")]
+    if runner == "random-search":
+        return f"random {options.get('controller', 'reducing')} chromosomes".replace(
+            "ram-table chromosomes", "tables")
+    return _PEER_LABELS.get(runner, runner)
+
+
+def _row(label, name, evaluations, runs, wall_s, budget, source):
+    """``evaluations``: of the runs that succeeded (at any count); ``runs``: every run."""
+    within = sorted(e for e in evaluations if e <= budget)
+    return dict(label=label, name=name, runs=runs, evaluations=within,
+                # every run, one that failed within the budget as beyond it
+                evaluations_all=within + [float("inf")] * (runs - len(within)),
+                wall_s=sorted(wall_s), source=source)
+
+
+def peer_rows(out, seeds=None, budget=BUDGET):
+    """One row per variant of a peers sweep (of ``seeds`` only, if given)."""
+    manifest, results = read_results(out)
+    rows = []
+    for name, variant in manifest["config"]["variants"].items():
+        runs = [r for s, r in results[name].items()
+                if r is not None and (seeds is None or s in seeds)]
+        rows.append(_row(_peer_label(variant), name,
+                         [r["evaluations"] for r in runs if r["success"]], len(runs),
+                         [r["wall_s"] for r in runs], budget, str(out)))
+    return rows
+
+
+def hardware_rows(out, seeds=None, budget=BUDGET):
+    """The study's methods in sweep ``out`` (docs/peers/hardware-ga.toml), through the study's
+    own reading of them; wall time is of the runs to success (they all run until then)."""
+    return [_row(_STUDY_LABELS.get(r["label"], r["label"]), r["name"], r["evaluations"],
+                 r["runs"], r["wall_s"], budget, str(out))
+            for r in study_rows(out, seeds) if r["step"] == 1250]
+
+
+def _quartiles(values):
+    q1, median, q3 = np.percentile(np.asarray(values, float), [25, 50, 75],
+                                   method="inverted_cdf")
+
+    def fmt(v):
+        return "—" if np.isinf(v) else f"{v:,.0f}"
+    return f"{fmt(median)} ({fmt(q1)}–{fmt(q3)})"
+
+
+def table_markdown(rows, budget=BUDGET):
+    lines = [f"| method, what it searches | success within {budget:,} | evaluations to 300 s: "
+             f"median (q1–q3) | wall s per run: median (max) |", "|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (statistics.median(r["evaluations_all"]), r["label"])):
+        wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.1f})"
+                if r["wall_s"] else "—")
+        lines.append(f"| {r['label']} | {len(r['evaluations'])}/{r['runs']} | "
+                     f"{_quartiles(r['evaluations_all'])} | {wall} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="comparison",
+                 title="ch.9 task to 300 s, STEP 1,250, evolution"):
+    """The ECDF (``docs/ecdf-<stem>.png``) and the table (``docs/<stem>.md``); returns their
+    paths."""
+    docs = Path(docs)
+    docs.mkdir(parents=True, exist_ok=True)
+    rows = [r for out in peer_sweeps for r in peer_rows(out, seeds, budget)]
+    if study is not None:
+        rows += hardware_rows(study, seeds, budget)
+    series = {r["label"]: (r["evaluations"], r["runs"])
+              for r in sorted(rows, key=lambda r: statistics.median(r["evaluations_all"]))}
+    plot = plot_ecdf(docs / f"ecdf-{stem}.png", series,
+                     xlabel=f"evaluations (fitness evaluations; budget {budget:,})", title=title)
+    table = docs / f"{stem}.md"
+    table.write_text(table_markdown(rows, budget))
+    return [plot, table]
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m evohw.host.peers.comparison",
+                                     description=__doc__.split("\n")[0])
+    parser.add_argument("sweeps", type=Path, nargs="+", help="peers' sweep directories")
+    parser.add_argument("--study", type=Path, help="the sweep of docs/peers/hardware-ga.toml")
+    parser.add_argument("--docs", type=Path, default=Path("docs/peers"))
+    parser.add_argument("--seeds", type=parse_seeds, help="only these seeds' runs")
+    parser.add_argument("--stem", default="comparison", help="file names' stem")
+    parser.add_argument("--title", default="ch.9 task to 300 s, STEP 1,250, evolution")
+    args = parser.parse_args(argv)
+    for path in write_report(args.sweeps, args.study, args.docs, seeds=args.seeds,
+                             stem=args.stem, title=args.title):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
