@@ -21,7 +21,7 @@ from evohw.params.board import BAUD, CLOCK_HZ, BoardSpec, board_divisor
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
 
-__all__ = ["run", "plain_clocks", "PLAIN_OVERHEAD"]
+__all__ = ["run", "run_simulated", "plain_clocks", "PLAIN_OVERHEAD"]
 
 #: Clocks of the plain control unit per generation besides the steps and the mutation's
 #: points (mutate, its wait, the simulation reset, settling, the decision, the log entry):
@@ -35,13 +35,16 @@ def plain_clocks(log):
     return sum(e["fitness"] + (e["rate"] or 0) + PLAIN_OVERHEAD for e in log)
 
 
-def _board_run(bridge, spec, seed, evaluation):
+def run_simulated(bridge, spec, seed, evaluation, **options):
+    """The summary of one run of the host program on a simulated board's bridge program
+    (no replay; ``options`` for :func:`run_on_board`), with its wall time as
+    ``bench_wall_s``."""
     process, port = start_bridge(bridge, max_seconds=24 * 3600)
     try:
         with BoardLink(f"socket://127.0.0.1:{port}", BAUD) as link:
             t0 = time.perf_counter()
             summary, _ = run_on_board(link, spec.system_spec(), seed, replay=False,
-                                      evaluation=evaluation)
+                                      evaluation=evaluation, **options)
             summary["bench_wall_s"] = time.perf_counter() - t0
             return summary
     finally:
@@ -56,7 +59,7 @@ def _calibration_figures(calibration, seeds, print_rows=True):
     for seed in seeds:
         engine = CompiledEvolution(spec.system_spec(), seed)
         engine.run()
-        board = _board_run(bridge, spec, seed, "incremental")
+        board = run_simulated(bridge, spec, seed, "incremental")
         if (board["generations"], board["best_fitness_ms"]) != (engine.generation, engine.best):
             raise AssertionError(f"seed {seed}: the board ended at generation "
                                  f"{board['generations']}, the fast engine at "
@@ -72,7 +75,7 @@ def _calibration_figures(calibration, seeds, print_rows=True):
                   flush=True)
     # the plain model against a plain run simulated cycle-accurately (the shortest seed)
     check = min(rows, key=lambda r: r["plain"])
-    measured = _board_run(bridge, spec, check["seed"], "plain")["cycles"]
+    measured = run_simulated(bridge, spec, check["seed"], "plain")["cycles"]
     inc = sum(r["incremental"] for r in rows)
     plain = sum(r["plain"] for r in rows)
     gens = sum(r["generations"] for r in rows)

@@ -24,6 +24,9 @@ BENCHMARKS = {
     "vfpga": ("evohw.host.benchmarks.vfpga", "vFPGA models: equivalent tables, word throughput"),
     "board": ("evohw.host.benchmarks.board",
               "the board: clocks to 300 s, incremental against plain evaluation, seeds 1-10"),
+    "netlist": ("evohw.host.benchmarks.netlist",
+                "the gate-level board: synthesis, export and build times; its clock rate "
+                "against the RTL board's"),
     "faults": ("evohw.host.benchmarks.faults", "fault analysis: every single fault of an evolved "
                                     "controller (evohw vfpga faults)"),
     "view": ("evohw.host.benchmarks.view",
