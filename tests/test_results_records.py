@@ -1,0 +1,133 @@
+"""The published figures cannot go stale silently: every marked table of README.md and docs/*.md
+is its record's rendering, and its record was measured with the parameters the code has now
+(host/records/results.py; `make results` regenerates them). Fast: nothing is measured here."""
+
+import dataclasses
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from evohw.host.cli import main
+from evohw.host.records import results
+from evohw.params import beam
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _marked():
+    """``{result name: [files]}`` of every marked block in the checkout."""
+    found = {}
+    for path in results.markdown_files(ROOT):
+        for name, _ in results.blocks(path.read_text()):
+            found.setdefault(name, []).append(str(path.relative_to(ROOT)))
+    return found
+
+
+def test_every_published_table_is_fresh_and_not_edited_by_hand():
+    assert _marked(), "no marked result tables found in README.md or docs/"
+    problems = results.check_blocks(ROOT)
+    assert not problems, ("stale or edited result tables; regenerate them (`make results`, "
+                          "`make results FULL=1` or `evohw results NAME`):\n"
+                          + "\n".join(map(str, problems)))
+
+
+def test_a_changed_beam_constant_fails_the_check_and_names_the_tables(monkeypatch):
+    default = beam.CALIBRATIONS[beam.DEFAULT_CALIBRATION]
+    monkeypatch.setitem(beam.CALIBRATIONS, beam.DEFAULT_CALIBRATION,
+                        dataclasses.replace(default, stop_left=default.stop_left - 1))
+    problems = results.check_blocks(ROOT)
+    stale = {p.name for p in problems if "parameters changed" in p.why}
+    on_beam = {name for name in _marked() if "beam" in results.RESULTS[name].depends}
+    assert on_beam, "no marked table depends on the beam"
+    assert stale == on_beam
+    for p in problems:
+        assert "(beam)" in p.why and f"evohw results {p.name}" in p.why
+
+
+def test_a_table_edited_by_hand_fails_the_check(tmp_path):
+    shutil.copy(ROOT / "README.md", tmp_path / "README.md")
+    shutil.copytree(ROOT / "docs", tmp_path / "docs")
+    name, path = next((n, Path(files[0])) for n, files in _marked().items())
+    text = (tmp_path / path).read_text()
+    start = text.index(f"<!-- results: {name} -->")
+    cut = text.index("|---|", start)            # the first figure after the header row
+    (tmp_path / path).write_text(text[:cut] + "|---|\n| typed | in |" + text[cut + 5:])
+    problems = results.check_blocks(tmp_path)
+    assert [(p.path, p.name) for p in problems if "edited by hand" in p.why] == [(str(path), name)]
+
+
+def _fake_record(root, name="freeroll"):
+    record = dict(name=name, command="evohw freeroll", about="", date="2026-12-18 10:00 UTC",
+                  commit="0" * 40, dirty=False, machine=dict(cores=2, cpu="CPU", system="Linux"),
+                  wall_s=1.5, calibration="evolution",
+                  params=results.params_hashes(results.RESULTS[name].depends), versions={},
+                  tables=[dict(columns=["a", "b|c"], rows=[["1", "2"]])], figures=None)
+    results.write_json_atomic(results.results_dir(root) / f"{name}.json", record)
+    return record
+
+
+def test_blocks_are_rewritten_from_records_and_then_pass(tmp_path):
+    (tmp_path / "docs").mkdir()
+    record = _fake_record(tmp_path)
+    page = tmp_path / "docs" / "page.md"
+    page.write_text("before\n<!-- results: freeroll -->\nold text\n<!-- /results -->\nafter\n")
+    (tmp_path / "README.md").write_text("<!-- results: nonesuch -->\n<!-- /results -->\n")
+    assert results.rewrite_blocks(tmp_path) == [page]
+    text = page.read_text()
+    assert text.startswith("before\n<!-- results: freeroll -->\n| a | b\\|c |\n|---|---|\n| 1 | 2 |")
+    assert "`evohw freeroll`" in text and "2026-12-18" in text and "2 cores, CPU" in text
+    assert text.endswith("</sub>\n<!-- /results -->\nafter\n")
+    assert results.render(record) in text
+    problems = results.check_blocks(tmp_path)
+    assert [(p.path, p.name) for p in problems] == [("README.md", "nonesuch")]
+    assert "no result of that name" in problems[0].why
+    assert results.rewrite_blocks(tmp_path) == []       # a second rewrite changes nothing
+
+
+def test_a_missing_record_is_named(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "README.md").write_text("<!-- results: freeroll -->\n<!-- /results -->\n")
+    [problem] = results.check_blocks(tmp_path)
+    assert "no record docs/results/freeroll.json" in problem.why
+
+
+def test_a_record_fresh_at_its_commit_is_kept_and_stale_after_a_change(tmp_path, monkeypatch):
+    record = _fake_record(tmp_path)
+    result = results.RESULTS["freeroll"]
+    assert results.is_fresh(result, record, "0" * 40)
+    assert not results.is_fresh(result, record, "1" * 40)
+    assert not results.is_fresh(result, None, "0" * 40)
+    monkeypatch.setattr(beam, "PULSE_STEP", {**beam.PULSE_STEP, 8: 1251})
+    assert not results.is_fresh(result, record, "0" * 40)
+
+
+def test_the_parameter_hash_is_the_same_in_every_process():
+    code = ("from evohw.host.records.results import GROUPS, group_hash\n"
+            "print(' '.join(group_hash(g) for g in GROUPS))")
+    runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           check=True).stdout for _ in range(2)}
+    assert runs == {" ".join(results.group_hash(g) for g in results.GROUPS) + "\n"}
+
+
+def test_every_result_declares_known_groups_and_a_command():
+    for name, r in results.RESULTS.items():
+        assert r.name == name and r.command and set(r.depends) <= set(results.GROUPS)
+    assert set(results.QUICK) < set(results.RESULTS)
+    with pytest.raises(ValueError, match="unknown parameter group 'nope'"):
+        results.group_hash("nope")
+
+
+def test_unknown_result_names_are_refused_by_name(capsys):
+    assert main(["results", "engine", "nonesuch"]) == 1
+    err = capsys.readouterr().err
+    assert "unknown result(s): engine, nonesuch" in err
+
+
+def test_a_parameter_without_a_fixed_form_is_refused(monkeypatch):
+    # (its repr could hold an address, so its hash would change from one process to the next)
+    monkeypatch.setattr(beam, "EQ", object())
+    with pytest.raises(TypeError, match="no canonical form for a object parameter"):
+        results.group_hash("beam")
