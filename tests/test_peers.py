@@ -240,5 +240,5 @@ def test_the_comparison_counts_a_run_beyond_the_budget_as_not_within_it(tmp_path
     short = {r["name"]: r for r in peer_rows(tmp_path / "s", budget=cut)}["ga"]
     assert len(short["evaluations"]) == 2 and short["evaluations_all"][-1] == float("inf")
     assert "| DEAP GA, table | 2/3 |" in table_markdown([short], budget=cut)
-    plot, table = write_report([tmp_path / "s"], None, tmp_path / "docs")
-    assert plot.stat().st_size > 0 and "3/3" in table.read_text()
+    plot, easy, table = write_report([tmp_path / "s"], None, tmp_path / "docs")
+    assert plot.stat().st_size > 0 and easy.stat().st_size > 0 and "3/3" in table.read_text()

@@ -1,5 +1,6 @@
 """The peers' comparison (docs/peers.md): sweeps of peers and of the study's hardware-GA
-methods, drawn as one ECDF of evaluations to the target within the budget, and a table of
+methods, drawn as ECDFs of evaluations to the target within the budget (two figures: the
+hardware GA's representations, the table and circuits; the easier ones), and a table of
 success within the budget, evaluations (median, q1-q3, a run that failed counted as beyond the
 budget) and wall time per run.
 
@@ -36,6 +37,8 @@ _PEER_LABELS = {
     ("random-linear", "bins"): "random threshold units (ordinal bins)",
     "random-search": "random tables",
 }
+#: the labels of the representations easier than the hardware GA's (docs/peers.md)
+_EASY = ("CMA-ES, threshold", "random threshold", "NEAT")
 #: the study's labels (open_questions) -> the labels here
 _STUDY_LABELS = {"reducing, hardware GA": "hardware GA, reducing layer",
                  "fixed, hardware GA": "hardware GA, fixed layer",
@@ -92,11 +95,16 @@ def _quartiles(values):
     return f"{fmt(median)} ({fmt(q1)}–{fmt(q3)})"
 
 
+def _order(row):
+    """Fastest first: by median evaluations (a failure beyond the budget), then successes."""
+    return (statistics.median(row["evaluations_all"]), -len(row["evaluations"]), row["label"])
+
+
 def table_markdown(rows, budget=BUDGET):
     lines = [f"| method, what it searches | success within {budget:,} | evaluations to 300 s: "
              f"median (q1–q3) | wall s per run: median (max) |", "|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (statistics.median(r["evaluations_all"]), r["label"])):
-        wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.1f})"
+    for r in sorted(rows, key=_order):
+        wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.2f})"
                 if r["wall_s"] else "—")
         lines.append(f"| {r['label']} | {len(r['evaluations'])}/{r['runs']} | "
                      f"{_quartiles(r['evaluations_all'])} | {wall} |")
@@ -105,20 +113,28 @@ def table_markdown(rows, budget=BUDGET):
 
 def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="comparison",
                  title="ch.9 task to 300 s, STEP 1,250, evolution"):
-    """The ECDF (``docs/ecdf-<stem>.png``) and the table (``docs/<stem>.md``); returns their
-    paths."""
+    """The ECDFs (``docs/ecdf-<stem>.png``, ``docs/ecdf-<stem>-easy.png``) and the table
+    (``docs/<stem>.md``); returns their paths."""
     docs = Path(docs)
     docs.mkdir(parents=True, exist_ok=True)
     rows = [r for out in peer_sweeps for r in peer_rows(out, seeds, budget)]
     if study is not None:
         rows += hardware_rows(study, seeds, budget)
-    series = {r["label"]: (r["evaluations"], r["runs"])
-              for r in sorted(rows, key=lambda r: statistics.median(r["evaluations_all"]))}
-    plot = plot_ecdf(docs / f"ecdf-{stem}.png", series,
-                     xlabel=f"evaluations (fitness evaluations; budget {budget:,})", title=title)
+    rows = [r for r in rows if r["runs"]]           # a variant not run yet has no curve
+    paths = []
+    # two figures, the representations apart: the hardware GA's chromosomes, the table and
+    # circuits on the sensor word; and the easier ones, with the RAM table's curve for scale
+    for part, keep in (("", lambda label: not label.startswith(_EASY)),
+                       ("-easy", lambda label: label.startswith(_EASY)
+                        or label == "hardware GA, RAM table")):
+        series = {r["label"]: (r["evaluations"], r["runs"])
+                  for r in sorted(rows, key=_order) if keep(r["label"])}
+        paths.append(plot_ecdf(docs / f"ecdf-{stem}{part}.png", series,
+                               xlabel=f"evaluations (fitness evaluations; budget {budget:,})",
+                               title=title))
     table = docs / f"{stem}.md"
     table.write_text(table_markdown(rows, budget))
-    return [plot, table]
+    return [*paths, table]
 
 
 def main(argv=None):
