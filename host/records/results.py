@@ -401,6 +401,32 @@ def _experiment_runs(context, name, runs, label):
     return summary["runs"][label]
 
 
+#: The bitstreams the docs cite: each board's default device, and the ULX3S's smallest.
+BITSTREAM_BUILDS = (("ulx3s", "85F"), ("ulx3s", "12F"), ("ecpix5", "85F"), ("orangecrab", "25F"),
+                    ("colorlight-5a-75b", "25F"))
+
+
+def _bitstreams(context):
+    """`evohw bitstream --board B --device D` of every board: utilisation and clock."""
+    from evohw.hdl.board.targets import get_target
+    from evohw.sim.toolchain.bitstream import build_bitstream
+    rows, raw = [], []
+    for board, device in BITSTREAM_BUILDS:
+        _say(context, f"evohw bitstream --board {board} --device {device}")
+        t0 = time.perf_counter()
+        r = build_bitstream(device, board=board, seed=1)
+        seconds = time.perf_counter() - t0
+        u = r.utilisation
+        rows.append([get_target(board).title, device,
+                     *(f"{_fmt(u.get(c, (0, 0))[0])} / {_fmt(u.get(c, (0, 0))[1])}"
+                       for c in ("TRELLIS_COMB", "TRELLIS_FF", "DP16KD", "MULT18X18D")),
+                     f"{r.fmax_mhz:.2f}", f"{r.target_mhz:g}", _duration(seconds)])
+        raw.append(dict(r.to_dict(), seconds=round(seconds, 1)))
+    columns = ["board", "device", "logic cells", "flip-flops", "DP16KD", "MULT18X18D",
+               "clock (MHz, placer seed 1)", "required (MHz)", "build"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
 def _say(context, text):
     if context.console is not None:
         context.console.print(f"  {text}")
@@ -453,6 +479,12 @@ _RESULTS = (
            "fixed-vs-reducing; compare_tables", EVOLUTION, _tables_vs_vfpgas, quick=False,
            about="lookup tables and vFPGAs on both tasks"),
     Result("synth", "make synth", EVOLUTION, _synth, quick=False),
+    Result("bitstreams", "evohw bitstream --board B --device D (make bitstream BOARD= DEVICE=)",
+           (*EVOLUTION, "board"), _bitstreams, quick=False,
+           about="every board's bitstream: utilisation and the clock nextpnr achieves"),
+    Result("bench-netlist", "evohw bench netlist", (*EVOLUTION, "board"),
+           _bench("netlist", False), quick=False,
+           about="the gate-level board's flow and clock rate against the RTL board's"),
     Result("vfpga-study", "evohw vfpga study --runs 10", EVOLUTION, _study(1), quick=False),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
            EVOLUTION, _study(4), quick=False),
