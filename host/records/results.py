@@ -527,8 +527,24 @@ def start_of_measurement():
     """What a record says of its measurement, taken as it begins (a long one can outlast a
     commit): the date, the machine and its load, the versions, the commit."""
     versions, git = provenance()
+    if git:
+        git = dict(git, dirty=_code_dirty(git["dirty"]))
     return dict(date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), machine=machine(),
                 versions=versions, git=git or {})
+
+
+def _code_dirty(dirty):
+    """Whether tracked files other than the docs differ from the commit: the docs are what
+    ``evohw results`` itself rewrites, so their changes say nothing of the code measured."""
+    import subprocess
+    try:
+        status = subprocess.run(["git", "-C", str(SOURCE_CHECKOUT), "status", "--porcelain",
+                                 "--untracked-files=no", "--", ".", ":(exclude)docs",
+                                 ":(exclude)README.md"], capture_output=True, text=True,
+                                timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return dirty
+    return bool(status.stdout.strip()) if status.returncode == 0 else dirty
 
 
 def write_record(result, produced, wall_s, root=None, started=None):
