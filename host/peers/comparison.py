@@ -20,7 +20,9 @@ import numpy as np
 
 from evohw.host.peers.common import BUDGET
 from evohw.host.plots.ecdf import plot_ecdf
+from evohw.host.plots.figures import plt
 from evohw.host.studies.open_questions import study_rows
+from evohw.host.studies.stats import mann_whitney
 from evohw.host.sweeps.sweep import parse_seeds, read_results
 
 __all__ = ["peer_rows", "hardware_rows", "table_markdown", "write_report", "main"]
@@ -37,6 +39,15 @@ _PEER_LABELS = {
     ("random-linear", "bins"): "random threshold units (ordinal bins)",
     "random-search": "random tables",
 }
+#: (a, b): the comparisons the table answers, each within one representation or against its
+#: own random baseline
+QUESTIONS = (("sep-CMA-ES, table logits", "hardware GA, RAM table"),
+             ("DEAP GA, table", "hardware GA, RAM table"),
+             ("random tables", "hardware GA, RAM table"),
+             ("DEAP (1+1) EA, reducing layer", "hardware GA, reducing layer"),
+             ("tree GP, Boolean circuit", "hardware GA, reducing layer"),
+             ("CMA-ES, threshold unit (one-hot)", "random threshold units (one-hot)"),
+             ("NEAT, ordinal bins", "random threshold units (ordinal bins)"))
 #: the labels of the representations easier than the hardware GA's (docs/peers.md)
 _EASY = ("CMA-ES, threshold", "random threshold", "NEAT")
 #: the study's labels (open_questions) -> the labels here
@@ -87,8 +98,10 @@ def hardware_rows(out, seeds=None, budget=BUDGET):
 
 
 def _quartiles(values):
-    q1, median, q3 = np.percentile(np.asarray(values, float), [25, 50, 75],
-                                   method="inverted_cdf")
+    # the median as the study's (statistics.median); the quartiles of the runs' own values
+    # (a failure is infinite, so no interpolation between it and a success)
+    q1, q3 = np.percentile(np.asarray(values, float), [25, 75], method="inverted_cdf")
+    median = statistics.median(values)
 
     def fmt(v):
         return "—" if np.isinf(v) else f"{v:,.0f}"
@@ -111,6 +124,23 @@ def table_markdown(rows, budget=BUDGET):
     return "\n".join(lines) + "\n"
 
 
+def comparisons_markdown(rows):
+    """Two-sided Mann-Whitney tests of evaluations to the target (a failure ranks last, the
+    study's :func:`evohw.host.studies.stats.mann_whitney`) for :data:`QUESTIONS`."""
+    by_label = {r["label"]: r for r in rows}
+    lines = ["| a | b | runs a, b | median evaluations a / b | P(a needs more than b) | p |",
+             "|---|---|---|---|---|---|"]
+    for a, b in QUESTIONS:
+        if a in by_label and b in by_label:
+            ea, eb = by_label[a]["evaluations_all"], by_label[b]["evaluations_all"]
+            test = mann_whitney(ea, eb)
+            ratio = statistics.median(ea) / statistics.median(eb)
+            p = "< 2e-5" if test["p"] < 2e-5 else f"{test['p']:.2g}"
+            lines.append(f"| {a} | {b} | {len(ea)}, {len(eb)} | {ratio:.2f} | "
+                         f"{test['effect']:.2f} | {p} |")
+    return "\n".join(lines) + "\n"
+
+
 def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="comparison",
                  title="ch.9 task to 300 s, STEP 1,250, evolution"):
     """The ECDFs (``docs/ecdf-<stem>.png``, ``docs/ecdf-<stem>-easy.png``) and the table
@@ -129,11 +159,13 @@ def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="c
                         or label == "hardware GA, RAM table")):
         series = {r["label"]: (r["evaluations"], r["runs"])
                   for r in sorted(rows, key=_order) if keep(r["label"])}
-        paths.append(plot_ecdf(docs / f"ecdf-{stem}{part}.png", series,
-                               xlabel=f"evaluations (fitness evaluations; budget {budget:,})",
-                               title=title))
+        # a smaller, more transparent legend: the study's plot puts it over the slow curves
+        with plt.rc_context({"legend.fontsize": "small", "legend.framealpha": 0.5}):
+            paths.append(plot_ecdf(docs / f"ecdf-{stem}{part}.png", series,
+                                   xlabel=f"evaluations (fitness evaluations; budget "
+                                          f"{budget:,})", title=title))
     table = docs / f"{stem}.md"
-    table.write_text(table_markdown(rows, budget))
+    table.write_text(table_markdown(rows, budget) + "\n" + comparisons_markdown(rows))
     return [*paths, table]
 
 
