@@ -242,3 +242,6 @@ def test_the_comparison_counts_a_run_beyond_the_budget_as_not_within_it(tmp_path
     assert "| DEAP GA, table | 2/3 |" in table_markdown([short], budget=cut)
     plot, easy, table = write_report([tmp_path / "s"], None, tmp_path / "docs")
     assert plot.stat().st_size > 0 and easy.stat().st_size > 0 and "3/3" in table.read_text()
+    # a method's seeds in two sweeps are one row
+    write_report([tmp_path / "s", tmp_path / "s"], None, tmp_path / "twice")
+    assert "| DEAP GA, table | 6/6 |" in (tmp_path / "twice" / "comparison.md").read_text()

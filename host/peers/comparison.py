@@ -97,6 +97,22 @@ def hardware_rows(out, seeds=None, budget=BUDGET):
             for r in study_rows(out, seeds) if r["step"] == 1250]
 
 
+def _merge(rows):
+    """One row per label: a method's seeds may be spread over sweeps (more seeds run later)."""
+    merged = {}
+    for r in rows:
+        if r["label"] in merged:
+            m = merged[r["label"]]
+            m.update(runs=m["runs"] + r["runs"],
+                     evaluations=sorted(m["evaluations"] + r["evaluations"]),
+                     evaluations_all=sorted(m["evaluations_all"] + r["evaluations_all"]),
+                     wall_s=sorted(m["wall_s"] + r["wall_s"]),
+                     source=f"{m['source']}, {r['source']}")
+        else:
+            merged[r["label"]] = dict(r)
+    return list(merged.values())
+
+
 def _quartiles(values):
     # the median as the study's (statistics.median); the quartiles of the runs' own values
     # (a failure is infinite, so no interpolation between it and a success)
@@ -150,7 +166,7 @@ def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="c
     rows = [r for out in peer_sweeps for r in peer_rows(out, seeds, budget)]
     if study is not None:
         rows += hardware_rows(study, seeds, budget)
-    rows = [r for r in rows if r["runs"]]           # a variant not run yet has no curve
+    rows = _merge([r for r in rows if r["runs"]])   # a variant not run yet has no curve
     paths = []
     # two figures, the representations apart: the hardware GA's chromosomes, the table and
     # circuits on the sensor word; and the easier ones, with the RAM table's curve for scale
