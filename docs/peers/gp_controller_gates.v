@@ -1,0 +1,41 @@
+// gp_controller: gate netlist, abc -g AND,NAND,OR,NOR,XOR,XNOR,MUX
+
+module gp_controller(state, motor);
+  input [31:0] state;
+  wire [31:0] state;
+  output motor;
+  wire motor;
+  wire _00_;
+  wire _01_;
+  wire _02_;
+  wire _03_;
+  wire _04_;
+  wire _05_;
+  wire _06_;
+  wire _07_;
+  wire _08_;
+  wire _09_;
+  wire _10_;
+  wire _11_;
+  wire _12_;
+  wire _13_;
+  wire _14_;
+  wire _15_;
+  assign _00_ = state[15] | state[14];
+  assign _01_ = ~(state[20] & _00_);
+  assign _10_ = state[6] | _09_;
+  assign _11_ = state[14] | state[13];
+  assign _12_ = state[4] | _11_;
+  assign _13_ = ~(_10_ & _12_);
+  assign _14_ = ~(state[17] | state[21]);
+  assign _15_ = _13_ & _14_;
+  assign motor = ~(_06_ ^ _15_);
+  assign _02_ = ~(state[25] | state[17]);
+  assign _03_ = _00_ | _02_;
+  assign _04_ = state[19] | _03_;
+  assign _05_ = ~(_01_ & _04_);
+  assign _06_ = ~(state[24] & _05_);
+  assign _07_ = state[3] & state[13];
+  assign _08_ = ~(state[25] | _07_);
+  assign _09_ = ~(state[19] | _08_);
+endmodule
