@@ -17,7 +17,7 @@ from evohw.host.peers.common import (
 from evohw.params.controllers import get_controller, is_vfpga
 from evohw.sim.vfpga.fast import equivalent_tables
 
-__all__ = ["GA", "ONE_PLUS_ONE"]
+__all__ = ["GA", "ONE_PLUS_ONE", "ea_simple"]
 
 
 def _classes(creator, base):
@@ -50,26 +50,34 @@ def _score(scorer, individuals):
         ind.fitness.values = (f,)
 
 
+def ea_simple(toolbox, population, score, cxpb, mutpb, generations):
+    """DEAP's eaSimple loop without an end (the scorer ends the run by raising): select,
+    varAnd (crossover with ``cxpb``, mutation with ``mutpb``), ``score`` the changed
+    individuals (only they cost an evaluation, as in DEAP). ``generations[0]`` counts the
+    generations begun, for the run's record however it ends."""
+    from deap import algorithms
+    score(population)
+    while True:
+        generations[0] += 1
+        offspring = algorithms.varAnd(toolbox.select(population, len(population)), toolbox,
+                                      cxpb, mutpb)
+        invalid = [ind for ind in offspring if not ind.fitness.valid]
+        if invalid:
+            score(invalid)
+        population[:] = offspring
+
+
 def run_ga(scorer, seed, s):
-    """DEAP's eaSimple loop: select, varAnd (crossover with cxpb, mutation with mutpb), evaluate
-    the changed individuals (only they cost an evaluation, as in DEAP)."""
+    """DEAP's eaSimple loop (:func:`ea_simple`) on the 570-bit table."""
     random.seed(seed)
     _, toolbox = _toolbox(570, s["indpb"], s["tournsize"])
-    from deap import algorithms
     population = toolbox.population(n=s["population"])
-    generation = 0
+    generations = [0]
     try:
-        _score(scorer, population)
-        while True:
-            generation += 1
-            offspring = algorithms.varAnd(toolbox.select(population, len(population)), toolbox,
-                                          s["cxpb"], s["mutpb"])
-            invalid = [ind for ind in offspring if not ind.fitness.valid]
-            if invalid:
-                _score(scorer, invalid)
-            population[:] = offspring
+        ea_simple(toolbox, population, lambda individuals: _score(scorer, individuals),
+                  s["cxpb"], s["mutpb"], generations)
     finally:
-        scorer.result_extra = dict(ga_generations=generation)
+        scorer.result_extra = dict(ga_generations=generations[0])
 
 
 def run_one_plus_one(scorer, seed, s):

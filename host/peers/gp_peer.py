@@ -19,6 +19,7 @@ import random
 import numpy as np
 
 from evohw.host.peers.cma_peers import word_bits
+from evohw.host.peers.deap_peers import ea_simple
 from evohw.host.peers.common import Peer, library, positive_int, probability, register
 from evohw.params.sensors import SENSOR_BITS, TABLE_SIZE, input_name
 
@@ -143,10 +144,9 @@ def _classes(creator, base, gp):
 
 
 def run_gp(scorer, seed, s):
-    """DEAP's eaSimple loop on trees: select, varAnd (crossover with cxpb, mutation with mutpb),
-    evaluate the changed trees (only they cost an evaluation, as in DEAP)."""
+    """DEAP's eaSimple loop (:func:`evohw.host.peers.deap_peers.ea_simple`) on trees."""
     library("deap", "deap-gp")
-    from deap import algorithms, base, creator, gp, tools
+    from deap import base, creator, gp, tools
     pset = primitive_set()
     tree = _classes(creator, base, gp)
     toolbox = base.Toolbox()
@@ -164,7 +164,7 @@ def run_gp(scorer, seed, s):
 
     random.seed(seed)
     population = toolbox.population(n=s["population"])
-    generation, best = 0, [None, -1]
+    best = [None, -1]
 
     def score(trees):
         tables = np.array([tree_table(t) for t in trees])
@@ -182,21 +182,13 @@ def run_gp(scorer, seed, s):
             if f > best[1]:
                 best[:] = [t, f]
 
-    counted = [0]
+    counted, generations = [0], [0]
     try:
-        score(population)
-        while True:
-            generation += 1
-            offspring = algorithms.varAnd(toolbox.select(population, len(population)), toolbox,
-                                          s["cxpb"], s["mutpb"])
-            invalid = [t for t in offspring if not t.fitness.valid]
-            if invalid:
-                score(invalid)
-            population[:] = offspring
+        ea_simple(toolbox, population, score, s["cxpb"], s["mutpb"], generations)
     finally:
         winner = best[0]
         scorer.result_extra = dict(
-            gp_generations=generation,
+            gp_generations=generations[0],
             best_tree=str(winner) if winner is not None else None,
             best_tree_nodes=len(winner) if winner is not None else None,
             best_tree_height=winner.height if winner is not None else None)
