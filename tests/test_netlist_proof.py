@@ -1,6 +1,7 @@
 """The proof tier of the netlist: the synth_ecp5 netlists of the board's combinational blocks are
 proven equal to their RTL for every input (Yosys SAT on a miter, the cells flattened into
-Yosys' own ECP5 simulation models); a netlist with one LUT inverted fails the proof with a
+Yosys' own ECP5 simulation models; ABC sweeps the miter first, and the unswept proof of the
+board's controller is the slow tier's); a netlist with one LUT inverted fails the proof with a
 counterexample, and a design with state is refused (its netlist is simulated instead:
 tests/test_netlist.py, tests/test_board_netlist.py)."""
 
@@ -29,23 +30,27 @@ def _invert_one_lut(text):
     raise AssertionError("no LUT4 with a truth table to invert")
 
 
-@pytest.mark.parametrize("design", [
-    "ram_table",
-    # the board's controller (the combinational reducing layer): about a minute of SAT
-    "vfpga_reducing",
+@pytest.mark.parametrize("design, sweep", [
+    ("ram_table", True),
+    ("vfpga_reducing", True),               # the board's controller
     # the same cells, twice the configuration: slow-marked beside the reducing layer's proof
-    pytest.param("vfpga_fixed", marks=pytest.mark.slow),
+    pytest.param("vfpga_fixed", True, marks=pytest.mark.slow),
+    # the same miter given whole to Yosys' SAT solver, without ABC's sweep: about a minute
+    pytest.param("vfpga_reducing", False, marks=pytest.mark.slow),
+    pytest.param("ram_table", False, marks=pytest.mark.slow),
 ])
-def test_a_combinational_blocks_netlist_is_proven_equal_to_its_rtl(design):
-    result = prove_netlist(design)
+def test_a_combinational_blocks_netlist_is_proven_equal_to_its_rtl(design, sweep):
+    result = prove_netlist(design, sweep=sweep)
     assert result.proven, result.log
     log = result.log.read_text()
     assert "SAT proof finished - no model found: SUCCESS!" in log
+    assert ("Executing ABC pass" in log) == sweep
     assert re.search(r"\bLUT4\b", (result.log.parent / "gate.v").read_text())
 
 
-def test_a_netlist_with_one_lut_inverted_fails_the_proof():
-    result = prove_netlist("ram_table", mutate=_invert_one_lut)
+@pytest.mark.parametrize("sweep", [True, False])
+def test_a_netlist_with_one_lut_inverted_fails_the_proof(sweep):
+    result = prove_netlist("ram_table", mutate=_invert_one_lut, sweep=sweep)
     assert not result.proven and result.counterexample is not None
     assert "model found: FAIL!" in result.log.read_text()
 

@@ -24,10 +24,11 @@ VM_GLOBAL_SLOW += \\
 """
 
 
-def _obj_dir(path, trace=0, cflags=""):
+def _obj_dir(path, trace=0, cflags="", program="prog"):
     path.mkdir(parents=True)
     root = path.parent / "verilator"        # one Verilator for every build, as in a real tree
-    (path / "Vtop.mk").write_text(f"VERILATOR_ROOT = {root}\nVM_USER_CFLAGS = {cflags}\n")
+    (path / "Vtop.mk").write_text(f"default: {program}\nVERILATOR_ROOT = {root}\n"
+                                  f"VM_USER_CFLAGS = {cflags}\n{program}: $(VK_OBJS)\n")
     (path / "Vtop_classes.mk").write_text(CLASSES.format(trace=trace))
     for name in ("verilated.o", "verilated_threads.o"):
         (path / name).write_bytes(name.encode() + bytes([trace]))
@@ -45,7 +46,7 @@ def test_a_build_with_the_same_settings_gets_the_stored_objects(tmp_path):
     assert not runtime.restore(first, cache=cache)          # empty cache: make compiles
     assert runtime.store(first, cache=cache)
     assert not runtime.store(first, cache=cache)            # stored once
-    second = _obj_dir(tmp_path / "second")
+    second = _obj_dir(tmp_path / "second", program="another_design")
     for name in ("verilated.o", "verilated_threads.o"):
         (second / name).unlink()
     assert runtime.restore(second, cache=cache)
@@ -83,17 +84,17 @@ def test_make_links_the_restored_objects_without_compiling_them(tmp_path):
         '  std::printf("%d\\n", t.q); t.final(); return 0; }\n')
     cache = tmp_path / "cache"
     logs = []
-    for build in ("one", "two"):
+    for build in ("one", "two"):            # two programs (two designs' names), one run-time
         obj = tmp_path / build
         subprocess.run([str(root / "bin" / "verilator"), "--cc", "--exe", "--prefix", "Vtop",
-                        "--Mdir", str(obj), "-o", "prog", str(tmp_path / "top.v"),
+                        "--Mdir", str(obj), "-o", f"prog_{build}", str(tmp_path / "top.v"),
                         str(tmp_path / "main.cpp")], check=True, capture_output=True)
         restored = runtime.restore(obj, cache=cache)
         make = subprocess.run(["make", "-C", str(obj), "-f", "Vtop.mk"], check=True,
                               capture_output=True, text=True)
         runtime.store(obj, cache=cache)
         logs.append((restored, make.stdout))
-        run = subprocess.run([str(obj / "prog")], check=True, capture_output=True, text=True)
+        run = subprocess.run([str(obj / f"prog_{build}")], check=True, capture_output=True, text=True)
         assert run.stdout.strip() == "42"
     (first_restored, first_log), (second_restored, second_log) = logs
     assert not first_restored and "verilated.cpp" in first_log

@@ -317,9 +317,15 @@ def prove_equivalent(arch, bits, verilog_path, name, *, work_dir=None):
     return result
 
 
-def prove_netlist(design, params=None, *, work_dir=None, mutate=None):
+def prove_netlist(design, params=None, *, work_dir=None, mutate=None, sweep=True):
     """Prove that the ``synth_ecp5`` netlist of a combinational ``design`` (a registered
     design's name) equals its RTL for every input. Returns a :class:`ProofResult`.
+
+    ``sweep`` (the default) first reduces the miter with ABC (structural hashing and SAT
+    sweeping, the engine of ABC's own ``cec``: it merges the nets of the two sides that it
+    proves equal, and rewrites only into equivalent logic), then SAT proves what is left: for
+    the reducing layer about 10 s where the miter given whole to Yosys' SAT solver takes about
+    a minute (``sweep=False``, the same verdict without trusting ABC).
 
     ``mutate`` (for the test that the proof can fail) rewrites the netlist's text before the
     proof. A design with registers or memories is refused: one time step of a miter proves
@@ -353,6 +359,7 @@ def prove_netlist(design, params=None, *, work_dir=None, mutate=None):
         "design -copy-from gold -as gold gold", "design -copy-from gate -as gate gate",
         _stateless("gate"),
         "miter -equiv -flatten -make_assert gold gate miter", "hierarchy -top miter",
+        *(["techmap", "opt -fast", "abc -g AND", "opt_clean"] if sweep else []),
         "sat -verify -prove-asserts -show-inputs miter",
     ]) + "\n"
     proc = _yosys(script, work, "netlist-proof")

@@ -9,7 +9,8 @@ depend on, so ``make`` compiles the design alone; :func:`store` fills the cache 
 that compiled them.
 
 A cache entry is keyed by everything that decides how the run-time is compiled: the build's
-``<prefix>.mk`` (the user's compiler flags and the run-time's location), the ``VM_*`` settings of
+``<prefix>.mk`` (the user's compiler flags and the run-time's location; not the program's
+name, so that builds of different designs share the entry), the ``VM_*`` settings of
 ``<prefix>_classes.mk`` (tracing, threads, timing, coverage, which run-time files), the C++
 compiler's version and the run-time sources' contents. Any change is another entry, never a
 stale object. The cache lives under ``<build dir>/verilator-runtime/``; deleting it costs one
@@ -75,10 +76,26 @@ def _runtime_source(obj_dir, prefix):
     return root / "include"
 
 
+# `default: <program>`: the program's name (the design's, under cocotb) is the makefile's first
+# target and its link rule's; it is no part of how the run-time is compiled.
+_PROGRAM = re.compile(r"^default:\s*(\S+)\s*$", re.M)
+
+
+def _makefile(obj_dir, prefix):
+    """``<prefix>.mk`` with the program's name replaced by a placeholder: builds of different
+    designs with the same settings share one entry (with the name in the key, every design
+    compiled its own copy of the run-time, about 16 s of CPU each)."""
+    text = (Path(obj_dir) / f"{prefix}.mk").read_text()
+    m = _PROGRAM.search(text)
+    if m:
+        text = re.sub(rf"(?<![\w/.-]){re.escape(m.group(1))}(?![\w/.-])", "<program>", text)
+    return text
+
+
 def _key(obj_dir, prefix):
     obj_dir = Path(obj_dir)
     h = hashlib.sha256()
-    h.update((obj_dir / f"{prefix}.mk").read_bytes())
+    h.update(_makefile(obj_dir, prefix).encode())
     h.update(repr(_settings(obj_dir, prefix)).encode())
     h.update(_compiler_version(os.environ.get("CXX", "c++")).encode())
     include = _runtime_source(obj_dir, prefix)
