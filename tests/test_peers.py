@@ -12,9 +12,9 @@ from evohw.host.peers.cma_peers import threshold_tables, word_bits
 from evohw.host.peers.common import Scorer
 from evohw.host.peers.gp_export import export_tree
 from evohw.host.peers.gp_peer import INPUT_NAMES, primitive_set, tree_table, verilog
-from evohw.host.peers.neat_peer import CONFIG, bin_inputs, network_table
+from evohw.host.peers.neat_peer import CONFIG, bin_inputs, config_text, network_table
 from evohw.host.peers.random_linear import bin_threshold_tables
-from evohw.host.peers.registry import PEERS, run_peer
+from evohw.host.peers.registry import PEERS, check_options, run_peer
 from evohw.host.sweeps.sweep import SweepInterrupted, make_sweep, read_results, run_sweep
 from evohw.host.tasks import Ch9Task
 from evohw.params.sensors import flat_index, reachable_words
@@ -83,13 +83,21 @@ def test_the_threshold_unit_reads_the_one_hot_word():
     assert threshold_tables(np.zeros(33 * 2 + 3), 2).shape == (1, 570)
 
 
+def test_neats_tuned_settings_reach_its_configuration():
+    settings = check_options("neat", {"node_add_prob": 0.05, "weight_mutate_power": 2.0})
+    text = config_text(settings)
+    assert "node_add_prob           = 0.05\n" in text and "pop_size              = 150\n" in text
+    assert "weight_mutate_power     = 2.0\n" in text and "conn_add_prob           = 0.5\n" in text
+
+
 def test_neat_reads_the_bins_in_table_order_and_its_networks_answer_as_neat_does(tmp_path):
     import neat
     inputs = bin_inputs()
     assert inputs.shape == (570, 3) and inputs.min() == -1 and inputs.max() == 1
     assert inputs[flat_index(18, 0, 2)].tolist() == [1, -1, 1]
     path = tmp_path / "config"
-    path.write_text(CONFIG.format(pop_size=30))
+    path.write_text(CONFIG.format(pop_size=30, conn_add_prob=0.5, node_add_prob=0.5,
+                                  weight_mutate_power=0.5))
     config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
                          neat.DefaultStagnation, str(path))
     population = neat.Population(config, seed=4)

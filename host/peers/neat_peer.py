@@ -1,7 +1,8 @@
 """The neat-python peer: NEAT networks over the three sensor bins (ball, beam, speed as ordinal
 inputs scaled to -1 ... +1), motor bit = the sigmoid output > 0.5. The configuration is
-neat-python's XOR example (``config-feedforward``) with 3 inputs, ``pop_size`` from the
-settings and no fitness threshold (the scorer ends the run at the target). neat-python draws
+neat-python's XOR example (``config-feedforward``) with 3 inputs, ``pop_size``,
+``conn_add_prob``, ``node_add_prob`` and ``weight_mutate_power`` from the settings (their
+defaults the example's) and no fitness threshold (the scorer ends the run at the target). neat-python draws
 from Python's ``random``, seeded with the run's seed."""
 
 import random
@@ -10,12 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
-from evohw.host.peers.common import Peer, library, positive_int, register
+from evohw.host.peers.common import (Peer, library, positive_int, positive_number, probability,
+                                     register)
 from evohw.params.sensors import BALL_BINS, BEAM_BINS, SPEED_BINS, TABLE_SHAPE
 
-__all__ = ["NEAT", "CONFIG", "bin_inputs"]
+__all__ = ["NEAT", "CONFIG", "config_text", "bin_inputs"]
 
-#: neat-python's XOR example configuration, with this task's inputs and population.
+#: neat-python's XOR example configuration, with this task's inputs and the settings.
 CONFIG = """\
 [NEAT]
 fitness_criterion     = max
@@ -40,13 +42,13 @@ bias_mutate_rate        = 0.7
 bias_replace_rate       = 0.1
 compatibility_disjoint_coefficient = 1.0
 compatibility_weight_coefficient   = 0.5
-conn_add_prob           = 0.5
+conn_add_prob           = {conn_add_prob}
 conn_delete_prob        = 0.5
 enabled_default         = True
 enabled_mutate_rate     = 0.01
 feed_forward            = True
 initial_connection      = full
-node_add_prob           = 0.2
+node_add_prob           = {node_add_prob}
 node_delete_prob        = 0.2
 num_hidden              = 0
 num_inputs              = 3
@@ -62,7 +64,7 @@ weight_init_mean        = 0.0
 weight_init_stdev       = 1.0
 weight_max_value        = 30
 weight_min_value        = -30
-weight_mutate_power     = 0.5
+weight_mutate_power     = {weight_mutate_power}
 weight_mutate_rate      = 0.8
 weight_replace_rate     = 0.1
 
@@ -78,6 +80,11 @@ species_elitism      = 2
 elitism            = 2
 survival_threshold = 0.2
 """
+
+
+def config_text(settings):
+    """The configuration file's text for a run's ``settings`` (the peer's, checked)."""
+    return CONFIG.format(**{k: settings[k] for k in _CONFIGURED})
 
 
 def bin_inputs():
@@ -113,7 +120,7 @@ def run_neat(scorer, seed, s):
     neat = library("neat", "neat-python")
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "config-feedforward"
-        path.write_text(CONFIG.format(pop_size=s["pop_size"]))
+        path.write_text(config_text(s))
         config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction,
                              neat.DefaultSpeciesSet, neat.DefaultStagnation, str(path))
     random.seed(seed)
@@ -137,8 +144,14 @@ def run_neat(scorer, seed, s):
         scorer.result_extra = dict(neat_generations=generations[0])
 
 
+#: The settings written into the configuration (the XOR example's values by default).
+_CONFIGURED = ("pop_size", "conn_add_prob", "node_add_prob", "weight_mutate_power")
+
 NEAT = register(Peer(
     "neat", "neat", "neat-python NEAT", "ordinal sensor bins (3 inputs)", run_neat,
-    settings={"pop_size": (150, positive_int, "a positive integer")}))
+    settings={"pop_size": (150, positive_int, "a positive integer"),
+              "conn_add_prob": (0.5, probability, "a probability"),
+              "node_add_prob": (0.2, probability, "a probability"),
+              "weight_mutate_power": (0.5, positive_number, "a positive number")}))
 
 assert TABLE_SHAPE == (BALL_BINS, BEAM_BINS, SPEED_BINS)

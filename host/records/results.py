@@ -303,6 +303,45 @@ def _study(faults_per_evaluation):
     return produce
 
 
+#: The peers' tuning sweeps (docs/peers.md, Tuning): the tree GP's, then every other peer's.
+TUNING_SWEEPS = ("docs/peers/gp-tuning.toml", "docs/peers/tuning.toml")
+
+
+def _peers_tuning(context):
+    """Each peer's library example settings against one change of each main parameter: 3
+    seeds, 30,000 evaluations a run (the sweeps of :data:`TUNING_SWEEPS`)."""
+    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, read_results, run_sweep
+    from evohw.host.studies.stats import quartiles
+    rows, raw = [], []
+    checkout = results_dir().parent.parent             # the sweep files are the checkout's
+    for file in TUNING_SWEEPS:
+        data = load_sweep_file(checkout / file)
+        sweep = make_sweep(data["variants"], data["seeds"], data.get("defaults"))
+        out = context.folder(Path(file).stem)
+        _say(context, f"evohw sweep {file} --jobs {context.jobs} --out {out}")
+        run_sweep(sweep, out, backend=context.backend, jobs=context.jobs,
+                  address=context.address, console=context.console)
+        manifest, results = read_results(out)
+        for name, by_seed in results.items():
+            variant = manifest["config"]["variants"][name]
+            options = {k: v for k, v in variant["options"].items() if k != "budget"}
+            done = [r for r in by_seed.values() if r is not None]
+            best = [r["best_fitness_ms"] / 1000 for r in done]
+            rows.append([variant["runner"], name,
+                         ", ".join(f"{k} {v}" for k, v in options.items()) or "the example's",
+                         f"{sum(r['success'] for r in done)}/{len(done)}",
+                         ", ".join(f"{b:.1f}" for b in best),
+                         _fmt(quartiles(best)[1], ".1f")])
+            raw.append(dict(variant=name, runner=variant["runner"], options=options,
+                            seeds=list(by_seed), best_fitness_ms=[r["best_fitness_ms"]
+                                                                  for r in done],
+                            success=[r["success"] for r in done],
+                            evaluations=[r["evaluations"] for r in done]))
+    columns = ["peer", "variant", "changed from the example", "reached 300 s",
+               "best fitness of seeds 1-3, s", "median"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
 #: The lookup-table GA runs of thesis ch. 7 on the beam: (speeds, pulse ms, start set).
 _LUT_CASES = ((2, 4, "12"), (3, 4, "12"), (5, 4, "12"), (11, 4, "12"), (2, 4, "6"),
               (3, 4, "6"), (5, 4, "6"), (11, 4, "6"), (2, 8, "12"), (11, 8, "12"),
@@ -486,6 +525,10 @@ _RESULTS = (
            _bench("netlist", False), quick=False,
            about="the gate-level board's flow and clock rate against the RTL board's"),
     Result("vfpga-study", "evohw vfpga study --runs 10", EVOLUTION, _study(1), quick=False),
+    Result("peers-tuning", "evohw sweep docs/peers/gp-tuning.toml; evohw sweep "
+           "docs/peers/tuning.toml (seeds 1-3, 30,000 evaluations)", EVOLUTION, _peers_tuning,
+           quick=False, about="every peer's example settings against one change of each main "
+                              "parameter"),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
            EVOLUTION, _study(4), quick=False),
 )
