@@ -113,7 +113,8 @@ def _merge(rows):
     return list(merged.values())
 
 
-def _quartiles(values):
+def evaluations_summary(values):
+    """``median (q1–q3)`` of evaluations to the target, a failure infinite (shown —)."""
     # the median as the study's (statistics.median); the quartiles of the runs' own values
     # (a failure is infinite, so no interpolation between it and a success)
     q1, q3 = np.percentile(np.asarray(values, float), [25, 75], method="inverted_cdf")
@@ -136,7 +137,7 @@ def table_markdown(rows, budget=BUDGET):
         wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.2f})"
                 if r["wall_s"] else "—")
         lines.append(f"| {r['label']} | {len(r['evaluations'])}/{r['runs']} | "
-                     f"{_quartiles(r['evaluations_all'])} | {wall} |")
+                     f"{evaluations_summary(r['evaluations_all'])} | {wall} |")
     return "\n".join(lines) + "\n"
 
 

@@ -310,8 +310,9 @@ TUNING_SWEEPS = ("docs/peers/gp-tuning.toml", "docs/peers/tuning.toml")
 def _peers_tuning(context):
     """Each peer's library example settings against one change of each main parameter: 3
     seeds, 30,000 evaluations a run (the sweeps of :data:`TUNING_SWEEPS`)."""
+    import numpy as np
+
     from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, read_results, run_sweep
-    from evohw.host.studies.stats import quartiles
     rows, raw = [], []
     checkout = results_dir().parent.parent             # the sweep files are the checkout's
     for file in TUNING_SWEEPS:
@@ -327,18 +328,53 @@ def _peers_tuning(context):
             options = {k: v for k, v in variant["options"].items() if k != "budget"}
             done = [r for r in by_seed.values() if r is not None]
             best = [r["best_fitness_ms"] / 1000 for r in done]
+            # evaluations to 300 s of each seed; a run that missed it counts as beyond the
+            # budget (the comparison's convention), so the median ranks it last
+            needed = [r["evaluations"] if r["success"] else math.inf for r in done]
             rows.append([variant["runner"], name,
                          ", ".join(f"{k} {v}" for k, v in options.items()) or "the example's",
                          f"{sum(r['success'] for r in done)}/{len(done)}",
-                         ", ".join(f"{b:.1f}" for b in best),
-                         _fmt(quartiles(best)[1], ".1f")])
+                         ", ".join(_fmt(n) if n < math.inf else "–" for n in needed),
+                         _fmt(float(np.median(needed))) if np.median(needed) < math.inf
+                         else "–",
+                         ", ".join(f"{b:.1f}" for b in best)])
             raw.append(dict(variant=name, runner=variant["runner"], options=options,
                             seeds=list(by_seed), best_fitness_ms=[r["best_fitness_ms"]
                                                                   for r in done],
                             success=[r["success"] for r in done],
                             evaluations=[r["evaluations"] for r in done]))
     columns = ["peer", "variant", "changed from the example", "reached 300 s",
-               "best fitness of seeds 1-3, s", "median"]
+               "evaluations to 300 s, seeds 1-3", "median", "best fitness of seeds 1-3, s"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
+def _peers_tuned(context):
+    """The tuned settings of docs/peers/tuned.toml at the comparison's budget, seeds 1-30,
+    under each calibration, summarised as the comparison summarises its methods."""
+    import statistics
+
+    from evohw.host.peers.comparison import evaluations_summary, peer_rows
+    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, run_sweep
+    data = load_sweep_file(results_dir().parent / "peers" / "tuned.toml")
+    rows, raw = [], []
+    for calibration in ("evolution", "trace"):
+        sweep = make_sweep(data["variants"], data["seeds"],
+                           {**data.get("defaults", {}), "calibration": calibration})
+        out = context.folder(f"tuned-{calibration}")
+        _say(context, f"evohw sweep docs/peers/tuned.toml --set calibration={calibration} "
+                      f"--jobs {context.jobs} --out {out}")
+        run_sweep(sweep, out, backend=context.backend, jobs=context.jobs,
+                  address=context.address, console=context.console)
+        for r in peer_rows(out):
+            wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.2f})"
+                    if r["wall_s"] else "–")
+            rows.append([calibration, f"{r['label']} ({r['name']})",
+                         f"{len(r['evaluations'])}/{r['runs']}",
+                         evaluations_summary(r["evaluations_all"]), wall])
+            raw.append(dict(calibration=calibration, variant=r["name"], label=r["label"],
+                            runs=r["runs"], evaluations=r["evaluations"], wall_s=r["wall_s"]))
+    columns = ["calibration", "method, tuned setting", "success within 200,100",
+               "evaluations to 300 s: median (q1–q3)", "wall s per run: median (max)"]
     return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
 
 
@@ -529,6 +565,9 @@ _RESULTS = (
            "docs/peers/tuning.toml (seeds 1-3, 30,000 evaluations)", EVOLUTION, _peers_tuning,
            quick=False, about="every peer's example settings against one change of each main "
                               "parameter"),
+    Result("peers-tuned", "evohw sweep docs/peers/tuned.toml --seeds 1..30 [--set "
+           "calibration=trace]", EVOLUTION, _peers_tuned, quick=False,
+           about="the tuned peers at the comparison's budget, 30 seeds, both calibrations"),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
            EVOLUTION, _study(4), quick=False),
 )
