@@ -92,7 +92,9 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
         args.append("-g2005")               # Amaranth emits `always @*` blocks
     # (the cell models need SystemVerilog's $error in generate blocks: the runner's -g2012)
     elif simulator == "verilator":
-        args += ["-Wno-fatal", "-O3"]
+        # C++ at -O1 (after Verilator's own -Os, so it wins): a system builds about 2 s
+        # faster and runs as fast, the Python bench being most of a cocotb run's time
+        args += ["-Wno-fatal", "-O3", "-CFLAGS", "-O1"]
     # One build at a time per directory (test workers may ask for the same design at once).
     with open(build_dir / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
