@@ -557,6 +557,8 @@ _RESULTS = (
     Result("bitstreams", "evohw bitstream --board B --device D (make bitstream BOARD= DEVICE=)",
            (*EVOLUTION, "board"), _bitstreams, quick=False,
            about="every board's bitstream: utilisation and the clock nextpnr achieves"),
+    Result("bench-view", "evohw bench view", ("systems",), _bench("view", False), quick=False,
+           about="a 5-million-generation run's records and its page in Chromium"),
     Result("bench-coldstart", "evohw bench coldstart", EVOLUTION, _bench("coldstart", False),
            quick=False, about="a new user's first run on a fresh clone, after make setup"),
     Result("bench-netlist", "evohw bench netlist", (*EVOLUTION, "board"),
