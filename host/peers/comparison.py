@@ -125,6 +125,11 @@ def evaluations_summary(values):
     return f"{fmt(median)} ({fmt(q1)}–{fmt(q3)})"
 
 
+def wall_summary(wall_s, none="—"):
+    """``median (max)`` of runs' wall seconds."""
+    return f"{statistics.median(wall_s):.2f} ({max(wall_s):.2f})" if wall_s else none
+
+
 def _order(row):
     """Fastest first: by median evaluations (a failure beyond the budget), then successes."""
     return (statistics.median(row["evaluations_all"]), -len(row["evaluations"]), row["label"])
@@ -134,10 +139,9 @@ def table_markdown(rows, budget=BUDGET):
     lines = [f"| method, what it searches | success within {budget:,} | evaluations to 300 s: "
              f"median (q1–q3) | wall s per run: median (max) |", "|---|---|---|---|"]
     for r in sorted(rows, key=_order):
-        wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.2f})"
-                if r["wall_s"] else "—")
         lines.append(f"| {r['label']} | {len(r['evaluations'])}/{r['runs']} | "
-                     f"{evaluations_summary(r['evaluations_all'])} | {wall} |")
+                     f"{evaluations_summary(r['evaluations_all'])} | "
+                     f"{wall_summary(r['wall_s'])} |")
     return "\n".join(lines) + "\n"
 
 

@@ -303,6 +303,20 @@ def _study(faults_per_evaluation):
     return produce
 
 
+def _run_sweep_file(context, file, folder, **options):
+    """Run (or resume) the sweep of the checkout's ``file`` in the producer's ``folder``, with
+    ``options`` over its defaults (``--set``); returns the sweep directory."""
+    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, run_sweep
+    data = load_sweep_file(results_dir().parent.parent / file)
+    sweep = make_sweep(data["variants"], data["seeds"], {**data.get("defaults", {}), **options})
+    out = context.folder(folder)
+    sets = "".join(f" --set {k}={v}" for k, v in options.items())
+    _say(context, f"evohw sweep {file}{sets} --jobs {context.jobs} --out {out}")
+    run_sweep(sweep, out, backend=context.backend, jobs=context.jobs, address=context.address,
+              console=context.console)
+    return out
+
+
 #: The peers' tuning sweeps (docs/peers.md, Tuning): the tree GP's, then every other peer's.
 TUNING_SWEEPS = ("docs/peers/gp-tuning.toml", "docs/peers/tuning.toml")
 
@@ -312,16 +326,10 @@ def _peers_tuning(context):
     seeds, 30,000 evaluations a run (the sweeps of :data:`TUNING_SWEEPS`)."""
     import numpy as np
 
-    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, read_results, run_sweep
+    from evohw.host.sweeps.sweep import read_results
     rows, raw = [], []
-    checkout = results_dir().parent.parent             # the sweep files are the checkout's
     for file in TUNING_SWEEPS:
-        data = load_sweep_file(checkout / file)
-        sweep = make_sweep(data["variants"], data["seeds"], data.get("defaults"))
-        out = context.folder(Path(file).stem)
-        _say(context, f"evohw sweep {file} --jobs {context.jobs} --out {out}")
-        run_sweep(sweep, out, backend=context.backend, jobs=context.jobs,
-                  address=context.address, console=context.console)
+        out = _run_sweep_file(context, file, Path(file).stem)
         manifest, results = read_results(out)
         for name, by_seed in results.items():
             variant = manifest["config"]["variants"][name]
@@ -351,26 +359,16 @@ def _peers_tuning(context):
 def _peers_tuned(context):
     """The tuned settings of docs/peers/tuned.toml at the comparison's budget, seeds 1-30,
     under each calibration, summarised as the comparison summarises its methods."""
-    import statistics
-
-    from evohw.host.peers.comparison import evaluations_summary, peer_rows
-    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, run_sweep
-    data = load_sweep_file(results_dir().parent / "peers" / "tuned.toml")
+    from evohw.host.peers.comparison import evaluations_summary, peer_rows, wall_summary
     rows, raw = [], []
     for calibration in ("evolution", "trace"):
-        sweep = make_sweep(data["variants"], data["seeds"],
-                           {**data.get("defaults", {}), "calibration": calibration})
-        out = context.folder(f"tuned-{calibration}")
-        _say(context, f"evohw sweep docs/peers/tuned.toml --set calibration={calibration} "
-                      f"--jobs {context.jobs} --out {out}")
-        run_sweep(sweep, out, backend=context.backend, jobs=context.jobs,
-                  address=context.address, console=context.console)
+        out = _run_sweep_file(context, "docs/peers/tuned.toml", f"tuned-{calibration}",
+                              calibration=calibration)
         for r in peer_rows(out):
-            wall = (f"{statistics.median(r['wall_s']):.2f} ({max(r['wall_s']):.2f})"
-                    if r["wall_s"] else "–")
             rows.append([calibration, f"{r['label']} ({r['name']})",
                          f"{len(r['evaluations'])}/{r['runs']}",
-                         evaluations_summary(r["evaluations_all"]), wall])
+                         evaluations_summary(r["evaluations_all"]),
+                         wall_summary(r["wall_s"], none="–")])
             raw.append(dict(calibration=calibration, variant=r["name"], label=r["label"],
                             runs=r["runs"], evaluations=r["evaluations"], wall_s=r["wall_s"]))
     columns = ["calibration", "method, tuned setting", "success within 200,100",
