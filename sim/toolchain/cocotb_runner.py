@@ -98,7 +98,8 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
     # One build at a time per directory (test workers may ask for the same design at once).
     with open(build_dir / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        verilog = write_verilog(component, name, build_dir / f"{name}.v")
+        verilog = write_verilog(component, name, build_dir / f"{name}.v",
+                                made_from=design.source_digest(params))
         if netlist:
             verilog = synthesize_netlist(verilog, name, build_dir)
             cells, include = netlist_sources(build_dir, simulator)

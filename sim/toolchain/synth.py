@@ -88,7 +88,9 @@ def synthesize(name, build_dir=None, calibration=None):
     design = get_design(name)
     out = Path(build_dir) if build_dir else \
         BUILD_DIR / "synth" / (name if calibration is None else f"{name}-{calibration}")
-    write_verilog(design.build(design.calibrated(calibration)), name, out / f"{name}.v")
+    params = design.calibrated(calibration)
+    write_verilog(design.build(params), name, out / f"{name}.v",
+                  made_from=design.source_digest(params))
     script = (f"read_verilog -sv {name}.v; synth_ecp5 -top {name} -json {name}.json; "
               f"tee -q -o {name}.stat.json stat -json")
     t0 = time.perf_counter()

@@ -300,7 +300,8 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
                      netlist=False):
     name = design.name
     component = design.build(params)
-    verilog = write_verilog(component, name, build / f"{name}.v")
+    verilog = write_verilog(component, name, build / f"{name}.v",
+                            made_from=design.source_digest(params))
     sources, flags = [verilog], ["-O3"]
     if netlist:
         # The gate-level netlist and the cell models; a flat netlist of some 20,000 cells
