@@ -11,6 +11,7 @@ from evohw.sim.toolchain.simulators import setup_verilator
 
 CLASSES = """\
 VM_TRACE = {trace}
+VM_PARALLEL_BUILDS = {parallel}
 VM_CLASSES_FAST += \\
   Vtop \\
   Vtop___024root__0 \\
@@ -24,12 +25,12 @@ VM_GLOBAL_SLOW += \\
 """
 
 
-def _obj_dir(path, trace=0, cflags="", program="prog"):
+def _obj_dir(path, trace=0, cflags="", program="prog", parallel=0):
     path.mkdir(parents=True)
     root = path.parent / "verilator"        # one Verilator for every build, as in a real tree
     (path / "Vtop.mk").write_text(f"default: {program}\nVERILATOR_ROOT = {root}\n"
                                   f"VM_USER_CFLAGS = {cflags}\n{program}: $(VK_OBJS)\n")
-    (path / "Vtop_classes.mk").write_text(CLASSES.format(trace=trace))
+    (path / "Vtop_classes.mk").write_text(CLASSES.format(trace=trace, parallel=parallel))
     for name in ("verilated.o", "verilated_threads.o"):
         (path / name).write_bytes(name.encode() + bytes([trace]))
     return path
@@ -46,7 +47,9 @@ def test_a_build_with_the_same_settings_gets_the_stored_objects(tmp_path):
     assert not runtime.restore(first, cache=cache)          # empty cache: make compiles
     assert runtime.store(first, cache=cache)
     assert not runtime.store(first, cache=cache)            # stored once
-    second = _obj_dir(tmp_path / "second", program="another_design")
+    # another design, large enough for Verilator to split its C++ (compiled file by file; the
+    # run-time is compiled the same either way)
+    second = _obj_dir(tmp_path / "second", program="another_design", parallel=1)
     for name in ("verilated.o", "verilated_threads.o"):
         (second / name).unlink()
     assert runtime.restore(second, cache=cache)

@@ -39,8 +39,11 @@ CACHE = BUILD_DIR / "verilator-runtime"
 PREFIX = "Vtop"
 
 # `VM_GLOBAL_FAST += verilated verilated_vpi` and scalar settings such as `VM_TRACE = 0`; the
-# design's own class lists (VM_CLASSES_*, VM_SUPPORT_*) are not the run-time's business.
-_SETTING = re.compile(r"^(VM_(?!CLASSES|SUPPORT)[A-Z0-9_]+)\s*\+?=\s*(.*)$")
+# design's own class lists (VM_CLASSES_*, VM_SUPPORT_*) are not the run-time's business, nor is
+# VM_PARALLEL_BUILDS (whether the design's C++ is compiled file by file or as one: verilated.mk
+# compiles the run-time by the same rule either way). With it in the key, a design too small
+# to be split compiled a run-time of its own, about 20 s of CPU.
+_SETTING = re.compile(r"^(VM_(?!CLASSES|SUPPORT|PARALLEL_BUILDS)[A-Z0-9_]+)\s*\+?=\s*(.*)$")
 
 
 @functools.cache
