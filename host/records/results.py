@@ -215,6 +215,49 @@ def _make_sim(context):
                 figures=dict(summary, command_wall_s=round(whole, 2)))
 
 
+#: The make targets timed in a fresh clone, in the order a new user meets them.
+MAKE_TARGETS = (("make setup", ["make", "setup"]), ("make check", ["make", "check"]),
+                ("make test", ["make", "test"]),
+                ("make bench BENCH_ARGS=--quick", ["make", "bench", "BENCH_ARGS=--quick"]))
+
+# pytest's last line: "=== 926 passed, 1 skipped in 682.17s (0:11:22) ==="
+_PYTEST_TALLY = re.compile(r"=+ ((?:\d+ \w+(?:, )?)+) in [\d.]+s")
+
+
+def _make_targets(context):
+    """The make targets a new user runs, timed in a fresh clone of this commit (its own
+    virtual environment and an empty ``build/``, as `.ci/run` has them)."""
+    import subprocess
+    work = context.folder("make-targets")
+    clone = work / "clone"
+    if clone.exists():                 # a half-made clone is never resumed
+        shutil.rmtree(clone)
+    work.mkdir(parents=True, exist_ok=True)
+    subprocess.run(["git", "clone", "--quiet", str(SOURCE_CHECKOUT), str(clone)], check=True)
+    simulators = {tool: shutil.which(tool) is not None for tool in ("iverilog", "chromium")}
+    rows, raw = [], []
+    try:
+        for label, command in MAKE_TARGETS:
+            _say(context, label)
+            log = work / f"{command[1]}.log"
+            t0 = time.perf_counter()
+            with open(log, "w") as f:
+                done = subprocess.run(command, cwd=clone, stdout=f, stderr=subprocess.STDOUT)
+            seconds = time.perf_counter() - t0
+            tally = _PYTEST_TALLY.findall(log.read_text())
+            if done.returncode:
+                raise RuntimeError(f"{label} failed in the fresh clone (exit "
+                                   f"{done.returncode}); its output is {log}")
+            rows.append([f"`{label}`", _duration(seconds), tally[-1] if tally else ""])
+            raw.append(dict(command=label, seconds=round(seconds, 1),
+                            tests=tally[-1] if tally else None))
+    finally:
+        shutil.rmtree(clone, ignore_errors=True)     # its venv and builds: about 2 GB
+    present = ", ".join(f"{t} {'installed' if ok else 'absent'}" for t, ok in simulators.items())
+    return dict(tables=[dict(columns=["command", "wall time", "tests"], rows=rows)],
+                figures=dict(targets=raw, tools=simulators, note=present))
+
+
 def _freeroll(context):
     """Thesis Table 9-3 beside the model's free roll under each calibration."""
     from evohw.params.beam import CALIBRATIONS, BeamParams
@@ -555,6 +598,9 @@ _RESULTS = (
     Result("bitstreams", "evohw bitstream --board B --device D (make bitstream BOARD= DEVICE=)",
            (*EVOLUTION, "board"), _bitstreams, quick=False,
            about="every board's bitstream: utilisation and the clock nextpnr achieves"),
+    Result("make-targets", "make setup; make check; make test; make bench BENCH_ARGS=--quick "
+           "(a fresh clone)", EVOLUTION, _make_targets, quick=False,
+           about="the make targets' times on a fresh clone of the commit"),
     Result("bench-view", "evohw bench view", ("systems",), _bench("view", False), quick=False,
            about="a 5-million-generation run's records and its page in Chromium"),
     Result("bench-coldstart", "evohw bench coldstart", EVOLUTION, _bench("coldstart", False),
