@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from evohw.host.cli import main
+from evohw.host.records.columns import ColumnRows, entries_to_columns
 from evohw.host.records.record import LOG, REPLAY, RunFileError, RunRecord, read_replay
 
 
@@ -126,6 +127,30 @@ def test_a_replay_is_compact_and_read_back_exactly(tmp_path):
     assert read_replay(run) == rows
     assert run.path(REPLAY).stat().st_size < 2_000_000
     assert read_replay(RunRecord.create("demo", {}, seed=1, out=tmp_path / "none")) is None
+
+
+def test_rows_made_from_columns_write_the_same_replay(tmp_path):
+    """A replay from the compiled model's trace (ColumnRows) is written from its columns, byte
+    for byte the file its rows give, whatever the trace's dtypes."""
+    rng = np.random.default_rng(11)
+    n = 5_000
+    trace = dict(ms=np.arange(n, dtype=np.int32), x=rng.integers(-2**31, 2**31, n),
+                 v=rng.integers(-500, 500, n).astype(np.int16), motor=rng.random(n) < 0.5,
+                 done=np.zeros(n, np.uint8))
+    rows = ColumnRows(trace)
+    plain = [dict(r) for r in rows]
+    assert plain == [dict(ms=int(trace["ms"][k]), x=int(trace["x"][k]), v=int(trace["v"][k]),
+                          motor=bool(trace["motor"][k]), done=0) for k in range(n)]
+    columns, none0 = entries_to_columns(plain)
+    assert none0 == [] and list(columns) == list(rows.columns)
+    for name, column in columns.items():
+        assert column.dtype == rows.columns[name].dtype and (column == rows.columns[name]).all()
+    one = RunRecord.create("demo", {}, seed=1, out=tmp_path / "columns")
+    two = RunRecord.create("demo", {}, seed=1, out=tmp_path / "rows")
+    one.write_replay(rows)
+    two.write_replay(plain)
+    assert one.path(REPLAY).read_bytes() == two.path(REPLAY).read_bytes()
+    assert read_replay(one) == plain
 
 
 def test_corrupt_config_is_refused(tmp_path):

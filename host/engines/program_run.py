@@ -15,6 +15,7 @@ import numpy as np
 
 from evohw.host.access.base import Access
 from evohw.host.control.program import ControlProgram
+from evohw.host.records.columns import ColumnRows
 from evohw.host.records.record import LOG, CheckpointError, read_checkpoint, write_checkpoint
 from evohw.params.ga import rate_from_bits
 from evohw.sim.beam.fast import table_trace
@@ -43,9 +44,7 @@ def replay_rows(spec, units, should_stop=None):
     if should_stop is not None and should_stop():
         return None
     table = controller_table(spec.controller, spec.vfpga_config(units))
-    trace = table_trace(spec.beam, table)
-    names = list(trace)
-    return [dict(zip(names, row)) for row in zip(*(trace[n].tolist() for n in names))]
+    return ColumnRows(table_trace(spec.beam, table))
 
 
 def write_results(record, spec, seed, units, best, rows, summary):

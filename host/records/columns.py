@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MAGIC", "ColumnFileError", "encode_chunk", "entries_to_columns", "append_chunk",
+__all__ = ["MAGIC", "ColumnFileError", "ColumnRows", "encode_chunk", "entries_to_columns",
+           "append_chunk",
            "read_columns", "columns_to_entries", "concat_columns"]
 
 MAGIC = b"EVC1"
@@ -54,6 +55,20 @@ def entries_to_columns(entries):
             values = [0 if v is None else v for v in values]
         columns[key] = np.asarray(values)
     return columns, none0
+
+
+class ColumnRows(list):
+    """Rows (a dict per entry) made from columns of integers, keeping the columns beside them:
+    a writer takes ``columns`` as they are, exactly what :func:`entries_to_columns` of the rows
+    gives. Turning a 300,000-state replay back into columns took a second, a third of a fast
+    run's command. For reading: rows changed afterwards would not be in ``columns``."""
+
+    def __init__(self, columns):
+        names = list(columns)
+        values = {n: np.asarray(columns[n]).tolist() for n in names}
+        super().__init__(dict(zip(names, row)) for row in zip(*values.values()))
+        # (from the Python values, as entries_to_columns makes them: the same dtypes)
+        self.columns = {n: np.asarray(v) for n, v in values.items()}
 
 
 _INT_TYPES = ("<i1", "<i2", "<i4", "<i8")

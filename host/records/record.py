@@ -26,6 +26,7 @@ from pathlib import Path
 
 from evohw.host.records.columns import (
     ColumnFileError,
+    ColumnRows,
     append_chunk,
     columns_to_entries,
     concat_columns,
@@ -225,10 +226,12 @@ class RunRecord:
     # -- the replay ----------------------------------------------------------------------
 
     def write_replay(self, rows):
-        """Write the replay (rows: dicts of integers, one per state), replacing any."""
+        """Write the replay (rows: dicts of integers, one per state; their columns as they
+        are when the rows are :class:`ColumnRows`), replacing any."""
         tmp = self.path(REPLAY + ".tmp")
         tmp.unlink(missing_ok=True)
-        columns, none0 = entries_to_columns(rows)
+        columns, none0 = (rows.columns, []) if isinstance(rows, ColumnRows) \
+            else entries_to_columns(rows)
         append_chunk(tmp, columns, none0)
         os.replace(tmp, self.path(REPLAY))
 
