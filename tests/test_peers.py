@@ -44,6 +44,33 @@ def test_the_one_plus_one_ea_evolves_the_reducing_layer():
     assert result["success"] and result["representation"].startswith("vFPGA chromosome")
 
 
+def test_deaps_operators_give_the_bit_arrays_what_they_give_lists():
+    """The DEAP peers' individuals are array.arrays (cheap to clone); DEAP's crossover and
+    mutation draw the same numbers and make the same children as on the lists they were."""
+    import random
+
+    from deap import tools
+
+    from evohw.host.peers.deap_peers import _toolbox
+
+    _, toolbox = _toolbox(570, 0.05, 3)
+    random.seed(5)
+    one, two = toolbox.individual(), toolbox.individual()
+    lists = [list(one), list(two)]
+    assert type(one).__name__ == "EvohwBits" and one.typecode == "b"
+    for step in range(50):
+        random.seed(step)
+        tools.cxTwoPoint(one, two)
+        tools.mutFlipBit(one, indpb=0.05)
+        random.seed(step)
+        tools.cxTwoPoint(*lists)
+        tools.mutFlipBit(lists[0], indpb=0.05)
+        assert [list(one), list(two)] == lists, f"step {step}"
+    clone = toolbox.clone(one)
+    clone[0] ^= 1
+    assert clone[0] != one[0] and type(clone) is type(one)
+
+
 @pytest.mark.parametrize("name", sorted(SMALL))
 def test_a_spent_budget_is_counted_exactly(name):
     # (NEAT on the ordinal bins reaches 300 s within a few hundred networks, seed 3's within

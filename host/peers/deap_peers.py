@@ -3,6 +3,7 @@ crossover, bit-flip mutation, tournament selection, the loop of ``algorithms.eaS
 (1+1) mutation-only EA over a vFPGA chromosome (383 bits for the reducing layer, as the hardware
 GA evolves it). DEAP draws from Python's ``random``, seeded with the run's seed."""
 
+import array
 import random
 
 import numpy as np
@@ -22,12 +23,15 @@ __all__ = ["GA", "ONE_PLUS_ONE", "ea_simple"]
 
 def _classes(creator, base):
     # DEAP's creator makes module-level classes once per process (the tree GP's shares the
-    # fitness class, and may have made it first).
+    # fitness class, and may have made it first). The bits are an array.array, as in DEAP's
+    # One Max example onemax_short.py: the same operators draw the same random numbers as on
+    # a list, and cloning (a deepcopy per child) copies one buffer instead of a Python object
+    # per bit, which was most of the (1+1) EA's time.
     if not hasattr(creator, "EvohwFitness"):
         creator.create("EvohwFitness", base.Fitness, weights=(1.0,))
-    if not hasattr(creator, "EvohwIndividual"):
-        creator.create("EvohwIndividual", list, fitness=creator.EvohwFitness)
-    return creator.EvohwIndividual
+    if not hasattr(creator, "EvohwBits"):
+        creator.create("EvohwBits", array.array, typecode="b", fitness=creator.EvohwFitness)
+    return creator.EvohwBits
 
 
 def _toolbox(length, indpb, tournsize):
