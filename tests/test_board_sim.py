@@ -36,30 +36,34 @@ def _on_board(bridge, seed, **options):
     return on_simulated_board(bridge, SPEC, seed, **options)
 
 
-@pytest.mark.parametrize("seed,evaluation,report_every", [
-    (1, "incremental", None), (2, "incremental", None), (1, "plain", None), (2, "plain", None),
+# The plain evaluation runs 500 generations (2,000 took 11 s a seed, simulating every ms of
+# every run): the same packets and counters as the incremental evaluation's 2,000 generations,
+# which simulate a tenth of the steps.
+@pytest.mark.parametrize("seed,evaluation,report_every,generations", [
+    (1, "incremental", None, 2000), (2, "incremental", None, 2000), (1, "plain", None, 500),
+    (2, "plain", None, 500),
     # a fitness report per generation instead of the compact log packets
-    (1, "incremental", 1),
+    (1, "incremental", 1, 2000),
 ])
 def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed, evaluation,
-                                                                     report_every):
+                                                                     report_every, generations):
     entries = []
-    summary, _ = _on_board(bridge, seed, max_generations=2000, report_every=report_every,
+    summary, _ = _on_board(bridge, seed, max_generations=generations, report_every=report_every,
                            replay=False, on_generation=entries.append, evaluation=evaluation)
-    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=2000)
+    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
     asyncio.run(program.evolve())
     assert comparable(entries) == comparable(program.log), f"seed {seed}"
-    assert summary["generations"] == 2000 and summary["best_fitness_ms"] == program.best
+    assert summary["generations"] == generations and summary["best_fitness_ms"] == program.best
     assert summary["readback_ok"]                  # the chromosome sent = the model's parent
     # The board's counters: the incremental evaluation simulates exactly the steps the fast
     # engine's shortcuts do and finds the same neutral offspring; plain simulates every run.
     engine = CompiledEvolution(SPEC, seed)
-    engine.run(2000)
+    engine.run(generations)
     assert summary["evaluation"] == evaluation
     if evaluation == "incremental":
         assert summary["steps_simulated"] == engine.stats.steps_simulated
         assert summary["neutral_offspring"] == engine.stats.neutral
-        assert summary["neutral_offspring"] + summary["resumed_offspring"] == 2000
+        assert summary["neutral_offspring"] + summary["resumed_offspring"] == generations
     else:
         assert summary["steps_simulated"] == sum(e["fitness"] for e in program.log)
         assert summary["neutral_offspring"] == summary["resumed_offspring"] == 0
