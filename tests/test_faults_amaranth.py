@@ -51,9 +51,9 @@ def test_fault_injection_rtl_equals_the_model_under_random_faults(make, plain, a
                 ctx.set(dut.stuck1, bits_to_int(masks[1]))
                 for w in words.tolist():
                     ctx.set(dut.state.as_value(), w)
-                    ctx.set(ref.state.as_value(), w)
                     sink.append(ctx.get(_output(dut)))
-                    if sink is clean:
+                    if sink is clean:        # (the plain vFPGA is read in this pass only)
+                        ctx.set(ref.state.as_value(), w)
                         plain_out.append(ctx.get(_output(ref)))
                     if arch is REDUCING:
                         assert ctx.get(dut.motor) == sink[-1] >> 2
