@@ -346,14 +346,17 @@ def _study(faults_per_evaluation):
     return produce
 
 
-def _run_sweep_file(context, file, folder, **options):
+def _run_sweep_file(context, file, folder, seeds=None, **options):
     """Run (or resume) the sweep of the checkout's ``file`` in the producer's ``folder``, with
-    ``options`` over its defaults (``--set``); returns the sweep directory."""
+    ``seeds`` (``--seeds``, default the file's) and ``options`` over its defaults (``--set``);
+    returns the sweep directory."""
     from evohw.host.sweeps.sweep import load_sweep_file, make_sweep, run_sweep
     data = load_sweep_file(results_dir().parent.parent / file)
-    sweep = make_sweep(data["variants"], data["seeds"], {**data.get("defaults", {}), **options})
+    sweep = make_sweep(data["variants"], seeds or data["seeds"],
+                       {**data.get("defaults", {}), **options})
     out = context.folder(folder)
-    sets = "".join(f" --set {k}={v}" for k, v in options.items())
+    sets = (f" --seeds {seeds}" if seeds else "") \
+        + "".join(f" --set {k}={v}" for k, v in options.items())
     _say(context, f"evohw sweep {file}{sets} --jobs {context.jobs} --out {out}")
     run_sweep(sweep, out, backend=context.backend, jobs=context.jobs, address=context.address,
               console=context.console)
@@ -401,11 +404,25 @@ def _peers_tuning(context):
 
 def _peers_tuned(context):
     """The tuned settings of docs/peers/tuned.toml at the comparison's budget, seeds 1-30,
-    under each calibration, summarised as the comparison summarises its methods."""
+    under each calibration."""
+    return _peer_sweeps(context, "docs/peers/tuned.toml", "tuned",
+                        "method, tuned setting")
+
+
+def _peers_one_plus_one(context):
+    """DEAP's (1+1) EA (docs/peers/one-plus-one.toml) at the comparison's budget over seeds
+    1-30 under each calibration (the comparison has 10)."""
+    return _peer_sweeps(context, "docs/peers/one-plus-one.toml", "one-plus-one", "method",
+                        seeds="1..30")
+
+
+def _peer_sweeps(context, file, folder, method_column, seeds=None):
+    """The peers of sweep ``file`` under each calibration, summarised as the comparison
+    summarises its methods (a sweep folder ``<folder>-<calibration>`` each)."""
     from evohw.host.peers.comparison import evaluations_summary, peer_rows, wall_summary
     rows, raw = [], []
     for calibration in ("evolution", "trace"):
-        out = _run_sweep_file(context, "docs/peers/tuned.toml", f"tuned-{calibration}",
+        out = _run_sweep_file(context, file, f"{folder}-{calibration}", seeds=seeds,
                               calibration=calibration)
         for r in peer_rows(out):
             rows.append([calibration, f"{r['label']} ({r['name']})",
@@ -414,7 +431,7 @@ def _peers_tuned(context):
                          wall_summary(r["wall_s"], none="–")])
             raw.append(dict(calibration=calibration, variant=r["name"], label=r["label"],
                             runs=r["runs"], evaluations=r["evaluations"], wall_s=r["wall_s"]))
-    columns = ["calibration", "method, tuned setting", "success within 200,100",
+    columns = ["calibration", method_column, "success within 200,100",
                "evaluations to 300 s: median (q1–q3)", "wall s per run: median (max)"]
     return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
 
@@ -616,6 +633,9 @@ _RESULTS = (
     Result("peers-tuned", "evohw sweep docs/peers/tuned.toml --seeds 1..30 [--set "
            "calibration=trace]", EVOLUTION, _peers_tuned, quick=False,
            about="the tuned peers at the comparison's budget, 30 seeds, both calibrations"),
+    Result("peers-one-plus-one", "evohw sweep docs/peers/one-plus-one.toml --seeds 1..30 "
+           "[--set calibration=trace]", EVOLUTION, _peers_one_plus_one, quick=False,
+           about="DEAP's (1+1) EA at the comparison's budget, 30 seeds, both calibrations"),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
            EVOLUTION, _study(4), quick=False),
 )
