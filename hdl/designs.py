@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Callable
 
 import evohw.params
-
 from evohw.hdl.beam.simulator import BeamSimulator
 from evohw.hdl.board.core import BoardCore
 from evohw.hdl.board.sim_top import SimulatedBoard

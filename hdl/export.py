@@ -30,7 +30,7 @@ def write_verilog(component, name, path, *, made_from=None):
     stamp = path.with_name(path.name + ".made-from")
     if made_from is not None and path.exists() and stamp.exists() \
             and stamp.read_text() == _stamp(name, made_from, path.read_bytes()):
-        # Elaborated all the same (a tenth of the conversion's time): the design still has to
+        # Elaborated all the same (a twentieth of the conversion's time): the design still has to
         # build, and Amaranth warns of a component that never was.
         Fragment.get(component, None)
         return path

@@ -28,8 +28,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["MAGIC", "ColumnFileError", "ColumnRows", "encode_chunk", "entries_to_columns",
-           "append_chunk",
-           "read_columns", "columns_to_entries", "concat_columns"]
+           "append_chunk", "read_columns", "columns_to_entries", "concat_columns"]
 
 MAGIC = b"EVC1"
 _HEAD = struct.Struct("<4sIII")
@@ -60,8 +59,8 @@ def entries_to_columns(entries):
 class ColumnRows(list):
     """Rows (a dict per entry) made from columns of integers, keeping the columns beside them:
     a writer takes ``columns`` as they are, exactly what :func:`entries_to_columns` of the rows
-    gives. Turning a 300,000-state replay back into columns took a second, a third of a fast
-    run's command. For reading: rows changed afterwards would not be in ``columns``."""
+    gives. Turning a 300,000-state replay back into columns took about a second, a sixth of
+    `evohw evolve --engine fast --seed 1`. For reading: rows changed afterwards would not be in ``columns``."""
 
     def __init__(self, columns):
         names = list(columns)
