@@ -131,3 +131,13 @@ def test_a_parameter_without_a_fixed_form_is_refused(monkeypatch):
     monkeypatch.setattr(beam, "EQ", object())
     with pytest.raises(TypeError, match="no canonical form for a object parameter"):
         results.group_hash("beam")
+
+
+def test_the_make_targets_take_pytests_tally_from_its_last_line():
+    tally = results._PYTEST_TALLY.findall
+    assert tally("==== 926 passed, 1 skipped in 682.17s (0:11:22) ====") == \
+        ["926 passed, 1 skipped"]
+    assert tally("= 2 failed, 501 passed, 3 warnings in 64.70s (0:01:04) =") == \
+        ["2 failed, 501 passed, 3 warnings"]
+    assert tally("make: Nothing to be done for 'setup'.") == []
+    assert [t for t, _ in results.MAKE_TARGETS][:3] == ["make setup", "make check", "make test"]
