@@ -388,9 +388,8 @@ def _peers_tuning(context):
             rows.append([variant["runner"], name,
                          ", ".join(f"{k} {v}" for k, v in options.items()) or "the example's",
                          f"{sum(r['success'] for r in done)}/{len(done)}",
-                         ", ".join(_fmt(n) if n < math.inf else "–" for n in needed),
-                         _fmt(float(np.median(needed))) if np.median(needed) < math.inf
-                         else "–",
+                         ", ".join(map(_needed_cell, needed)),
+                         _needed_cell(float(np.median(needed))),
                          ", ".join(f"{b:.1f}" for b in best)])
             raw.append(dict(variant=name, runner=variant["runner"], options=options,
                             seeds=list(by_seed), best_fitness_ms=[r["best_fitness_ms"]
@@ -400,6 +399,11 @@ def _peers_tuning(context):
     columns = ["peer", "variant", "changed from the example", "reached 300 s",
                "evaluations to 300 s, seeds 1-3", "median", "best fitness of seeds 1-3, s"]
     return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
+def _needed_cell(evaluations):
+    """Evaluations to 300 s as a cell; a run (or median) beyond the budget is "–"."""
+    return _fmt(evaluations) if evaluations < math.inf else "–"
 
 
 def _peers_tuned(context):
