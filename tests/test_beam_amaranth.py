@@ -1,6 +1,8 @@
 # amaranth: UnusedElaboratable=no
 """amaranth.sim tier: the beam-simulator RTL (and its blocks) against the clear model."""
 
+from collections import Counter
+
 import numpy as np
 import pytest
 from amaranth.hdl import Const
@@ -175,6 +177,11 @@ def test_start_state_is_the_register_reset_value():
     _simulate(dut, bench)
 
 
+#: Clocks a seed of the register test runs: each seed meets every kind of event it checks at
+#: least ten times (asserted at its end).
+REGISTER_CLOCKS = 1500
+
+
 @pytest.mark.parametrize("seed", [7, 8])
 def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed):
     """The sensor word and the end-stop flag are registers formed from the next state's
@@ -192,11 +199,13 @@ def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed):
         return BeamState(x, int(rng.integers(-200_000, 200_000)),
                          int(rng.choice(params.beam_edges)) + int(rng.integers(-2, 3)))
 
+    seen = Counter()
+
     async def bench(ctx):
         state, fitness = BeamState(params.start_x, params.start_v, params.start_b), 0
-        for _ in range(3000):
+        for _ in range(REGISTER_CLOCKS):
             action = rng.random()
-            reset, load, motor = action < 0.01, 0.01 <= action < 0.06, int(rng.integers(2))
+            reset, load, motor = action < 0.02, 0.02 <= action < 0.08, int(rng.integers(2))
             loaded, load_fitness = random_state(), int(rng.integers(0, 1000))
             ctx.set(dut.reset, int(reset))
             ctx.set(dut.load, int(load))
@@ -214,6 +223,9 @@ def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed):
             elif stepped:
                 state, fitness = next_state(state, motor, params), fitness + 1
             beyond = not params.stop_left <= state.x <= params.stop_right
+            seen.update(reset=reset, step=bool(stepped) and not (reset or load),
+                        load=load and not reset, beyond=beyond,
+                        edge=load and not reset and loaded.x in edges)
             assert (ctx.get(dut.x), ctx.get(dut.v), ctx.get(dut.b)) == \
                 (state.x, state.v, state.b)
             assert ctx.get(dut.state.as_value()) == sensor_word(state, params), state
@@ -221,3 +233,6 @@ def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed):
             assert ctx.get(dut.fitness) == fitness
 
     _simulate(dut, bench)
+    # The clocks must reach what the test names: resets, steps, loads, loads at the edges and
+    # states beyond the end-stops (a run too short to meet one would pass without checking it).
+    assert all(seen[k] >= 10 for k in ("reset", "step", "load", "edge", "beyond")), seen

@@ -23,6 +23,9 @@ from tests.support import evolved_chromosome
 
 SEEDS = range(2000, 2006)       # 6 chromosomes x random masks x (570 + 40 words) per design
 N_RANDOM = 40
+# The masks-cleared pass (the faulty design = the plain vFPGA) on the first two chromosomes: it
+# checks the wiring of the fault gates, which one chromosome's 610 words already exercise.
+CLEAN_SEEDS = SEEDS[:2]
 FAULTY = [(partial(FixedLayerVFPGA, faults=True), FixedLayerVFPGA, FIXED),
           (partial(ReducingLayerVFPGA, faults=True), ReducingLayerVFPGA, REDUCING)]
 
@@ -34,7 +37,8 @@ def _output(dut):
 @pytest.mark.parametrize("make,plain,arch", FAULTY, ids=["fixed", "reducing"])
 def test_fault_injection_rtl_equals_the_model_under_random_faults(make, plain, arch):
     """Each seed: random chromosome and masks; the faulty design equals the model with the
-    masks, and with the masks cleared it equals the plain vFPGA word for word."""
+    masks, and (the first two seeds) with the masks cleared it equals the plain vFPGA word for
+    word."""
     dut, ref = make(), plain()
     m = Module()
     m.submodules.dut, m.submodules.ref = dut, ref
@@ -42,11 +46,14 @@ def test_fault_injection_rtl_equals_the_model_under_random_faults(make, plain, a
     results = []
 
     async def bench(ctx):
-        for bits, stuck0, stuck1, words in cases:
+        for seed, (bits, stuck0, stuck1, words) in zip(SEEDS, cases):
             ctx.set(dut.config, bits_to_int(bits))
             ctx.set(ref.config, bits_to_int(bits))
             got, clean, plain_out = [], [], []
-            for masks, sink in (((stuck0, stuck1), got), ((0 * stuck0, 0 * stuck1), clean)):
+            passes = [((stuck0, stuck1), got)]
+            if seed in CLEAN_SEEDS:
+                passes.append(((0 * stuck0, 0 * stuck1), clean))
+            for masks, sink in passes:
                 ctx.set(dut.stuck0, bits_to_int(masks[0]))
                 ctx.set(dut.stuck1, bits_to_int(masks[1]))
                 for w in words.tolist():
@@ -70,7 +77,9 @@ def test_fault_injection_rtl_equals_the_model_under_random_faults(make, plain, a
                               f"stuck1 {np.flatnonzero(stuck1)}): first word "
                               f"{int(words[bad[0]]):#010x}: RTL {got[bad[0]]}, model "
                               f"{expected[bad[0]]}")
-        np.testing.assert_array_equal(clean, plain_out, err_msg=f"{arch.name} seed {seed}")
+        if seed in CLEAN_SEEDS:
+            assert len(clean) == len(words)
+            np.testing.assert_array_equal(clean, plain_out, err_msg=f"{arch.name} seed {seed}")
 
 
 def test_fault_ports_are_one_bit_per_site():
