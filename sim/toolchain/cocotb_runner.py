@@ -27,7 +27,7 @@ from evohw.params.paths import mark_build
 from evohw.sim.testbenches.config import CONFIG_ENV
 from evohw.sim.toolchain.netlist import (VERILATOR_NETLIST_WARNINGS, netlist_sources,
                                          synthesize_netlist)
-from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
+from evohw.sim.toolchain.simulators import SIMULATORS, VERILATOR_OUTPUT_SPLIT, have_simulator
 
 __all__ = ["BenchFailed", "run_bench", "build_dir_for", "STAMP"]
 
@@ -94,7 +94,7 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
     elif simulator == "verilator":
         # C++ at -O1 (after Verilator's own -Os, so it wins): a system builds about 2 s
         # faster and runs as fast, the Python bench being most of a cocotb run's time
-        args += ["-Wno-fatal", "-O3", "-CFLAGS", "-O1"]
+        args += ["-Wno-fatal", "-O3", "-CFLAGS", "-O1", *VERILATOR_OUTPUT_SPLIT]
     # One build at a time per directory (test workers may ask for the same design at once).
     with open(build_dir / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)

@@ -4,9 +4,17 @@ import os
 import shutil
 from pathlib import Path
 
-__all__ = ["SIMULATORS", "setup_verilator", "have_simulator"]
+__all__ = ["SIMULATORS", "VERILATOR_OUTPUT_SPLIT", "setup_verilator", "have_simulator"]
 
 SIMULATORS = ("verilator", "icarus")
+
+#: Verilator's ``--output-split`` (statements a C++ file) for every build: a design below it is
+#: compiled as one translation unit. At Verilator's default (20,000) each ch.9 system is split
+#: into several files, each with its two precompiled headers, which cost more compiler time than
+#: they save here: measured on this two-core machine (2026-12-24), cocotb's build of the
+#: combinational ch.9 system takes 12.3 s of CPU split and 3.7 s as one unit. The board and the
+#: gate-level netlists, larger, are still split and compiled in parallel.
+VERILATOR_OUTPUT_SPLIT = ("--output-split", "50000")
 
 
 def setup_verilator():

@@ -34,7 +34,7 @@ from evohw.params.paths import mark_build
 from evohw.sim.toolchain import verilator_runtime
 from evohw.sim.toolchain.netlist import (VERILATOR_NETLIST_WARNINGS, netlist_sources,
                                          synthesize_netlist)
-from evohw.sim.toolchain.simulators import setup_verilator
+from evohw.sim.toolchain.simulators import VERILATOR_OUTPUT_SPLIT, setup_verilator
 
 __all__ = ["VerilatedModel", "build_model", "verilate"]
 
@@ -318,7 +318,7 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
     output = build / (f"lib{kind}.so" if shared else kind)
     obj = build / "obj"
     cflags = "-fPIC -O1 --std=c++20" if netlist else "-fPIC -O3 --std=c++20"
-    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", *flags,
+    verilate_cmd = [str(root / "bin" / "verilator"), "--cc", *flags, *VERILATOR_OUTPUT_SPLIT,
                     "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
                     "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
                     *(["--trace"] if trace else []),
