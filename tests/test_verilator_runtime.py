@@ -68,6 +68,29 @@ def test_other_settings_are_another_entry(tmp_path, change):
     assert not (other / "verilated.o").exists()
 
 
+def test_other_make_variables_are_another_entry(tmp_path):
+    # the optimisation levels are given to make, not written in the makefile
+    cache = tmp_path / "cache"
+    assert runtime.store(_obj_dir(tmp_path / "a"), cache=cache, make_vars=["OPT_GLOBAL=-O1"])
+    other = _obj_dir(tmp_path / "b")
+    (other / "verilated.o").unlink()
+    assert not runtime.restore(other, cache=cache, make_vars=["OPT_GLOBAL=-O3"])
+    assert not runtime.restore(other, cache=cache)
+    assert runtime.restore(other, cache=cache, make_vars=["OPT_GLOBAL=-O1"])
+
+
+def test_the_command_takes_make_variables_and_refuses_anything_else(tmp_path, capsys,
+                                                                   monkeypatch):
+    monkeypatch.setattr(runtime, "CACHE", tmp_path / "cache")
+    assert runtime.main(["store", str(_obj_dir(tmp_path / "a")), "OPT_GLOBAL=-O1"]) == 0
+    other = _obj_dir(tmp_path / "b")
+    (other / "verilated.o").unlink()
+    assert runtime.main(["restore", str(other), "OPT_GLOBAL=-O1"]) == 0
+    assert (other / "verilated.o").exists()
+    assert runtime.main(["store", str(other), "-O1"]) == 2
+    assert "MAKE_VAR=VALUE" in capsys.readouterr().err
+
+
 def test_a_build_missing_an_object_is_not_stored(tmp_path):
     build = _obj_dir(tmp_path / "a")
     (build / "verilated_threads.o").unlink()

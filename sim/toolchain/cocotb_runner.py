@@ -27,7 +27,8 @@ from evohw.params.paths import mark_build
 from evohw.sim.testbenches.config import CONFIG_ENV
 from evohw.sim.toolchain.netlist import (VERILATOR_NETLIST_WARNINGS, netlist_sources,
                                          synthesize_netlist)
-from evohw.sim.toolchain.simulators import SIMULATORS, VERILATOR_OUTPUT_SPLIT, have_simulator
+from evohw.sim.toolchain.simulators import (SIMULATORS, VERILATOR_OUTPUT_SPLIT, have_simulator,
+                                            verilator_opt_levels)
 
 __all__ = ["BenchFailed", "run_bench", "build_dir_for", "STAMP"]
 
@@ -92,9 +93,9 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
         args.append("-g2005")               # Amaranth emits `always @*` blocks
     # (the cell models need SystemVerilog's $error in generate blocks: the runner's -g2012)
     elif simulator == "verilator":
-        # C++ at -O1 (after Verilator's own -Os, so it wins): a system builds about 2 s
-        # faster and runs as fast, the Python bench being most of a cocotb run's time
-        args += ["-Wno-fatal", "-O3", "-CFLAGS", "-O1", *VERILATOR_OUTPUT_SPLIT]
+        # (its C++ at -O1, _SharedRuntimeVerilator's make: a system builds about 2 s faster
+        # than at -O3 and runs as fast, the Python bench being most of a cocotb run's time)
+        args += ["-Wno-fatal", "-O3", *VERILATOR_OUTPUT_SPLIT]
     # One build at a time per directory (test workers may ask for the same design at once).
     with open(build_dir / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
@@ -138,6 +139,8 @@ def run_bench(design, params=None, *, bench_module, config=None, simulator="veri
 _INTERMEDIATE = {".o", ".a", ".gch", ".d", ".cpp", ".h", ".mk", ".dat"}
 #: What a trimmed Verilator build was made from (its inputs' digest).
 STAMP = "built-from.sha256"
+#: make's optimisation levels of a cocotb build: the per-clock C++ at -O1.
+MAKE_OPT_LEVELS = verilator_opt_levels("-O1")
 
 
 class _SharedRuntimeVerilator(Verilator):
@@ -156,8 +159,9 @@ class _SharedRuntimeVerilator(Verilator):
         verilate = [a for a in verilate if a != "--public-flat-rw"]
         verilate.insert(len(verilate) - 1, str(config))
         step = [sys.executable, "-m", "evohw.sim.toolchain.verilator_runtime"]
-        return [verilate, [*step, "restore", str(self.build_dir)], make,
-                [*step, "store", str(self.build_dir)]]
+        make = [*make, *MAKE_OPT_LEVELS]
+        return [verilate, [*step, "restore", str(self.build_dir), *MAKE_OPT_LEVELS], make,
+                [*step, "store", str(self.build_dir), *MAKE_OPT_LEVELS]]
 
 
 def _runner(simulator):
@@ -179,7 +183,7 @@ def _inputs(name, verilog, sources, args, waves):
     for path in (verilog, *sources):
         h.update(Path(path).read_bytes())
     h.update(json.dumps([name, list(args), bool(waves), list(TIMESCALE), cocotb.__version__,
-                         shutil.which("verilator")]).encode())
+                         shutil.which("verilator"), MAKE_OPT_LEVELS]).encode())
     return h.hexdigest()
 
 

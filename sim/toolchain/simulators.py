@@ -4,7 +4,8 @@ import os
 import shutil
 from pathlib import Path
 
-__all__ = ["SIMULATORS", "VERILATOR_OUTPUT_SPLIT", "setup_verilator", "have_simulator"]
+__all__ = ["SIMULATORS", "VERILATOR_OUTPUT_SPLIT", "verilator_opt_levels", "setup_verilator",
+           "have_simulator"]
 
 SIMULATORS = ("verilator", "icarus")
 
@@ -15,6 +16,16 @@ SIMULATORS = ("verilator", "icarus")
 #: combinational ch.9 system takes 12.3 s of CPU split and 3.7 s as one unit. The board and the
 #: gate-level netlists, larger, are still split and compiled in parallel.
 VERILATOR_OUTPUT_SPLIT = ("--output-split", "50000")
+
+
+def verilator_opt_levels(level):
+    """make's variables for a Verilator build whose per-clock code is compiled at ``level``
+    (``"-O3"``, ``"-O1"``): Verilator's "fast" files and its run-time library (the VPI that
+    cocotb calls on every access, among them) at that level, its "slow" files (the model's
+    construction and initial values, run once) unoptimised. With the level in ``-CFLAGS``
+    instead, it applied to all three: the simulated board's slow files took 19 of its 33 s of
+    compiler CPU at -O3. (The shared run-time cache keys its entries by these variables.)"""
+    return [f"OPT_FAST={level}", "OPT_SLOW=-O0", f"OPT_GLOBAL={level}"]
 
 
 def setup_verilator():

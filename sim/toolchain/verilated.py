@@ -34,7 +34,8 @@ from evohw.params.paths import mark_build
 from evohw.sim.toolchain import verilator_runtime
 from evohw.sim.toolchain.netlist import (VERILATOR_NETLIST_WARNINGS, netlist_sources,
                                          synthesize_netlist)
-from evohw.sim.toolchain.simulators import VERILATOR_OUTPUT_SPLIT, setup_verilator
+from evohw.sim.toolchain.simulators import (VERILATOR_OUTPUT_SPLIT, setup_verilator,
+                                            verilator_opt_levels)
 
 __all__ = ["VerilatedModel", "build_model", "verilate"]
 
@@ -317,12 +318,13 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
         harness.write_text(source)
     output = build / (f"lib{kind}.so" if shared else kind)
     obj = build / "obj"
-    cflags = "-fPIC -O1 --std=c++20" if netlist else "-fPIC -O3 --std=c++20"
+    levels = verilator_opt_levels("-O1" if netlist else "-O3")
+    make = ["make", "-j", "2", "-C", str(obj), "-f", "Vtop.mk", *levels]
     verilate_cmd = [str(root / "bin" / "verilator"), "--cc", *flags, *VERILATOR_OUTPUT_SPLIT,
                     "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast", "--noassert",
                     "--top-module", name, "--prefix", "Vtop", "--Mdir", str(obj),
                     *(["--trace"] if trace else []),
-                    "-CFLAGS", cflags, *map(str, sources)]
+                    "-CFLAGS", "-fPIC --std=c++20", *map(str, sources)]
     link = ["c++", *(["-shared"] if shared else []), *(["-DEVOHW_TRACE"] if trace else []),
             "-fPIC", "-O3", "--std=c++20", f"-I{obj}",
             f"-I{root / 'include'}", f"-I{root / 'include' / 'vltstd'}", str(harness),
@@ -330,17 +332,16 @@ def _verilate_locked(design, params, build, kind, source, shared, root, on_build
             "-Wl,--no-whole-archive", "-pthread", "-o", str(output)]
     stamp = build / "built-from.sha256"
     inputs = hashlib.sha256(b"".join(Path(f).read_bytes() for f in sources) + source.encode()
-                            + json.dumps([verilate_cmd, link]).encode()).hexdigest()
+                            + json.dumps([verilate_cmd, make, link]).encode()).hexdigest()
     if not output.exists() or not stamp.exists() or stamp.read_text() != inputs:
         t0 = time.perf_counter()
         if on_build is not None:
             on_build(None)
         _run(verilate_cmd, build / "build.log")
         # Verilator's run-time objects come from the shared cache when it has them.
-        verilator_runtime.restore(obj)
-        _run(["make", "-j", "2", "-C", str(obj), "-f", "Vtop.mk"], build / "build.log",
-             append=True)
-        verilator_runtime.store(obj)
+        verilator_runtime.restore(obj, make_vars=levels)
+        _run(make, build / "build.log", append=True)
+        verilator_runtime.store(obj, make_vars=levels)
         _run(link, build / "build.log", append=True)
         stamp.write_text(inputs)
         # The object files (and Verilator's precompiled headers, ~180 MB) are only inputs of

@@ -11,14 +11,15 @@ that compiled them.
 A cache entry is keyed by everything that decides how the run-time is compiled: the build's
 ``<prefix>.mk`` (the user's compiler flags and the run-time's location; not the program's
 name, so that builds of different designs share the entry), the ``VM_*`` settings of
-``<prefix>_classes.mk`` (tracing, threads, timing, coverage, which run-time files), the C++
-compiler's version and the run-time sources' contents. Any change is another entry, never a
+``<prefix>_classes.mk`` (tracing, threads, timing, coverage, which run-time files), the
+variables given to make (the optimisation levels), the C++ compiler's version and the run-time
+sources' contents. Any change is another entry, never a
 stale object. The cache lives under ``<build dir>/verilator-runtime/``; deleting it costs one
 compile.
 
 The module is also a command, run by the cocotb runner between its build steps::
 
-    python -m evohw.sim.toolchain.verilator_runtime restore|store OBJ_DIR
+    python -m evohw.sim.toolchain.verilator_runtime restore|store OBJ_DIR [MAKE_VAR=VALUE ...]
 """
 
 import functools
@@ -95,10 +96,11 @@ def _makefile(obj_dir, prefix):
     return text
 
 
-def _key(obj_dir, prefix):
+def _key(obj_dir, prefix, make_vars=()):
     obj_dir = Path(obj_dir)
     h = hashlib.sha256()
     h.update(_makefile(obj_dir, prefix).encode())
+    h.update(repr(list(make_vars)).encode())
     h.update(repr(_settings(obj_dir, prefix)).encode())
     h.update(_compiler_version(os.environ.get("CXX", "c++")).encode())
     include = _runtime_source(obj_dir, prefix)
@@ -110,12 +112,13 @@ def _key(obj_dir, prefix):
     return h.hexdigest()[:16]
 
 
-def restore(obj_dir, prefix=PREFIX, cache=None):
+def restore(obj_dir, prefix=PREFIX, cache=None, make_vars=()):
     """Copy the cached run-time objects into ``obj_dir`` (after ``verilator``, before
     ``make``). True when every one was there; otherwise nothing is copied and make compiles
-    them."""
+    them. ``make_vars``: the variables the build's make is given (``OPT_GLOBAL=-O3``, ...),
+    part of the key as the makefile is."""
     obj_dir = Path(obj_dir)
-    entry = Path(cache or CACHE) / _key(obj_dir, prefix)
+    entry = Path(cache or CACHE) / _key(obj_dir, prefix, make_vars)
     objects = runtime_objects(obj_dir, prefix)
     if not objects or not all((entry / o).is_file() for o in objects):
         return False
@@ -127,12 +130,12 @@ def restore(obj_dir, prefix=PREFIX, cache=None):
     return True
 
 
-def store(obj_dir, prefix=PREFIX, cache=None):
+def store(obj_dir, prefix=PREFIX, cache=None, make_vars=()):
     """Put the run-time objects a finished build compiled into the cache (once per key; two
-    builds storing the same entry at once leave one)."""
+    builds storing the same entry at once leave one); ``make_vars`` as for :func:`restore`."""
     obj_dir = Path(obj_dir)
     cache = Path(cache or CACHE)
-    entry = cache / _key(obj_dir, prefix)
+    entry = cache / _key(obj_dir, prefix, make_vars)
     objects = runtime_objects(obj_dir, prefix)
     if entry.is_dir() or not objects or not all((obj_dir / o).is_file() for o in objects):
         return False
@@ -151,12 +154,13 @@ def store(obj_dir, prefix=PREFIX, cache=None):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 2 or argv[0] not in ("restore", "store"):
-        print("usage: python -m evohw.sim.toolchain.verilator_runtime restore|store OBJ_DIR",
-              file=sys.stderr)
+    if len(argv) < 2 or argv[0] not in ("restore", "store") \
+            or not all("=" in v for v in argv[2:]):
+        print("usage: python -m evohw.sim.toolchain.verilator_runtime restore|store OBJ_DIR "
+              "[MAKE_VAR=VALUE ...]", file=sys.stderr)
         return 2
-    action, obj_dir = argv
-    (restore if action == "restore" else store)(obj_dir)
+    action, obj_dir, *make_vars = argv
+    (restore if action == "restore" else store)(obj_dir, make_vars=make_vars)
     return 0
 
 
