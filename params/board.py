@@ -10,7 +10,7 @@ counted) by the receiver, which then looks for the next header.
 from dataclasses import dataclass, replace
 
 from evohw.params.beam import DEFAULT_CALIBRATION, get_calibration
-from evohw.params.systems import get_system
+from evohw.params.systems import VFPGA_VARIANTS, get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
@@ -187,7 +187,7 @@ class BoardSpec:
     timeout : int
         Clocks of silence that abandon a packet begun (0: never).
     system : str
-        The system it evolves: ``"ch9"`` (the combinational vFPGA, a step per clock).
+        The system it evolves: ``"ch9"``.
     calibration : str
         The beam constants its simulation unit is built with
         (:data:`evohw.params.beam.CALIBRATIONS`).
@@ -195,12 +195,18 @@ class BoardSpec:
         ``"incremental"``: built with the incremental evaluation unit, which evaluates either
         way (the "start" flag :data:`FLAG_PLAIN` picks plain); ``"plain"``: without it, every
         offspring from reset (:data:`EVALUATIONS`).
+    vfpga : str
+        ``"combinational"``: the reducing layer unclocked, a simulation step per clock (the
+        incremental evaluation needs it); ``"pipelined"``: every layer registered, a step every
+        10 clocks, the shorter clock path of the two (only with ``evaluation="plain"``). The
+        same evolution either way (docs/board.md, The bitstream).
     """
     divisor: int = SIM_DIVISOR
     timeout: int = 64 * SIM_DIVISOR
     system: str = "ch9"
     calibration: str = DEFAULT_CALIBRATION
     evaluation: str = "incremental"
+    vfpga: str = "combinational"
 
     def __post_init__(self):
         if not isinstance(self.divisor, int) or self.divisor < 4:
@@ -213,6 +219,12 @@ class BoardSpec:
         if self.evaluation not in EVALUATIONS:
             raise ValueError(f"unknown evaluation {self.evaluation!r}; expected one of "
                              f"{', '.join(EVALUATIONS)}")
+        if self.vfpga not in VFPGA_VARIANTS:
+            raise ValueError(f"unknown vfpga {self.vfpga!r}; expected one of "
+                             f"{', '.join(VFPGA_VARIANTS)}")
+        if self.vfpga == "pipelined" and self.incremental:
+            raise ValueError("the incremental evaluation needs the combinational vFPGA (a step "
+                             "per clock); build the pipelined vFPGA with evaluation 'plain'")
 
     @property
     def incremental(self):
@@ -220,8 +232,8 @@ class BoardSpec:
         return self.evaluation == "incremental"
 
     def system_spec(self):
-        """The system's spec: ch.9 with the combinational vFPGA (a step per clock)."""
-        spec = get_system(self.system).with_(pipelined=False)
+        """The system's spec: ch.9 with the board's vFPGA and calibration."""
+        spec = get_system(self.system).with_(pipelined=self.vfpga == "pipelined")
         return spec.with_(beam=spec.beam.calibrated(self.calibration))
 
     def with_(self, **changes):
@@ -229,7 +241,7 @@ class BoardSpec:
 
     def to_dict(self):
         return dict(divisor=self.divisor, timeout=self.timeout, system=self.system,
-                    calibration=self.calibration, evaluation=self.evaluation)
+                    calibration=self.calibration, evaluation=self.evaluation, vfpga=self.vfpga)
 
     @classmethod
     def from_dict(cls, d):
@@ -237,7 +249,7 @@ class BoardSpec:
 
 
 def real_board(baud=BAUD, clock_hz=CLOCK_HZ, calibration=DEFAULT_CALIBRATION,
-               evaluation="incremental"):
+               evaluation="incremental", vfpga="combinational"):
     """The spec of a real board: the divisor of the baud rate, a packet timeout of 10 ms."""
     return BoardSpec(divisor=board_divisor(baud, clock_hz), timeout=clock_hz // 100,
-                     calibration=calibration, evaluation=evaluation)
+                     calibration=calibration, evaluation=evaluation, vfpga=vfpga)

@@ -7,6 +7,7 @@ import json
 from evohw.hdl.board.targets import TARGETS, get_target
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.params.board import EVALUATIONS
+from evohw.params.systems import VFPGA_VARIANTS
 from evohw.sim.toolchain.bitstream import build_bitstream
 
 __all__ = ["add_arguments", "run"]
@@ -32,6 +33,10 @@ def add_arguments(parser):
                         help="incremental: with the incremental evaluation unit (it evaluates "
                              "either way); plain: without it, every offspring from reset, the "
                              "thesis' gateware (docs/incremental.md)")
+    parser.add_argument("--vfpga", choices=VFPGA_VARIANTS, default="combinational",
+                        help="combinational: a simulation step per clock (the incremental "
+                             "evaluation needs it); pipelined: the layers registered, a step "
+                             "every 10 clocks, the faster clock (with --evaluation plain)")
     parser.add_argument("--seed", type=int, default=1,
                         help="nextpnr's placer seed (the clock achieved varies with it)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -41,9 +46,9 @@ def run(args):
     target = get_target(args.board)
     device = args.device or target.default_device
     target.platform(device)                    # a board without that size: named before a build
-    result = build_bitstream(device, board=target.name, seed=args.seed,
-                             spec=target.spec(calibration=args.calibration,
-                                              evaluation=args.evaluation))
+    spec = target.spec(calibration=args.calibration, evaluation=args.evaluation,
+                       vfpga=args.vfpga)            # (a ValueError for pipelined + incremental)
+    result = build_bitstream(device, board=target.name, seed=args.seed, spec=spec)
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0

@@ -21,6 +21,7 @@ from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG
 from evohw.host.records.terminal import console as terminal_console
 from evohw.params.board import BAUD, EVALUATIONS
+from evohw.params.systems import VFPGA_VARIANTS
 
 __all__ = ["add_arguments", "run"]
 
@@ -65,6 +66,10 @@ def add_arguments(parser):
                              "simulated from where it differs (a board built without the unit "
                              "refuses it); plain: every offspring from reset, as the thesis' "
                              "board; the same log (default: incremental)")
+    parser.add_argument("--vfpga", choices=VFPGA_VARIANTS, default="combinational",
+                        help="the board's vFPGA, as its bitstream was built (--sim: the "
+                             "simulated board is built with it): combinational, or pipelined "
+                             "(with --evaluation plain); the same log (default: combinational)")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the replay of the final controller on the board")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")
@@ -82,7 +87,7 @@ def run(args):
                          report_every=args.report_every,
                          report_improvements=not args.no_report_improvements,
                          graphics_period=args.graphics_period, evaluation=args.evaluation,
-                         netlist=args.netlist)
+                         vfpga=args.vfpga, netlist=args.netlist)
     spec = spec_from_args(args, base=engine.board.system_spec())
     replay = not args.no_replay
     record = create_run(spec, args.seed, engine, generations=args.generations, replay=replay,

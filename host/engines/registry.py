@@ -242,11 +242,12 @@ class BoardEngine(Engine):
     description = "a board running the control unit in gateware (--port URL, or the simulated " \
                   "one)"
     options = ("port", "sim", "baud", "report_every", "report_improvements", "graphics_period",
-               "live_beam", "calibration", "evaluation", "netlist")
+               "live_beam", "calibration", "evaluation", "vfpga", "netlist")
 
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=None,
                  report_improvements=True, graphics_period=1000, live_beam=False,
-                 calibration=DEFAULT_CALIBRATION, evaluation="incremental", netlist=False):
+                 calibration=DEFAULT_CALIBRATION, evaluation="incremental",
+                 vfpga="combinational", netlist=False):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
                              "(--sim), not both")
@@ -260,12 +261,18 @@ class BoardEngine(Engine):
         self.graphics_period = graphics_period
         self.live_beam = live_beam           # the replay's states also to live_beam.jsonl
         self.calibration = calibration       # the bitstream's (a real board: as it was built)
-        # how the board evaluates offspring (the simulated board is built with the unit)
+        # how the board evaluates offspring (the simulated board is built with the unit, but
+        # for the pipelined vFPGA, which the unit cannot take)
         self.evaluation = evaluation
-        self.board = BoardSpec(calibration=calibration)
         if evaluation not in EVALUATIONS:
             raise ValueError(f"unknown evaluation {evaluation!r}; expected one of "
                              f"{', '.join(EVALUATIONS)}")
+        if vfpga == "pipelined" and evaluation != "plain":
+            raise ValueError("the pipelined vFPGA's board evaluates every offspring from reset: "
+                             "give --evaluation plain with --vfpga pipelined")
+        # the board's gateware: its vFPGA (a real board: as its bitstream was built)
+        self.board = BoardSpec(calibration=calibration, vfpga=vfpga,
+                               evaluation="plain" if vfpga == "pipelined" else "incremental")
         self.bridge_log = None
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
@@ -276,9 +283,9 @@ class BoardEngine(Engine):
         board_spec = self.board.system_spec()
         if spec.with_(beam=spec.beam.with_(max_fitness=board_spec.beam.max_fitness)) \
                 != board_spec:
-            raise ValueError(f"the board evolves {board_spec.name} with the combinational vFPGA "
-                             f"(--vfpga combinational) and the {self.board.calibration} "
-                             f"calibration, not this {spec.name}"
+            raise ValueError(f"the board evolves {board_spec.name} with the {self.board.vfpga} "
+                             f"vFPGA (--vfpga {self.board.vfpga}) and the "
+                             f"{self.board.calibration} calibration, not this {spec.name}"
                              + (f" ({calibration or 'own'} calibration)"
                                 if calibration != self.board.calibration else ""))
         on_beam = None

@@ -564,6 +564,36 @@ def _bitstreams(context):
     return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
 
 
+#: Placer seeds of the timing margin's record (docs/board.md, The bitstream).
+MARGIN_SEEDS = (1, 2, 3, 4, 5)
+
+
+def _bitstream_margin(context):
+    """The ULX3S-85F board with the pipelined vFPGA (plain evaluation) over nextpnr's placer
+    seeds :data:`MARGIN_SEEDS`: the clock each achieves against the 25 MHz it needs."""
+    from evohw.hdl.board.targets import get_target
+    from evohw.sim.toolchain.bitstream import build_bitstream
+    target = get_target("ulx3s")
+    spec = target.spec(evaluation="plain", vfpga="pipelined")
+    rows, raw = [], []
+    for seed in MARGIN_SEEDS:
+        _say(context, f"evohw bitstream --evaluation plain --vfpga pipelined --seed {seed}")
+        t0 = time.perf_counter()
+        r = build_bitstream("85F", board="ulx3s", seed=seed, spec=spec)
+        seconds = time.perf_counter() - t0
+        u = r.utilisation
+        rows.append([seed, f"{r.fmax_mhz:.2f}", f"{100 * (r.fmax_mhz / r.target_mhz - 1):.0f} %",
+                     *(f"{_fmt(u.get(c, (0, 0))[0])}" for c in ("TRELLIS_COMB", "TRELLIS_FF")),
+                     _duration(seconds)])
+        raw.append(dict(r.to_dict(), seconds=round(seconds, 1)))
+    clocks = [r["fmax_mhz"] for r in raw]
+    rows.append(["worst", f"{min(clocks):.2f}", f"{100 * (min(clocks) / 25 - 1):.0f} %", "",
+                 "", ""])
+    columns = ["placer seed", "clock (MHz)", "margin over 25 MHz", "logic cells", "flip-flops",
+               "build"]
+    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+
 def _say(context, text):
     if context.console is not None:
         context.console.print(f"  {text}")
@@ -619,6 +649,9 @@ _RESULTS = (
     Result("bitstreams", "evohw bitstream --board B --device D (make bitstream BOARD= DEVICE=)",
            (*EVOLUTION, "board"), _bitstreams, quick=False,
            about="every board's bitstream: utilisation and the clock nextpnr achieves"),
+    Result("bitstream-margin", "evohw bitstream --evaluation plain --vfpga pipelined --seed S "
+           "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin, quick=False,
+           about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds"),
     Result("make-targets", "make setup; make check; make test; make bench BENCH_ARGS=--quick "
            "(a fresh clone)", EVOLUTION, _make_targets, quick=False,
            about="the make targets' times on a fresh clone of the commit"),

@@ -93,9 +93,10 @@ def build_bitstream(device=None, spec=None, build_dir=None, *, seed=1, board="ul
     platform = target.platform(device)               # a ValueError for a device it lacks
     spec = target.spec() if spec is None else spec
     if build_dir is None:                         # a plain board beside the default one
-        plain = spec.evaluation == "plain"
         here = device if board == "ulx3s" else f"{board}-{device}"
-        build_dir = BUILD_DIR / "bitstream" / (f"{here}-plain" if plain else here)
+        here += "-plain" if spec.evaluation == "plain" else ""
+        here += "-pipelined" if spec.vfpga == "pipelined" else ""
+        build_dir = BUILD_DIR / "bitstream" / here
     build_dir = Path(build_dir)
     name = bitstream_name(board)
     env = {var: tool(command) for var, command in TOOLS.items()}
