@@ -19,6 +19,7 @@ from evohw.host.control.program import ControlProgram, comparable
 from evohw.host.engines.program_run import replay_rows
 from evohw.host.records.record import RunRecord, read_replay
 from evohw.params.board import BoardSpec
+from evohw.params.systems import with_target
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
 from tests.support import on_simulated_board
@@ -67,6 +68,46 @@ def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed
     else:
         assert summary["steps_simulated"] == sum(e["fitness"] for e in program.log)
         assert summary["neutral_offspring"] == summary["resumed_offspring"] == 0
+
+
+# The board that meets 30 MHz (docs/board.md): the clocked reducing layer, a step every 10
+# clocks, plain evaluation. Its own build; a short run, with the replay (single steps that wait
+# for the vFPGA's latency), against the same model as every other board.
+PIPELINED = BoardSpec(evaluation="plain", vfpga="pipelined")
+
+
+def test_the_pipelined_vfpgas_board_runs_in_lockstep_and_replays_its_best():
+    spec = PIPELINED.system_spec()
+    assert spec.step_period == 10 and spec.controller_latency == 5
+    generations, seed = 120, 5
+    entries = []
+    summary, rows = on_simulated_board(build_bridge(PIPELINED), spec, seed,
+                                       max_generations=generations, evaluation="plain",
+                                       on_generation=entries.append, graphics_period=50)
+    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
+    asyncio.run(program.evolve())
+    assert comparable(entries) == comparable(program.log), f"seed {seed}"
+    assert summary["readback_ok"] and summary["replay_ok"]
+    assert summary["best_fitness_ms"] == program.best
+    assert summary["steps_simulated"] == sum(e["fitness"] for e in program.log)
+    assert summary["cycles"] >= 10 * summary["steps_simulated"]
+    assert rows == replay_rows(SPEC, [program.shadow[0].parent])
+
+
+def test_evohw_board_sim_builds_and_records_the_pipelined_board(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed", "2",
+                           "--vfpga", "pipelined", "--evaluation", "plain", "--target-ms", "3000",
+                           "--no-replay", "--json", "--out", str(out)], capture_output=True,
+                          text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads(proc.stdout.strip().splitlines()[-1])
+    engine = CompiledEvolution(SPEC, 2, target_ms=3000)
+    engine.run()
+    assert summary["success"] and summary["generations"] == engine.generation
+    assert summary["evaluation"] == "plain"
+    spec = RunRecord.open(out).config["config"]["spec"]
+    assert spec["pipelined"] and spec == with_target(PIPELINED.system_spec(), 3000).to_dict()
 
 
 def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):

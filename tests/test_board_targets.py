@@ -12,7 +12,7 @@ import pytest
 
 from evohw.hdl.board.core import LEDS
 from evohw.hdl.board.targets import TARGETS, BoardTarget, BoardTop, Pll, get_target
-from evohw.params.board import BAUD
+from evohw.params.board import BAUD, BoardSpec
 from evohw.sim.toolchain.bitstream import (DeviceTooSmall, bitstream_name, build_bitstream,
                                            over_capacity)
 
@@ -94,6 +94,27 @@ def test_an_unknown_board_and_a_size_a_board_lacks_are_named(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--board",
                            "nope"], capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 2 and "invalid choice: 'nope'" in proc.stderr
+
+
+def test_the_pipelined_vfpga_goes_with_the_plain_evaluation_and_is_refused_otherwise(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--vfpga",
+                           "pipelined"], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 1
+    assert "the incremental evaluation needs the combinational vFPGA" in proc.stderr
+    assert "evaluation 'plain'" in proc.stderr and not any(tmp_path.iterdir())
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed",
+                           "1", "--vfpga", "pipelined", "--out", str(tmp_path / "run")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 1 and "give --evaluation plain with --vfpga pipelined" \
+        in proc.stderr and not (tmp_path / "run").exists()
+    with pytest.raises(ValueError, match="unknown vfpga 'clocked'; expected one of pipelined, "
+                                         "combinational"):
+        BoardSpec(evaluation="plain", vfpga="clocked")
+    # the board that meets the margin: ch.9 with the clocked layer, its own build directory
+    spec = get_target("ulx3s").spec(evaluation="plain", vfpga="pipelined")
+    assert spec.system_spec().pipelined and spec.system_spec().step_period == 10
+    assert BoardSpec.from_dict({k: v for k, v in spec.to_dict().items() if k != "vfpga"}) \
+        == spec.with_(vfpga="combinational")          # a record written before the option
 
 
 #: nextpnr's utilisation table after packing (from a ULX3S-85F build's log), as it reads when

@@ -271,6 +271,7 @@ class BoardEngine(Engine):
             raise ValueError("the pipelined vFPGA's board evaluates every offspring from reset: "
                              "give --evaluation plain with --vfpga pipelined")
         # the board's gateware: its vFPGA (a real board: as its bitstream was built)
+        self.vfpga = vfpga
         self.board = BoardSpec(calibration=calibration, vfpga=vfpga,
                                evaluation="plain" if vfpga == "pipelined" else "incremental")
         self.bridge_log = None
