@@ -141,3 +141,18 @@ def test_the_make_targets_take_pytests_tally_from_its_last_line():
         ["2 failed, 501 passed, 3 warnings"]
     assert tally("make: Nothing to be done for 'setup'.") == []
     assert [t for t, _ in results.MAKE_TARGETS][:3] == ["make setup", "make check", "make test"]
+
+
+def test_the_command_names_the_pages_a_measured_result_rewrote(tmp_path, monkeypatch, capsys):
+    # (the page is rewritten as soon as its result is recorded; the summary must still name it)
+    (tmp_path / "docs").mkdir()
+    page = tmp_path / "docs" / "page.md"
+    page.write_text("<!-- results: fake -->\n<!-- /results -->\n")
+    (tmp_path / "README.md").write_text("no results here\n")
+    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    monkeypatch.setitem(results.RESULTS, "fake", results.Result(
+        "fake", "evohw fake", ("beam",), lambda context: dict(
+            tables=[dict(columns=["a"], rows=[["1"]])], figures=None)))
+    assert main(["results", "fake", "--work", str(tmp_path / "work")]) == 0
+    assert "| a |\n|---|\n| 1 |" in page.read_text()
+    assert f"tables rewritten in: {page}" in capsys.readouterr().out.replace("\n", "")

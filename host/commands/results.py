@@ -61,7 +61,7 @@ def run(args):
     # (the work folder and freshness are of the commit the run starts at)
     context = Context(f"{args.work}/{commit[:12]}", jobs=args.jobs, backend=args.backend,
                       address=args.address, console=console, force=args.force)
-    t_all = time.perf_counter()
+    t_all, changed = time.perf_counter(), []
     for i, name in enumerate(names, 1):
         result = RESULTS[name]
         head = f"[{i}/{len(names)}] {name}: {result.command}"
@@ -78,8 +78,9 @@ def run(args):
         console.print(f"  {seconds:.1f} s, wrote {path}", highlight=False)
         # each result's tables are rewritten as soon as it is recorded: an interrupted
         # --full run leaves the docs consistent with every record it made
-        rewrite_blocks(names=[name])
-    changed = rewrite_blocks()
+        changed += rewrite_blocks(names=[name])
+    changed += rewrite_blocks()
+    changed = list(dict.fromkeys(changed))        # (a file rewritten twice, named once)
     console.print(f"{len(names)} result(s) in {time.perf_counter() - t_all:.0f} s; tables "
                   f"rewritten in: {', '.join(str(p) for p in changed) or 'none changed'}",
                   highlight=False)
