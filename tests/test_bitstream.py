@@ -20,6 +20,8 @@ def test_evohw_bitstream_builds_each_board_with_timing_met(board, device):
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     assert result["board"] == board and result["device"] == device
     assert result["fmax_mhz"] >= result["target_mhz"] == get_target(board).core_hz / 1e6
+    path = result["critical_path"]                  # the path that sets the clock
+    assert abs(path["ns"] - 1000 / result["fmax_mhz"]) < 0.1 and path["logic_levels"] > 0
     used, total = result["utilisation"]["TRELLIS_COMB"]
     assert 5_000 < used < total
     with open(result["path"], "rb") as f:

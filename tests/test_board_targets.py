@@ -14,7 +14,7 @@ from evohw.hdl.board.core import LEDS
 from evohw.hdl.board.targets import TARGETS, BoardTarget, BoardTop, Pll, get_target
 from evohw.params.board import BAUD, BoardSpec
 from evohw.sim.toolchain.bitstream import (DeviceTooSmall, bitstream_name, build_bitstream,
-                                           over_capacity)
+                                           critical_path, over_capacity)
 
 #: board -> (clock pin, UART TX pin, UART RX pin, LED pins), from the boards' schematics as
 #: amaranth-boards gives them; the header UARTs are where docs/board.md says.
@@ -115,6 +115,42 @@ def test_the_pipelined_vfpga_goes_with_the_plain_evaluation_and_is_refused_other
     assert spec.system_spec().pipelined and spec.system_spec().step_period == 10
     assert BoardSpec.from_dict({k: v for k, v in spec.to_dict().items() if k != "vfpga"}) \
         == spec.with_(vfpga="combinational")          # a record written before the option
+
+
+#: nextpnr's critical path report, as a ULX3S build's log has it (names shortened).
+PATH_LOG = """\
+Info: Critical path report for clock '$glbnet$clk25.buf.i' (posedge -> posedge):
+Info:       type curr  total name
+Info:   clk-to-q  0.52  0.52 Source core.system.beam.math.x_FF_Q_21.Q
+Info:    routing  3.07  3.59 Net core.x[0] (19,31) -> (17,10)
+Info:                          Sink core.system.beam.math.mul_MULT18X18D_P19.A8
+Info:                          Defined in:
+Info:                               hdl/beam/math_unit.py:65
+Info:      logic  3.93  7.52 Source core.system.beam.math.mul_MULT18X18D_P19.P15
+Info:    routing  4.54 12.06 Net core.p15 (17,10) -> (17,36)
+Info:                          Sink core.control.crc_LUT4_Z.A
+Info:      logic  0.24 12.30 Source core.control.crc_LUT4_Z.F
+Info:    routing  0.13 12.43 Net core.crc_DI (20,27) -> (20,27)
+Info:                          Sink core.control.crc_FF_Q_26.DI
+Info:      setup  0.00 12.43 Source core.control.crc_FF_Q_26.DI
+Info: 4.69 ns logic, 7.74 ns routing
+
+Info: Critical path report for cross-domain path '<async>' -> 'posedge $glbnet$clk25.buf.i':
+Info:       type curr  total name
+Info:     source  0.00  0.00 Source button.buf.buf0.O
+Info: 0.00 ns logic, 2.69 ns routing
+
+Info: Max frequency for clock '$glbnet$clk25.buf.i': 80.45 MHz (PASS at 25.00 MHz)
+"""
+
+
+def test_the_report_names_the_critical_path_of_the_core_clock():
+    assert critical_path(PATH_LOG) == {
+        "from": "core.system.beam.math.x_FF_Q_21", "to": "core.control.crc_FF_Q_26",
+        "ns": 12.43, "logic_ns": 4.69, "routing_ns": 7.74, "logic_levels": 2}
+    assert critical_path(PATH_LOG.split("Info: Critical path report for cross")[0][:-1]) \
+        == critical_path(PATH_LOG)                 # the section ends the log
+    assert critical_path("Info: Max frequency for clock 'clk': 80.45 MHz\n") is None
 
 
 #: nextpnr's utilisation table after packing (from a ULX3S-85F build's log), as it reads when

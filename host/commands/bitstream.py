@@ -59,5 +59,10 @@ def run(args):
         print(f"  {what:<28}{used:>8,} of {total:>7,}  {share}")
     print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required "
           f"(placer seed {result.seed})")
+    path = result.critical_path
+    if path:
+        print(f"  critical path: {path['ns']:.2f} ns, {path['logic_levels']} logic levels "
+              f"({path['logic_ns']:.2f} ns logic, {path['routing_ns']:.2f} ns routing), from "
+              f"{path['from']} to {path['to']}")
     print(f"  logs: {result.build_dir}/ ({result.path.stem}.tim: nextpnr's timing report)")
     return 0

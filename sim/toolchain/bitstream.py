@@ -49,11 +49,13 @@ class BitstreamResult:
     build_dir: Path = None
     seed: int = 1
     board: str = "ulx3s"
+    critical_path: dict = None
 
     def to_dict(self):
         return dict(path=str(self.path), board=self.board, device=self.device,
                     fmax_mhz=self.fmax_mhz, target_mhz=self.target_mhz,
-                    utilisation=self.utilisation, build_dir=str(self.build_dir), seed=self.seed)
+                    utilisation=self.utilisation, build_dir=str(self.build_dir), seed=self.seed,
+                    critical_path=self.critical_path)
 
 
 def _report(log_text):
@@ -64,6 +66,31 @@ def _report(log_text):
     fmax = [float(f) for f in re.findall(r"Max frequency for clock[^:]*:\s*([\d.]+) MHz",
                                          log_text)]
     return utilisation, (fmax[-1] if fmax else None)
+
+
+# One step of nextpnr's critical path report: "Info:   logic  0.24  3.52 Source cell.port".
+_PATH_STEP = re.compile(r"^Info:\s+([\w-]+)\s+([\d.]+)\s+([\d.]+)\s+(Source|Net)\s+(\S+)", re.M)
+_PATH_SPLIT = re.compile(r"^Info:\s+([\d.]+) ns logic, ([\d.]+) ns routing", re.M)
+
+
+def critical_path(log_text):
+    """The sync clock's critical path from nextpnr's log (its first "Critical path report for
+    clock" section, posedge to posedge): ``{"from", "to", "ns", "logic_ns", "routing_ns",
+    "logic_levels"}``, the cells named as nextpnr names them; None without such a section."""
+    m = re.search(r"^Info: Critical path report for clock [^\n]*\(posedge -> posedge\):\n"
+                  r"(.*?)(?=^Info: Critical path report|^Info: Max frequency|\Z)", log_text,
+                  re.M | re.S)
+    if m is None:
+        return None
+    steps = [s for s in _PATH_STEP.findall(m[1]) if s[3] == "Source"]
+    split = _PATH_SPLIT.search(m[1])
+    if not steps or split is None:
+        return None
+    def cell(port):                                  # "x_FF.Q" -> the cell "x_FF"
+        return port.rsplit(".", 1)[0]
+    return {"from": cell(steps[0][4]), "to": cell(steps[-1][4]), "ns": float(steps[-1][2]),
+            "logic_ns": float(split[1]), "routing_ns": float(split[2]),
+            "logic_levels": sum(kind == "logic" for kind, *_ in steps)}
 
 
 def over_capacity(log_text):
@@ -124,8 +151,9 @@ def build_bitstream(device=None, spec=None, build_dir=None, *, seed=1, board="ul
                 os.environ.pop(var, None)
             else:
                 os.environ[var] = value
-    utilisation, fmax = _report((build_dir / f"{name}.tim").read_text())
+    log_text = (build_dir / f"{name}.tim").read_text()
+    utilisation, fmax = _report(log_text)
     result = BitstreamResult(build_dir / f"{name}.bit", device, fmax, target.core_hz / 1e6,
-                             utilisation, build_dir, seed, board)
+                             utilisation, build_dir, seed, board, critical_path(log_text))
     (build_dir / f"{name}.report.json").write_text(json.dumps(result.to_dict(), indent=2))
     return result
