@@ -60,7 +60,8 @@ class ColumnRows(list):
     """Rows (a dict per entry) made from columns of integers, keeping the columns beside them:
     a writer takes ``columns`` as they are, exactly what :func:`entries_to_columns` of the rows
     gives. Turning a 300,000-state replay back into columns took about a second, a sixth of
-    `evohw evolve --engine fast --seed 1`. For reading: rows changed afterwards would not be in ``columns``."""
+    `evohw evolve --engine fast --seed 1`. For reading: rows changed afterwards would not be
+    in ``columns``."""
 
     def __init__(self, columns):
         names = list(columns)

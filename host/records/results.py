@@ -543,22 +543,42 @@ BITSTREAM_BUILDS = (("ulx3s", "85F"), ("ulx3s", "12F"), ("ecpix5", "85F"), ("ora
                     ("colorlight-5a-75b", "25F"))
 
 
+def _timed_bitstream(context, command, raw, device, **options):
+    """``build_bitstream(device, **options)``, said as ``command``; its report and seconds
+    appended to ``raw``. Returns ``(result, seconds)``."""
+    from evohw.sim.toolchain.bitstream import build_bitstream
+    _say(context, command)
+    t0 = time.perf_counter()
+    r = build_bitstream(device, **options)
+    seconds = time.perf_counter() - t0
+    figures = r.to_dict()
+    for key in ("path", "build_dir"):        # the checkout's own paths, not this machine's
+        figures[key] = _in_checkout(figures[key])
+    raw.append(dict(figures, seconds=round(seconds, 1)))
+    return r, seconds
+
+
+def _in_checkout(path):
+    """``path`` relative to the source checkout when it is inside it."""
+    path = Path(path)
+    try:
+        return str(path.relative_to(SOURCE_CHECKOUT))
+    except ValueError:
+        return str(path)
+
+
 def _bitstreams(context):
     """`evohw bitstream --board B --device D` of every board: utilisation and clock."""
     from evohw.hdl.board.targets import get_target
-    from evohw.sim.toolchain.bitstream import build_bitstream
     rows, raw = [], []
     for board, device in BITSTREAM_BUILDS:
-        _say(context, f"evohw bitstream --board {board} --device {device}")
-        t0 = time.perf_counter()
-        r = build_bitstream(device, board=board, seed=1)
-        seconds = time.perf_counter() - t0
+        r, seconds = _timed_bitstream(context, f"evohw bitstream --board {board} --device "
+                                      f"{device}", raw, device, board=board, seed=1)
         u = r.utilisation
         rows.append([get_target(board).title, device,
                      *(f"{_fmt(u.get(c, (0, 0))[0])} / {_fmt(u.get(c, (0, 0))[1])}"
                        for c in ("TRELLIS_COMB", "TRELLIS_FF", "DP16KD", "MULT18X18D")),
                      f"{r.fmax_mhz:.2f}", f"{r.target_mhz:g}", _duration(seconds)])
-        raw.append(dict(r.to_dict(), seconds=round(seconds, 1)))
     columns = ["board", "device", "logic cells", "flip-flops", "DP16KD", "MULT18X18D",
                "clock (MHz, placer seed 1)", "required (MHz)", "build"]
     return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
@@ -572,23 +592,19 @@ def _bitstream_margin(context):
     """The ULX3S-85F board with the pipelined vFPGA (plain evaluation) over nextpnr's placer
     seeds :data:`MARGIN_SEEDS`: the clock each achieves against the 25 MHz it needs."""
     from evohw.hdl.board.targets import get_target
-    from evohw.sim.toolchain.bitstream import build_bitstream
-    target = get_target("ulx3s")
-    spec = target.spec(evaluation="plain", vfpga="pipelined")
+    spec = get_target("ulx3s").spec(evaluation="plain", vfpga="pipelined")
     rows, raw = [], []
     for seed in MARGIN_SEEDS:
-        _say(context, f"evohw bitstream --evaluation plain --vfpga pipelined --seed {seed}")
-        t0 = time.perf_counter()
-        r = build_bitstream("85F", board="ulx3s", seed=seed, spec=spec)
-        seconds = time.perf_counter() - t0
+        r, seconds = _timed_bitstream(context, f"evohw bitstream --evaluation plain --vfpga "
+                                      f"pipelined --seed {seed}", raw, "85F", board="ulx3s",
+                                      seed=seed, spec=spec)
         u = r.utilisation
         rows.append([seed, f"{r.fmax_mhz:.2f}", f"{100 * (r.fmax_mhz / r.target_mhz - 1):.0f} %",
                      *(f"{_fmt(u.get(c, (0, 0))[0])}" for c in ("TRELLIS_COMB", "TRELLIS_FF")),
                      _duration(seconds)])
-        raw.append(dict(r.to_dict(), seconds=round(seconds, 1)))
-    clocks = [r["fmax_mhz"] for r in raw]
-    rows.append(["worst", f"{min(clocks):.2f}", f"{100 * (min(clocks) / 25 - 1):.0f} %", "",
-                 "", ""])
+    worst = min(raw, key=lambda b: b["fmax_mhz"])
+    rows.append(["worst", f"{worst['fmax_mhz']:.2f}",
+                 f"{100 * (worst['fmax_mhz'] / worst['target_mhz'] - 1):.0f} %", "", "", ""])
     columns = ["placer seed", "clock (MHz)", "margin over 25 MHz", "logic cells", "flip-flops",
                "build"]
     return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)

@@ -68,8 +68,9 @@ def _report(log_text):
     return utilisation, (fmax[-1] if fmax else None)
 
 
-# One step of nextpnr's critical path report: "Info:   logic  0.24  3.52 Source cell.port".
-_PATH_STEP = re.compile(r"^Info:\s+([\w-]+)\s+([\d.]+)\s+([\d.]+)\s+(Source|Net)\s+(\S+)", re.M)
+# A cell's step in nextpnr's critical path report: "Info:   logic  0.24  3.52 Source cell.port"
+# (kind, its delay, the total so far, the cell's output port).
+_PATH_STEP = re.compile(r"^Info:\s+([\w-]+)\s+([\d.]+)\s+([\d.]+)\s+Source\s+(\S+)", re.M)
 _PATH_SPLIT = re.compile(r"^Info:\s+([\d.]+) ns logic, ([\d.]+) ns routing", re.M)
 
 
@@ -82,13 +83,13 @@ def critical_path(log_text):
                   re.M | re.S)
     if m is None:
         return None
-    steps = [s for s in _PATH_STEP.findall(m[1]) if s[3] == "Source"]
+    steps = _PATH_STEP.findall(m[1])
     split = _PATH_SPLIT.search(m[1])
     if not steps or split is None:
         return None
     def cell(port):                                  # "x_FF.Q" -> the cell "x_FF"
         return port.rsplit(".", 1)[0]
-    return {"from": cell(steps[0][4]), "to": cell(steps[-1][4]), "ns": float(steps[-1][2]),
+    return {"from": cell(steps[0][3]), "to": cell(steps[-1][3]), "ns": float(steps[-1][2]),
             "logic_ns": float(split[1]), "routing_ns": float(split[2]),
             "logic_levels": sum(kind == "logic" for kind, *_ in steps)}
 
