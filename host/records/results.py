@@ -420,12 +420,20 @@ def _peers_one_plus_one(context):
                         seeds="1..30")
 
 
-def _peer_sweeps(context, file, folder, method_column, seeds=None):
-    """The peers of sweep ``file`` under each calibration, summarised as the comparison
+def _peers_tree_gp(context):
+    """The tree GP (docs/peers/tree-gp.toml) at the comparison's budget over seeds 1-30 under
+    the default calibration (the comparison has 10 there; it has 30 under ``trace``)."""
+    return _peer_sweeps(context, "docs/peers/tree-gp.toml", "tree-gp", "method",
+                        seeds="1..30", calibrations=("evolution",))
+
+
+def _peer_sweeps(context, file, folder, method_column, seeds=None,
+                 calibrations=("evolution", "trace")):
+    """The peers of sweep ``file`` under each of ``calibrations``, summarised as the comparison
     summarises its methods (a sweep folder ``<folder>-<calibration>`` each)."""
     from evohw.host.peers.comparison import evaluations_summary, peer_rows, wall_summary
     rows, raw = [], []
-    for calibration in ("evolution", "trace"):
+    for calibration in calibrations:
         out = _run_sweep_file(context, file, f"{folder}-{calibration}", seeds=seeds,
                               calibration=calibration)
         for r in peer_rows(out):
@@ -689,6 +697,9 @@ _RESULTS = (
     Result("peers-one-plus-one", "evohw sweep docs/peers/one-plus-one.toml --seeds 1..30 "
            "[--set calibration=trace]", EVOLUTION, _peers_one_plus_one, quick=False,
            about="DEAP's (1+1) EA at the comparison's budget, 30 seeds, both calibrations"),
+    Result("peers-tree-gp", "evohw sweep docs/peers/tree-gp.toml --seeds 1..30", EVOLUTION,
+           _peers_tree_gp, quick=False,
+           about="DEAP's tree GP at the comparison's budget, 30 seeds, the default calibration"),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
            EVOLUTION, _study(4), quick=False),
 )
