@@ -15,6 +15,7 @@ from evohw.host.peers.gp_peer import INPUT_NAMES, primitive_set, tree_table, ver
 from evohw.host.peers.neat_peer import CONFIG, bin_inputs, config_text, network_table
 from evohw.host.peers.random_linear import bin_threshold_tables
 from evohw.host.peers.registry import PEERS, check_options, run_peer
+from evohw.params.paths import SOURCE_CHECKOUT
 from evohw.host.sweeps.sweep import SweepInterrupted, make_sweep, read_results, run_sweep
 from evohw.host.tasks import Ch9Task
 from evohw.params.sensors import flat_index, reachable_words
@@ -274,9 +275,24 @@ def test_the_comparison_counts_a_run_beyond_the_budget_as_not_within_it(tmp_path
     cut = sorted(r["evaluations"] for r in results["ga"].values())[1]
     short = {r["name"]: r for r in peer_rows(tmp_path / "s", budget=cut)}["ga"]
     assert len(short["evaluations"]) == 2 and short["evaluations_all"][-1] == float("inf")
-    assert "| DEAP GA, table | 2/3 |" in table_markdown([short], budget=cut)
+    # a setting changed from the library's example is part of the label: a curve of its own
+    assert rows["ga"]["label"] == "DEAP GA, table; population 50"
+    assert "| DEAP GA, table; population 50 | 2/3 |" in table_markdown([short], budget=cut)
     plot, easy, table = write_report([tmp_path / "s"], None, tmp_path / "docs")
     assert plot.stat().st_size > 0 and easy.stat().st_size > 0 and "3/3" in table.read_text()
     # a method's seeds in two sweeps are one row
     write_report([tmp_path / "s", tmp_path / "s"], None, tmp_path / "twice")
-    assert "| DEAP GA, table | 6/6 |" in (tmp_path / "twice" / "comparison.md").read_text()
+    assert "| DEAP GA, table; population 50 | 6/6 |" in (
+        tmp_path / "twice" / "comparison.md").read_text()
+
+
+def test_every_tuned_setting_has_its_questions_in_the_comparison():
+    """docs/peers/tuned.toml's variants are curves of their own, each tested against the
+    opponent of its library's example (a label that does not match would drop its row)."""
+    from evohw.host.peers.comparison import QUESTIONS, _peer_label
+    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep
+    data = load_sweep_file(SOURCE_CHECKOUT / "docs" / "peers" / "tuned.toml")
+    sweep = make_sweep(data["variants"], "1", data.get("defaults", {}))
+    labels = {_peer_label(v.to_dict()) for v in sweep.variants.values()}
+    asked = {a for a, _ in QUESTIONS}
+    assert len(labels) == 3 and labels <= asked, labels - asked

@@ -18,14 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
-from evohw.host.peers.common import BUDGET
+from evohw.host.peers.common import BUDGET, PLANT_OPTIONS
 from evohw.host.plots.ecdf import plot_ecdf
 from evohw.host.plots.figures import plt
 from evohw.host.studies.open_questions import study_rows
 from evohw.host.studies.stats import mann_whitney
 from evohw.host.sweeps.sweep import parse_seeds, read_results
 
-__all__ = ["peer_rows", "hardware_rows", "table_markdown", "write_report", "main"]
+__all__ = ["peer_rows", "hardware_rows", "comparison_rows", "method_table", "questions_table",
+           "table_markdown", "write_report", "main"]
 
 #: a peer sweep's runner (and its options) -> the label of its curve: method, what it searches
 _PEER_LABELS = {
@@ -47,7 +48,14 @@ QUESTIONS = (("sep-CMA-ES, table logits", "hardware GA, RAM table"),
              ("DEAP (1+1) EA, reducing layer", "hardware GA, reducing layer"),
              ("tree GP, Boolean circuit", "hardware GA, reducing layer"),
              ("CMA-ES, threshold unit (one-hot)", "random threshold units (one-hot)"),
-             ("NEAT, ordinal bins", "random threshold units (ordinal bins)"))
+             ("NEAT, ordinal bins", "random threshold units (ordinal bins)"),
+             # the tuned settings (docs/peers/tuned.toml), against their examples' opponents
+             ("sep-CMA-ES, table logits; popsize 100", "hardware GA, RAM table"),
+             ("DEAP GA, table; population 100", "hardware GA, RAM table"),
+             ("CMA-ES, threshold unit (one-hot); popsize 50",
+              "random threshold units (one-hot)"))
+#: a runner's options that choose what it searches (part of its label), not how it searches
+_REPRESENTATION_OPTIONS = ("inputs", "controller")
 #: the labels of the representations easier than the hardware GA's (docs/peers.md)
 _EASY = ("CMA-ES, threshold", "random threshold", "NEAT")
 #: the study's labels (open_questions) -> the labels here
@@ -58,13 +66,19 @@ _STUDY_LABELS = {"reducing, hardware GA": "hardware GA, reducing layer",
 
 
 def _peer_label(variant):
+    """The method and what it searches; a setting changed from the library's example (a tuned
+    one, docs/peers/tuned.toml) follows, so that it is a curve of its own."""
     runner, options = variant["runner"], variant["options"]
     if runner == "random-linear":
-        return _PEER_LABELS[runner, options.get("inputs", "one-hot")]
-    if runner == "random-search":
-        return f"random {options.get('controller', 'reducing')} chromosomes".replace(
+        label = _PEER_LABELS[runner, options.get("inputs", "one-hot")]
+    elif runner == "random-search":
+        label = f"random {options.get('controller', 'reducing')} chromosomes".replace(
             "ram-table chromosomes", "tables")
-    return _PEER_LABELS.get(runner, runner)
+    else:
+        label = _PEER_LABELS.get(runner, runner)
+    settings = [f"{k} {v}" for k, v in options.items()
+                if k not in PLANT_OPTIONS and k not in _REPRESENTATION_OPTIONS]
+    return label + "".join(f"; {s}" for s in settings)
 
 
 def _row(label, name, evaluations, runs, wall_s, budget, source):
@@ -135,31 +149,56 @@ def _order(row):
     return (statistics.median(row["evaluations_all"]), -len(row["evaluations"]), row["label"])
 
 
-def table_markdown(rows, budget=BUDGET):
-    lines = [f"| method, what it searches | success within {budget:,} | evaluations to 300 s: "
-             f"median (q1–q3) | wall s per run: median (max) |", "|---|---|---|---|"]
-    for r in sorted(rows, key=_order):
-        lines.append(f"| {r['label']} | {len(r['evaluations'])}/{r['runs']} | "
-                     f"{evaluations_summary(r['evaluations_all'])} | "
-                     f"{wall_summary(r['wall_s'])} |")
-    return "\n".join(lines) + "\n"
+def method_table(rows, budget=BUDGET):
+    """``{"columns", "rows"}``: each method's success within ``budget``, evaluations to the
+    target and wall time per run, fastest first."""
+    return dict(columns=["method, what it searches", f"success within {budget:,}",
+                         "evaluations to 300 s: median (q1–q3)",
+                         "wall s per run: median (max)"],
+                rows=[[r["label"], f"{len(r['evaluations'])}/{r['runs']}",
+                       evaluations_summary(r["evaluations_all"]), wall_summary(r["wall_s"])]
+                      for r in sorted(rows, key=_order)])
 
 
-def comparisons_markdown(rows):
-    """Two-sided Mann-Whitney tests of evaluations to the target (a failure ranks last, the
-    study's :func:`evohw.host.studies.stats.mann_whitney`) for :data:`QUESTIONS`."""
+def questions_table(rows):
+    """``{"columns", "rows"}``: two-sided Mann-Whitney tests of evaluations to the target (a
+    failure ranks last, the study's :func:`evohw.host.studies.stats.mann_whitney`) for each of
+    :data:`QUESTIONS` whose two methods are in ``rows``."""
     by_label = {r["label"]: r for r in rows}
-    lines = ["| a | b | runs a, b | median evaluations a / b | P(a needs more than b) | p |",
-             "|---|---|---|---|---|---|"]
+    table = []
     for a, b in QUESTIONS:
         if a in by_label and b in by_label:
             ea, eb = by_label[a]["evaluations_all"], by_label[b]["evaluations_all"]
             test = mann_whitney(ea, eb)
             ratio = statistics.median(ea) / statistics.median(eb)
             p = "< 2e-5" if test["p"] < 2e-5 else f"{test['p']:.2g}"
-            lines.append(f"| {a} | {b} | {len(ea)}, {len(eb)} | {ratio:.2f} | "
-                         f"{test['effect']:.2f} | {p} |")
+            table.append([a, b, f"{len(ea)}, {len(eb)}", f"{ratio:.2f}",
+                          f"{test['effect']:.2f}", p])
+    return dict(columns=["a", "b", "runs a, b", "median evaluations a / b",
+                         "P(a needs more than b)", "p"], rows=table)
+
+
+def _markdown(table):
+    lines = ["| " + " | ".join(table["columns"]) + " |", "|" + "---|" * len(table["columns"])]
+    lines += ["| " + " | ".join(row) + " |" for row in table["rows"]]
     return "\n".join(lines) + "\n"
+
+
+def table_markdown(rows, budget=BUDGET):
+    return _markdown(method_table(rows, budget))
+
+
+def comparisons_markdown(rows):
+    return _markdown(questions_table(rows))
+
+
+def comparison_rows(peer_sweeps, study=None, *, seeds=None, budget=BUDGET):
+    """One row per method over the peers' sweeps and the study's (a method's seeds may be in
+    several sweeps); a variant not run yet has none."""
+    rows = [r for out in peer_sweeps for r in peer_rows(out, seeds, budget)]
+    if study is not None:
+        rows += hardware_rows(study, seeds, budget)
+    return _merge([r for r in rows if r["runs"]])
 
 
 def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="comparison",
@@ -168,10 +207,7 @@ def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="c
     (``docs/<stem>.md``); returns their paths."""
     docs = Path(docs)
     docs.mkdir(parents=True, exist_ok=True)
-    rows = [r for out in peer_sweeps for r in peer_rows(out, seeds, budget)]
-    if study is not None:
-        rows += hardware_rows(study, seeds, budget)
-    rows = _merge([r for r in rows if r["runs"]])   # a variant not run yet has no curve
+    rows = comparison_rows(peer_sweeps, study, seeds=seeds, budget=budget)
     paths = []
     # two figures, the representations apart: the hardware GA's chromosomes, the table and
     # circuits on the sensor word; and the easier ones, with the RAM table's curve for scale

@@ -109,6 +109,8 @@ class Result:
     produce: object
     quick: bool = True
     about: str = ""
+    #: the beam calibration its runs are set to, where it is not the parameters' default
+    calibration: str = None
 
 
 class Context:
@@ -420,11 +422,31 @@ def _peers_one_plus_one(context):
                         seeds="1..30")
 
 
-def _peers_tree_gp(context):
-    """The tree GP (docs/peers/tree-gp.toml) at the comparison's budget over seeds 1-30 under
-    the default calibration (the comparison has 10 there; it has 30 under ``trace``)."""
-    return _peer_sweeps(context, "docs/peers/tree-gp.toml", "tree-gp", "method",
-                        seeds="1..30", calibrations=("evolution",))
+#: The comparison's sweeps (docs/peers.md, Running them): the peers' (the libraries' example
+#: settings, then the tuned ones) and the study's hardware-GA methods, last.
+COMPARISON_SWEEPS = ("docs/peers/defaults.toml", "docs/peers/slow.toml",
+                     "docs/peers/one-plus-one.toml", "docs/peers/tuned.toml",
+                     "docs/peers/hardware-ga.toml")
+
+
+def _peers_comparison(calibration, stem, title):
+    """Every method of the comparison (:data:`COMPARISON_SWEEPS`) over seeds 1-30 under
+    ``calibration``: its table and test table as the record, and its ECDFs and table written
+    into docs/peers/ (``ecdf-<stem>.png``, ``ecdf-<stem>-easy.png``, ``<stem>.md``), so that
+    the published figures are of the same runs."""
+    def produce(context):
+        from evohw.host.peers.comparison import (comparison_rows, method_table,
+                                                 questions_table, write_report)
+        outs = [_run_sweep_file(context, file, f"{Path(file).stem}-{calibration}",
+                                seeds="1..30", calibration=calibration)
+                for file in COMPARISON_SWEEPS]
+        peers, study = outs[:-1], outs[-1]
+        write_report(peers, study, results_dir().parent / "peers", stem=stem, title=title)
+        rows = comparison_rows(peers, study)
+        raw = [dict(label=r["label"], variant=r["name"], runs=r["runs"],
+                    evaluations=r["evaluations"], wall_s=r["wall_s"]) for r in rows]
+        return dict(tables=[method_table(rows), questions_table(rows)], figures=raw)
+    return produce
 
 
 def _peer_sweeps(context, file, folder, method_column, seeds=None,
@@ -697,9 +719,18 @@ _RESULTS = (
     Result("peers-one-plus-one", "evohw sweep docs/peers/one-plus-one.toml --seeds 1..30 "
            "[--set calibration=trace]", EVOLUTION, _peers_one_plus_one, quick=False,
            about="DEAP's (1+1) EA at the comparison's budget, 30 seeds, both calibrations"),
-    Result("peers-tree-gp", "evohw sweep docs/peers/tree-gp.toml --seeds 1..30", EVOLUTION,
-           _peers_tree_gp, quick=False,
-           about="DEAP's tree GP at the comparison's budget, 30 seeds, the default calibration"),
+    Result("peers-comparison", "evohw sweep docs/peers/{defaults,slow,one-plus-one,tuned,"
+           "hardware-ga}.toml --seeds 1..30; python -m evohw.host.peers.comparison",
+           EVOLUTION, _peers_comparison("evolution", "comparison",
+                                        "ch.9 task to 300 s, STEP 1,250, evolution"),
+           quick=False, about="every peer and hardware-GA method, 30 seeds, evolution"),
+    Result("peers-comparison-trace", "evohw sweep docs/peers/{defaults,slow,one-plus-one,"
+           "tuned,hardware-ga}.toml --seeds 1..30 --set calibration=trace; python -m "
+           "evohw.host.peers.comparison", EVOLUTION,
+           _peers_comparison("trace", "comparison-trace",
+                             "ch.9 task to 300 s, STEP 1,250, trace"),
+           quick=False, about="every peer and hardware-GA method, 30 seeds, trace",
+           calibration="trace"),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
            EVOLUTION, _study(4), quick=False),
 )
@@ -769,7 +800,8 @@ def write_record(result, produced, wall_s, root=None, started=None):
                   date=started["date"], commit=started["git"].get("commit"),
                   dirty=started["git"].get("dirty"), machine=started["machine"],
                   wall_s=round(wall_s, 1),
-                  calibration=_default_calibration() if "beam" in result.depends else None,
+                  calibration=(result.calibration or _default_calibration())
+                  if "beam" in result.depends else None,
                   params=params_hashes(result.depends), versions=started["versions"],
                   tables=produced["tables"], figures=produced.get("figures"))
     return write_json_atomic(results_dir(root) / f"{result.name}.json", record)
