@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test check sim bench results verilog synth bitstream program calibrate clean
+.PHONY: setup test test-gates check sim bench results verilog synth bitstream program calibrate clean
 
 setup: $(STAMP)
 
@@ -20,6 +20,13 @@ $(STAMP): pyproject.toml
 # simulator build directories).
 test: $(STAMP)
 	$(PY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
+
+# The gate-level tier: the default board's synthesized netlist (Yosys synth_ecp5, the ECP5 cell
+# models) under Verilator, a short lockstep with the fast engine, read-back and replay. Its
+# build (synthesis, then Verilator on the netlist) is most of its minutes, so it is not in
+# `make test`; CI runs it after `make test`.
+test-gates: $(STAMP)
+	$(PY) -m pytest -m gates $(PYTEST_ARGS)
 
 # The edit loop's tier (under a minute on two cores): the bit-exact models against each other, the gateware
 # under amaranth.sim, the packet codec and the house's structure; no Verilator build.

@@ -1,7 +1,9 @@
 """The board's gate-level netlist (Yosys' synth_ecp5 output with the ECP5 cell models and the
 MULT18X18D model) behind the same socket bridge as the RTL board, driven by the same host
 program: it evolves in lockstep with the fast engine and with the RTL board, reads its
-chromosome back and replays it. The netlist's first build takes several minutes (slow)."""
+chromosome back and replays it. The netlist's first build takes several minutes (synthesis about
+two), so none of this is in `make test`: a short lockstep is the `gates` tier (`make test-gates`,
+which CI runs after `make test`), the longer runs are slow."""
 
 import json
 import subprocess
@@ -15,7 +17,7 @@ from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge
 from tests.support import on_simulated_board
 
-pytestmark = [pytest.mark.cocotb, pytest.mark.slow]
+pytestmark = pytest.mark.cocotb
 SPEC = BoardSpec().system_spec()
 
 
@@ -23,6 +25,26 @@ def _on_board(bridge, seed, **options):
     return on_simulated_board(bridge, SPEC, seed, max_seconds=1800, **options)
 
 
+@pytest.mark.gates
+def test_a_short_lockstep_of_the_netlist_board_reads_back_and_replays():
+    """The default board's netlist (the incremental unit) runs seed 7 to 1.8 s (190
+    generations): the best of every generation is the fast engine's, the chromosome read back
+    is the engine's, and the replay of the best run (the board replays a run that reached its
+    target) is the model's, state by state."""
+    from evohw.host.engines.program_run import replay_rows
+    netlist = build_bridge(BoardSpec(), netlist=True)
+    entries = []
+    summary, rows = _on_board(netlist, 7, target_ms=1800, on_generation=entries.append)
+    engine = CompiledEvolution(SPEC, 7, target_ms=1800)
+    engine.run()
+    assert engine.generation == 190
+    assert [e["best"] for e in entries] == [e["best"] for e in engine.log[:191]]
+    assert (summary["generations"], summary["best_fitness_ms"]) == (190, engine.best)
+    assert summary["readback_ok"] and summary["replay_ok"]
+    assert rows == replay_rows(SPEC, [engine.parent[0]])
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("evaluation", ["incremental", "plain"])
 def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
     netlist = build_bridge(BoardSpec(), netlist=True)
@@ -46,6 +68,7 @@ def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
     assert summaries["netlist"]["readback_ok"]
 
 
+@pytest.mark.slow
 def test_evohw_board_sim_netlist_reads_back_and_replays(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--netlist",
                            "--seed", "7", "--target-ms", "5000", "--json",
