@@ -296,3 +296,12 @@ def test_every_tuned_setting_has_its_questions_in_the_comparison():
     labels = {_peer_label(v.to_dict()) for v in sweep.variants.values()}
     asked = {a for a, _ in QUESTIONS}
     assert len(labels) == 3 and labels <= asked, labels - asked
+    # and drawn dashed in its example's colour, each method in a colour of its own
+    from evohw.host.peers.comparison import _styles
+    styles = _styles(["DEAP GA, table; population 100", "DEAP GA, table", "random tables"])
+    tuned, example, other = styles.values()
+    assert tuned == dict(example, ls="--") and example["ls"] == "-"
+    assert other["color"] != example["color"]
+    # each is tested against its library's example, the label without its setting
+    assert {(a, b) for a, b in QUESTIONS if a in labels and b == a.split("; ")[0]} == {
+        (label, label.split("; ")[0]) for label in labels}

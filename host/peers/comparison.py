@@ -49,7 +49,11 @@ QUESTIONS = (("sep-CMA-ES, table logits", "hardware GA, RAM table"),
              ("tree GP, Boolean circuit", "hardware GA, reducing layer"),
              ("CMA-ES, threshold unit (one-hot)", "random threshold units (one-hot)"),
              ("NEAT, ordinal bins", "random threshold units (ordinal bins)"),
-             # the tuned settings (docs/peers/tuned.toml), against their examples' opponents
+             # the tuned settings (docs/peers/tuned.toml): against their examples, and against
+             # their examples' opponents
+             ("sep-CMA-ES, table logits; popsize 100", "sep-CMA-ES, table logits"),
+             ("DEAP GA, table; population 100", "DEAP GA, table"),
+             ("CMA-ES, threshold unit (one-hot); popsize 50", "CMA-ES, threshold unit (one-hot)"),
              ("sep-CMA-ES, table logits; popsize 100", "hardware GA, RAM table"),
              ("DEAP GA, table; population 100", "hardware GA, RAM table"),
              ("CMA-ES, threshold unit (one-hot); popsize 50",
@@ -125,6 +129,18 @@ def _merge(rows):
         else:
             merged[r["label"]] = dict(r)
     return list(merged.values())
+
+
+def _styles(labels):
+    """A colour per method (its label without a setting), in order; a tuned setting's curve
+    (``"<method>; <setting>"``) dashed in its example's colour, so the two read as a pair."""
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours, styles = {}, {}
+    for label in labels:
+        method, _, setting = label.partition("; ")
+        colour = colours.setdefault(method, cycle[len(colours) % len(cycle)])
+        styles[label] = dict(color=colour, ls="--" if setting else "-")
+    return styles
 
 
 def evaluations_summary(values):
@@ -216,11 +232,12 @@ def write_report(peer_sweeps, study, docs, *, seeds=None, budget=BUDGET, stem="c
                         or label == "hardware GA, RAM table")):
         series = {r["label"]: (r["evaluations"], r["runs"])
                   for r in sorted(rows, key=_order) if keep(r["label"])}
-        # a smaller, more transparent legend: the study's plot puts it over the slow curves
-        with plt.rc_context({"legend.fontsize": "small", "legend.framealpha": 0.5}):
+        # a smaller legend, beside the axes: a dozen curves leave no corner free
+        with plt.rc_context({"legend.fontsize": "small"}):
             paths.append(plot_ecdf(docs / f"ecdf-{stem}{part}.png", series,
                                    xlabel=f"evaluations (fitness evaluations; budget "
-                                          f"{budget:,})", title=title))
+                                          f"{budget:,})", title=title,
+                                   styles=_styles(series), legend_outside=True))
     table = docs / f"{stem}.md"
     table.write_text(table_markdown(rows, budget) + "\n" + comparisons_markdown(rows))
     return [*paths, table]

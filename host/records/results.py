@@ -408,20 +408,6 @@ def _needed_cell(evaluations):
     return _fmt(evaluations) if evaluations < math.inf else "–"
 
 
-def _peers_tuned(context):
-    """The tuned settings of docs/peers/tuned.toml at the comparison's budget, seeds 1-30,
-    under each calibration."""
-    return _peer_sweeps(context, "docs/peers/tuned.toml", "tuned",
-                        "method, tuned setting")
-
-
-def _peers_one_plus_one(context):
-    """DEAP's (1+1) EA (docs/peers/one-plus-one.toml) at the comparison's budget over seeds
-    1-30 under each calibration (the comparison has 10)."""
-    return _peer_sweeps(context, "docs/peers/one-plus-one.toml", "one-plus-one", "method",
-                        seeds="1..30")
-
-
 #: The comparison's sweeps (docs/peers.md, Running them): the peers' (the libraries' example
 #: settings, then the tuned ones) and the study's hardware-GA methods, last.
 COMPARISON_SWEEPS = ("docs/peers/defaults.toml", "docs/peers/slow.toml",
@@ -447,27 +433,6 @@ def _peers_comparison(calibration, stem, title):
                     evaluations=r["evaluations"], wall_s=r["wall_s"]) for r in rows]
         return dict(tables=[method_table(rows), questions_table(rows)], figures=raw)
     return produce
-
-
-def _peer_sweeps(context, file, folder, method_column, seeds=None,
-                 calibrations=("evolution", "trace")):
-    """The peers of sweep ``file`` under each of ``calibrations``, summarised as the comparison
-    summarises its methods (a sweep folder ``<folder>-<calibration>`` each)."""
-    from evohw.host.peers.comparison import evaluations_summary, peer_rows, wall_summary
-    rows, raw = [], []
-    for calibration in calibrations:
-        out = _run_sweep_file(context, file, f"{folder}-{calibration}", seeds=seeds,
-                              calibration=calibration)
-        for r in peer_rows(out):
-            rows.append([calibration, f"{r['label']} ({r['name']})",
-                         f"{len(r['evaluations'])}/{r['runs']}",
-                         evaluations_summary(r["evaluations_all"]),
-                         wall_summary(r["wall_s"], none="–")])
-            raw.append(dict(calibration=calibration, variant=r["name"], label=r["label"],
-                            runs=r["runs"], evaluations=r["evaluations"], wall_s=r["wall_s"]))
-    columns = ["calibration", method_column, "success within 200,100",
-               "evaluations to 300 s: median (q1–q3)", "wall s per run: median (max)"]
-    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
 
 
 #: The lookup-table GA runs of thesis ch. 7 on the beam: (speeds, pulse ms, start set).
@@ -713,12 +678,6 @@ _RESULTS = (
            "docs/peers/tuning.toml (seeds 1-3, 30,000 evaluations)", EVOLUTION, _peers_tuning,
            quick=False, about="every peer's example settings against one change of each main "
                               "parameter"),
-    Result("peers-tuned", "evohw sweep docs/peers/tuned.toml --seeds 1..30 [--set "
-           "calibration=trace]", EVOLUTION, _peers_tuned, quick=False,
-           about="the tuned peers at the comparison's budget, 30 seeds, both calibrations"),
-    Result("peers-one-plus-one", "evohw sweep docs/peers/one-plus-one.toml --seeds 1..30 "
-           "[--set calibration=trace]", EVOLUTION, _peers_one_plus_one, quick=False,
-           about="DEAP's (1+1) EA at the comparison's budget, 30 seeds, both calibrations"),
     Result("peers-comparison", "evohw sweep docs/peers/{defaults,slow,one-plus-one,tuned,"
            "hardware-ga}.toml --seeds 1..30; python -m evohw.host.peers.comparison",
            EVOLUTION, _peers_comparison("evolution", "comparison",
