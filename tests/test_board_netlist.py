@@ -5,13 +5,16 @@ chromosome back and replays it. The netlist's first build takes several minutes 
 two), so none of this is in `make test`: a short lockstep is the `gates` tier (`make test-gates`,
 which CI runs after `make test`), the longer runs are slow."""
 
+import asyncio
 import json
 import subprocess
 import sys
 
 import pytest
 
-from evohw.host.control.program import comparable
+from evohw.host.access.model import ModelAccess
+from evohw.host.control.program import ControlProgram, comparable
+from evohw.host.engines.program_run import replay_rows
 from evohw.params.board import BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge
@@ -31,7 +34,6 @@ def test_a_short_lockstep_of_the_netlist_board_reads_back_and_replays():
     generations): the best of every generation is the fast engine's, the chromosome read back
     is the engine's, and the replay of the best run (the board replays a run that reached its
     target) is the model's, state by state."""
-    from evohw.host.engines.program_run import replay_rows
     netlist = build_bridge(BoardSpec(), netlist=True)
     entries = []
     summary, rows = _on_board(netlist, 7, target_ms=1800, on_generation=entries.append)
@@ -66,6 +68,26 @@ def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
                 "neutral_offspring", "resumed_offspring", "readback_ok"):
         assert summaries["netlist"][key] == summaries["rtl"][key], key
     assert summaries["netlist"]["readback_ok"]
+
+
+@pytest.mark.slow
+def test_the_pipelined_boards_netlist_runs_in_lockstep_and_replays_its_best():
+    """The board that makes 30 MHz with margin (plain evaluation, pipelined vFPGA: docs/board.md)
+    at gate level: the control program's log, the read-back and the replay state by state, as
+    its RTL does in tests/test_board_sim.py."""
+    board = BoardSpec(evaluation="plain", vfpga="pipelined")
+    generations, seed = 120, 5
+    entries = []
+    summary, rows = on_simulated_board(build_bridge(board, netlist=True), board.system_spec(),
+                                       seed, max_seconds=3600, max_generations=generations,
+                                       evaluation="plain", on_generation=entries.append,
+                                       graphics_period=50)
+    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
+    asyncio.run(program.evolve())
+    assert comparable(entries) == comparable(program.log)
+    assert summary["readback_ok"] and summary["replay_ok"]
+    assert summary["best_fitness_ms"] == program.best
+    assert rows == replay_rows(SPEC, [program.shadow[0].parent])
 
 
 @pytest.mark.slow
