@@ -219,7 +219,7 @@ def _make_sim(context):
 
 #: The make targets timed in a fresh clone, in the order a new user meets them.
 MAKE_TARGETS = (("make setup", ["make", "setup"]), ("make check", ["make", "check"]),
-                ("make test", ["make", "test"]),
+                ("make test", ["make", "test"]), ("make test-gates", ["make", "test-gates"]),
                 ("make bench BENCH_ARGS=--quick", ["make", "bench", "BENCH_ARGS=--quick"]))
 
 # pytest's last line: "=== 926 passed, 1 skipped in 682.17s (0:11:22) ==="
@@ -663,8 +663,8 @@ _RESULTS = (
     Result("bitstream-margin", "evohw bitstream --evaluation plain --vfpga pipelined --seed S "
            "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin, quick=False,
            about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds"),
-    Result("make-targets", "make setup; make check; make test; make bench BENCH_ARGS=--quick "
-           "(a fresh clone)", EVOLUTION, _make_targets, quick=False,
+    Result("make-targets", "make setup; make check; make test; make test-gates; make bench "
+           "BENCH_ARGS=--quick (a fresh clone)", EVOLUTION, _make_targets, quick=False,
            about="the make targets' times on a fresh clone of the commit"),
     Result("bench-view", "evohw bench view", ("systems",), _bench("view", False), quick=False,
            about="a 5-million-generation run's records and its page in Chromium"),
