@@ -28,7 +28,7 @@ test: $(STAMP)
 test-gates: $(STAMP)
 	$(PY) -m pytest -m gates $(PYTEST_ARGS)
 
-# The edit loop's tier (under a minute on two cores): the bit-exact models against each other, the gateware
+# The edit loop's tier (about a minute on two cores): the bit-exact models against each other, the gateware
 # under amaranth.sim, the packet codec and the house's structure; no Verilator build.
 CHECK_TESTS := structure beam_model beam_amaranth vfpga_model vfpga_amaranth vfpga_analysis \
 	ga chromosome board_packets board_amaranth faults_model faults_amaranth lut_tables lut_ga \
