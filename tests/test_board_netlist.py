@@ -2,8 +2,8 @@
 MULT18X18D model) behind the same socket bridge as the RTL board, driven by the same host
 program: it evolves in lockstep with the fast engine and with the RTL board, reads its
 chromosome back and replays it. The netlist's first build takes several minutes (synthesis about
-two), so none of this is in `make test`: a short lockstep is the `gates` tier (`make test-gates`,
-which CI runs after `make test`), the longer runs are slow."""
+two), so no netlist run is in `make test`: a short lockstep is the `gates` tier (`make
+test-gates`, which CI runs after `make test`), the longer runs are slow."""
 
 import asyncio
 import json
