@@ -10,7 +10,7 @@ counted) by the receiver, which then looks for the next header.
 from dataclasses import dataclass, replace
 
 from evohw.params.beam import DEFAULT_CALIBRATION, get_calibration
-from evohw.params.systems import VFPGA_VARIANTS, get_system
+from evohw.params.systems import get_system
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
@@ -196,10 +196,11 @@ class BoardSpec:
         way (the "start" flag :data:`FLAG_PLAIN` picks plain); ``"plain"``: without it, every
         offspring from reset (:data:`EVALUATIONS`).
     vfpga : str
-        ``"combinational"``: the reducing layer unclocked, a simulation step per clock (the
-        incremental evaluation needs it); ``"pipelined"``: every layer registered, a step every
-        10 clocks, the shorter clock path of the two (only with ``evaluation="plain"``). The
-        same evolution either way (docs/board.md, The bitstream).
+        ``"combinational"``: the reducing layer unclocked, a simulation step per clock;
+        ``"two-stage"``: layer 3 registered, a step every 2 clocks, the loop through the vFPGA
+        cut in two (with either evaluation); ``"pipelined"``: every layer registered, a step
+        every 10 clocks (only with ``evaluation="plain"``). The same evolution each way
+        (docs/board.md, The bitstream). :attr:`VFPGAS` lists them.
     """
     divisor: int = SIM_DIVISOR
     timeout: int = 64 * SIM_DIVISOR
@@ -207,6 +208,10 @@ class BoardSpec:
     calibration: str = DEFAULT_CALIBRATION
     evaluation: str = "incremental"
     vfpga: str = "combinational"
+
+    #: The board's vFPGA variants: the system's (:data:`evohw.params.systems.VFPGA_VARIANTS`)
+    #: and the two-stage reducing layer, which is a board build only.
+    VFPGAS = ("combinational", "two-stage", "pipelined")
 
     def __post_init__(self):
         if not isinstance(self.divisor, int) or self.divisor < 4:
@@ -219,12 +224,13 @@ class BoardSpec:
         if self.evaluation not in EVALUATIONS:
             raise ValueError(f"unknown evaluation {self.evaluation!r}; expected one of "
                              f"{', '.join(EVALUATIONS)}")
-        if self.vfpga not in VFPGA_VARIANTS:
+        if self.vfpga not in self.VFPGAS:
             raise ValueError(f"unknown vfpga {self.vfpga!r}; expected one of "
-                             f"{', '.join(VFPGA_VARIANTS)}")
+                             f"{', '.join(self.VFPGAS)}")
         if self.vfpga == "pipelined" and self.incremental:
-            raise ValueError("the incremental evaluation needs the combinational vFPGA (a step "
-                             "per clock); build the pipelined vFPGA with evaluation 'plain'")
+            raise ValueError("the incremental evaluation needs a vFPGA that answers within a "
+                             "step (combinational or two-stage); build the pipelined vFPGA "
+                             "with evaluation 'plain'")
 
     @property
     def incremental(self):
@@ -233,7 +239,8 @@ class BoardSpec:
 
     def system_spec(self):
         """The system's spec: ch.9 with the board's vFPGA and calibration."""
-        spec = get_system(self.system).with_(pipelined=self.vfpga == "pipelined")
+        spec = get_system(self.system).with_(pipelined=self.vfpga == "pipelined",
+                                             two_stage=self.vfpga == "two-stage")
         return spec.with_(beam=spec.beam.calibrated(self.calibration))
 
     def with_(self, **changes):

@@ -56,6 +56,12 @@ class SystemSpec:
     beam : BeamParams
     pipelined : bool
         ch.9: the clocked reducing-layer vFPGA (5-clock latency, a step every 10 clocks).
+    two_stage : bool
+        ch.9: the reducing-layer vFPGA in two stages, a register after layer 3 (1-clock
+        latency, a step every 2 clocks): the board's loop through the vFPGA cut in two, which
+        the incremental evaluation still works with (docs/board.md). A field added after
+        records were made: at its default it is left out of :meth:`to_dict` and of the
+        parameter hashes (its ``metadata``), so those records stay valid.
     """
 
     name: str
@@ -67,12 +73,17 @@ class SystemSpec:
     hardware_simulation: bool
     beam: BeamParams = field(default_factory=BeamParams)
     pipelined: bool = False
+    two_stage: bool = field(default=False, metadata={"omit_at_default": True})
 
     def __post_init__(self):
         controller = get_controller(self.controller)
-        if self.pipelined and controller.name != "reducing":
-            raise ValueError(f"pipelined: only the reducing-layer vFPGA has a clocked variant, "
-                             f"not the {controller.name} controller")
+        for name in ("pipelined", "two_stage"):
+            if getattr(self, name) and controller.name != "reducing":
+                raise ValueError(f"{name}: only the reducing-layer vFPGA has a clocked variant, "
+                                 f"not the {controller.name} controller")
+        if self.pipelined and self.two_stage:
+            raise ValueError("pipelined and two_stage are two variants of the reducing layer; "
+                             "choose one")
         part = controller.length // self.units
         if part * self.units != controller.length:
             raise ValueError(f"{controller.name}: {controller.length} bits do not split into "
@@ -94,14 +105,15 @@ class SystemSpec:
     @property
     def controller_latency(self):
         """Clocks from a new state word to the vFPGA's motor bit (the pipelined reducing layer
-        registers each of its 5 layers; ``evohw.hdl.systems.hardware_simulation`` checks this
-        against the HDL)."""
-        return 5 if self.pipelined else 0
+        registers each of its 5 layers, the two-stage one layer 3;
+        ``evohw.hdl.systems.hardware_simulation`` checks this against the HDL)."""
+        return 5 if self.pipelined else 1 if self.two_stage else 0
 
     @property
     def step_period(self):
-        """System clocks per simulation step (ch.9 hardware simulation)."""
-        return 10 if self.pipelined else 1
+        """System clocks per simulation step (ch.9 hardware simulation): the pipelined vFPGA's
+        10 are the thesis' 5 MHz on 50 MHz; the two-stage one steps as soon as it answers."""
+        return 10 if self.pipelined else 2 if self.two_stage else 1
 
     def vfpga_config(self, unit_bits):
         """The vFPGA configuration (chromosome bits) made of the units' chromosomes."""
@@ -114,7 +126,8 @@ class SystemSpec:
 
     def to_dict(self):
         """JSON-ready description (the beam parameters in full)."""
-        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d = {f.name: getattr(self, f.name) for f in fields(self)
+             if not (f.metadata.get("omit_at_default") and getattr(self, f.name) == f.default)}
         d["beam"] = self.beam.to_dict()
         return d
 

@@ -94,6 +94,34 @@ def test_the_pipelined_vfpgas_board_runs_in_lockstep_and_replays_its_best():
     assert rows == replay_rows(SPEC, [program.shadow[0].parent])
 
 
+# The board with the incremental evaluation that meets 30 MHz (docs/board.md): the reducing
+# layer in two stages, a step every 2 clocks, the walk a stage longer. Its own build; the same
+# log, counters, read-back and replay as the combinational board's.
+TWO_STAGE = BoardSpec(vfpga="two-stage")
+
+
+def test_the_two_stage_vfpgas_board_evaluates_incrementally_in_lockstep_and_replays():
+    spec = TWO_STAGE.system_spec()
+    assert spec.step_period == 2 and spec.controller_latency == 1 and TWO_STAGE.incremental
+    generations, seed = 1500, 3
+    entries = []
+    summary, rows = on_simulated_board(build_bridge(TWO_STAGE), spec, seed,
+                                       max_generations=generations, evaluation="incremental",
+                                       on_generation=entries.append, graphics_period=200)
+    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
+    asyncio.run(program.evolve())
+    assert comparable(entries) == comparable(program.log), f"seed {seed}"
+    assert summary["readback_ok"] and summary["replay_ok"]
+    assert summary["best_fitness_ms"] == program.best
+    engine = CompiledEvolution(SPEC, seed)
+    engine.run(generations)
+    assert summary["steps_simulated"] == engine.stats.steps_simulated
+    assert summary["neutral_offspring"] == engine.stats.neutral
+    assert summary["neutral_offspring"] + summary["resumed_offspring"] == generations
+    assert summary["cycles"] >= 2 * summary["steps_simulated"]
+    assert rows == replay_rows(SPEC, [program.shadow[0].parent])
+
+
 def test_evohw_board_sim_builds_and_records_the_pipelined_board(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed", "2",

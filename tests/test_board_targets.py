@@ -13,6 +13,7 @@ import pytest
 from evohw.hdl.board.core import LEDS
 from evohw.hdl.board.targets import TARGETS, BoardTarget, BoardTop, Pll, get_target
 from evohw.params.board import BAUD, BoardSpec
+from evohw.params.systems import VFPGA_VARIANTS, SystemSpec
 from evohw.sim.toolchain.bitstream import (DeviceTooSmall, bitstream_name, build_bitstream,
                                            critical_path, over_capacity)
 
@@ -100,21 +101,29 @@ def test_the_pipelined_vfpga_goes_with_the_plain_evaluation_and_is_refused_other
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--vfpga",
                            "pipelined"], capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 1
-    assert "the incremental evaluation needs the combinational vFPGA" in proc.stderr
+    assert "the incremental evaluation needs a vFPGA that answers within a step" in proc.stderr
     assert "evaluation 'plain'" in proc.stderr and not any(tmp_path.iterdir())
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed",
                            "1", "--vfpga", "pipelined", "--out", str(tmp_path / "run")],
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "give --evaluation plain with --vfpga pipelined" \
         in proc.stderr and not (tmp_path / "run").exists()
-    with pytest.raises(ValueError, match="unknown vfpga 'clocked'; expected one of pipelined, "
-                                         "combinational"):
+    with pytest.raises(ValueError, match="unknown vfpga 'clocked'; expected one of "
+                                         "combinational, two-stage, pipelined"):
         BoardSpec(evaluation="plain", vfpga="clocked")
+    assert set(VFPGA_VARIANTS) < set(BoardSpec.VFPGAS)     # the system's, and the board's own
     # the board that meets the margin: ch.9 with the clocked layer, its own build directory
     spec = get_target("ulx3s").spec(evaluation="plain", vfpga="pipelined")
     assert spec.system_spec().pipelined and spec.system_spec().step_period == 10
     assert BoardSpec.from_dict({k: v for k, v in spec.to_dict().items() if k != "vfpga"}) \
         == spec.with_(vfpga="combinational")          # a record written before the option
+    # the two-stage board: the incremental evaluation, a step every 2 clocks, its own directory
+    two = get_target("ulx3s").spec(vfpga="two-stage")
+    assert two.incremental and two.system_spec().two_stage
+    assert (two.system_spec().step_period, two.system_spec().controller_latency) == (2, 1)
+    assert "two_stage" not in spec.system_spec().to_dict()     # at its default: as before it
+    assert two.system_spec().to_dict()["two_stage"] is True
+    assert SystemSpec.from_dict(two.system_spec().to_dict()) == two.system_spec()
 
 
 #: nextpnr's critical path report, as a ULX3S build's log has it (names shortened).

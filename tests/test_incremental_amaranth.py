@@ -10,6 +10,7 @@ import dataclasses
 import pytest
 from amaranth.sim import Simulator
 
+from evohw.hdl.systems.incremental import IncrementalEvaluation
 from evohw.hdl.systems.incremental_rig import IncrementalRig
 from evohw.sim.beam.run_record import evaluate_offspring, record_run
 from evohw.sim.testbenches.incremental import (PARAMS, AmaranthPorts, IncrementalDriver,
@@ -17,24 +18,50 @@ from evohw.sim.testbenches.incremental import (PARAMS, AmaranthPorts, Incrementa
                                                run_scenario)
 
 
-def _run(script, params=PARAMS):
-    dut = IncrementalRig(params)
+def _run(script, params=PARAMS, latency=0):
+    dut = IncrementalRig(params, latency=latency)
     sim = Simulator(dut)
     sim.add_clock(1e-6)
     result = {}
 
     async def bench(ctx):
-        result["value"] = await script(IncrementalDriver(AmaranthPorts(ctx, dut)))
+        result["value"] = await script(IncrementalDriver(AmaranthPorts(ctx, dut), latency))
 
     sim.add_testbench(bench)
     sim.run()
     return result["value"]
 
 
-@pytest.mark.parametrize("seed", [1, 2])
-def test_random_offspring_match_the_model(seed):
-    described = _run(lambda driver: run_scenario(driver, f"random:{seed}"))
+@pytest.mark.parametrize("seed, latency", [(1, 0), (2, 0), (3, 1)])
+def test_random_offspring_match_the_model(seed, latency):
+    """Latency 1: the controllers answer a clock late (the two-stage vFPGA's), the beam steps
+    every 2 clocks and the walk is a stage longer."""
+    described = _run(lambda driver: run_scenario(driver, f"random:{seed}"), latency=latency)
     assert "24 offspring" in described
+
+
+def test_the_edge_cases_match_the_model_with_a_controller_a_clock_late():
+    assert _run(lambda driver: run_scenario(driver, "edges"), latency=1).startswith("edges")
+
+
+def test_a_controller_a_clock_late_without_the_longer_walk_is_caught():
+    # The rig's walk allows for its controllers' latency: a unit built for latency 0 beside
+    # controllers a clock late compares each entry with the answer to the one before.
+    dut = IncrementalRig(PARAMS, latency=1, unit_latency=0)
+    sim = Simulator(dut)
+    sim.add_clock(1e-6)
+
+    async def bench(ctx):
+        await run_scenario(IncrementalDriver(AmaranthPorts(ctx, dut), 1), "random:3")
+
+    sim.add_testbench(bench)
+    with pytest.raises(AssertionError):
+        sim.run()
+
+
+def test_the_unit_refuses_a_latency_it_cannot_walk():
+    with pytest.raises(ValueError, match="latency must be an integer in 0..8 clocks, not -1"):
+        IncrementalEvaluation(PARAMS, latency=-1)
 
 
 EDGES = edge_cases()

@@ -61,6 +61,11 @@ def test_the_ram_ch9_system_is_one_570_bit_unit_with_10_bit_positions():
         system_spec("ch9", controller="rom")
     with pytest.raises(ValueError, match="only the reducing-layer vFPGA has a clocked variant"):
         RAM_CH9.with_(pipelined=True)
+    with pytest.raises(ValueError, match="two_stage: only the reducing-layer vFPGA has a "):
+        RAM_CH9.with_(two_stage=True)
+    with pytest.raises(ValueError, match="pipelined and two_stage .* choose one"):
+        ch9.with_(two_stage=True)                      # ch9 is the pipelined one
+    assert ch9.with_(pipelined=False, two_stage=True).step_period == 2
     with pytest.raises(ValueError, match="unknown architecture 'lut'"):
         get_controller("lut")
     with pytest.raises(ValueError, match="RAM-table controller .* is not a virtual FPGA"):

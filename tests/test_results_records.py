@@ -112,6 +112,20 @@ def test_the_parameter_hash_is_the_same_in_every_process():
     assert runs == {" ".join(results.group_hash(g) for g in results.GROUPS) + "\n"}
 
 
+def test_a_field_added_at_its_default_keeps_the_hash_and_changes_it_when_used(monkeypatch):
+    # SystemSpec.two_stage came after the records: at False the systems hash is the one the
+    # records carry; a system that uses it is another hash.
+    from evohw.params import systems
+    before = results.group_hash("systems")
+    assert not any(s.two_stage for s in systems.SYSTEMS.values())
+    monkeypatch.setitem(systems.SYSTEMS, "ch9", systems.SYSTEMS["ch9"].with_(
+        pipelined=False, two_stage=True))
+    assert results.group_hash("systems") != before
+    # (a field without the mark is kept at its default)
+    assert "pipelined" in systems.SYSTEMS["fixed-ch9"].to_dict()
+    assert "two_stage" not in systems.SYSTEMS["fixed-ch9"].to_dict()
+
+
 def test_every_result_declares_known_groups_and_a_command():
     for name, r in results.RESULTS.items():
         assert r.name == name and r.command and set(r.depends) <= set(results.GROUPS)

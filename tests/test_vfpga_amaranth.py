@@ -77,9 +77,14 @@ def test_rtl_computes_the_hand_built_functions_and_every_function_code():
             _assert_equal(arch, bits, w, got, name)
 
 
-def test_pipelined_is_the_combinational_design_delayed_by_latency_clocks():
-    comb, pipe = ReducingLayerVFPGA(), ReducingLayerVFPGA(pipelined=True)
-    assert (comb.latency, pipe.latency) == (0, 5)
+CLOCKED = {"pipelined": (dict(pipelined=True), 5), "two-stage": (dict(two_stage=True), 1)}
+
+
+@pytest.mark.parametrize("variant", list(CLOCKED))
+def test_a_clocked_variant_is_the_combinational_design_delayed_by_latency_clocks(variant):
+    options, latency = CLOCKED[variant]
+    comb, pipe = ReducingLayerVFPGA(), ReducingLayerVFPGA(**options)
+    assert (comb.latency, pipe.latency) == (0, latency)
     m = Module()
     m.submodules.comb, m.submodules.pipe = comb, pipe
     cases = [random_vectors(REDUCING, seed, 30) for seed in SEEDS[:4]]
@@ -112,13 +117,14 @@ def test_pipelined_is_the_combinational_design_delayed_by_latency_clocks():
         n = len(words)
         np.testing.assert_array_equal(got_p[lat:lat + n], got_c[:n], err_msg=f"seed {seed}")
         _assert_equal(REDUCING, bits, words, got_p[lat:lat + n].astype(np.uint8),
-                      f"pipelined seed {seed}")
+                      f"{variant} seed {seed}")
 
 
-def test_pipelined_latency_is_exactly_5_clocks():
+@pytest.mark.parametrize("variant", list(CLOCKED))
+def test_a_clocked_variants_latency_is_exact(variant):
     """An identity circuit (out = inputs 0-2) fed a new value every clock: the value comes out
     after exactly ``latency`` clocks, not one earlier or later."""
-    dut = ReducingLayerVFPGA(pipelined=True)
+    dut = ReducingLayerVFPGA(**CLOCKED[variant][0])
     bits = function_code_chromosome(REDUCING, 5, 0b000)
     values = [(3 * t + 1) % 8 for t in range(40)]        # consecutive values all differ
     seen = []
@@ -143,6 +149,13 @@ def test_pipelined_latency_is_exactly_5_clocks():
 def test_parameters_and_ports():
     with pytest.raises(TypeError, match="pipelined must be a bool, not 1"):
         ReducingLayerVFPGA(pipelined=1)
+    with pytest.raises(TypeError, match="two_stage must be a bool, not 'yes'"):
+        ReducingLayerVFPGA(two_stage="yes")
+    with pytest.raises(ValueError, match="choose one"):
+        ReducingLayerVFPGA(pipelined=True, two_stage=True)
+    with pytest.raises(ValueError, match="combinational vFPGA only"):
+        ReducingLayerVFPGA(faults=True, two_stage=True)
+    assert ReducingLayerVFPGA(two_stage=True).two_stage is True
     pipe = ReducingLayerVFPGA(pipelined=True)
     assert pipe.pipelined is True and pipe.arch is REDUCING
     with pytest.raises(AttributeError):

@@ -19,9 +19,9 @@ __all__ = ["HardwareSimulationSystem", "controller_of"]
 
 def controller_of(spec):
     """The controller block a hardware-simulation spec evolves: the reducing-layer vFPGA
-    (clocked or combinational), the fixed-layer vFPGA or the RAM table."""
+    (combinational, in two stages or pipelined), the fixed-layer vFPGA or the RAM table."""
     if spec.controller == "reducing":
-        return ReducingLayerVFPGA(pipelined=spec.pipelined)
+        return ReducingLayerVFPGA(pipelined=spec.pipelined, two_stage=spec.two_stage)
     if spec.controller == "fixed":
         return FixedLayerVFPGA()
     if spec.controller == "ram-table":
@@ -34,9 +34,9 @@ class HardwareSimulationSystem(wiring.Component):
 
     The GA unit's offspring configures the controller in parallel; the controller reads
     the beam simulator's 32-bit state word and drives its motor bit. With the pipelined vFPGA
-    (latency 5) the simulation steps every 10 clocks; with a combinational controller, every
-    clock. Either way the motor bit used for step t answers the state after step t-1, so both
-    give the same trajectory and fitness.
+    (latency 5) the simulation steps every 10 clocks; with the two-stage one (latency 1), every
+    2 clocks; with a combinational controller, every clock. Either way the motor bit used for
+    step t answers the state after step t-1, so all give the same trajectory and fitness.
 
     Parameters
     ----------
@@ -63,8 +63,8 @@ class HardwareSimulationSystem(wiring.Component):
     fitness : Out(32)
     ser_data : Out(1)
     sim_resume, accept : In(1); stepped, neutral, resumed : Out(1)
-        Only with ``incremental`` (a combinational controller): the incremental evaluation
-        unit's lines (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`).
+        Only with ``incremental`` (a combinational or two-stage controller: one that answers
+        the clock before the step): the incremental evaluation unit's lines (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`).
     state : Out(SensorWord)
         Observation: the vFPGA's input word.
     motor : Out(1)
@@ -79,10 +79,11 @@ class HardwareSimulationSystem(wiring.Component):
                 or spec.controller not in ("reducing", "fixed", "ram-table") or spec.units != 1:
             raise ValueError(f"spec must be a ch.9 SystemSpec (hardware simulation, one GA "
                              f"unit; reducing layer, fixed layer or RAM table), not {spec!r}")
-        if incremental and spec.step_period != 1:
-            raise ValueError(f"the incremental evaluation needs a combinational controller (a "
-                             f"step per clock); {spec.name} steps every {spec.step_period} "
-                             f"clocks")
+        if incremental and spec.step_period != spec.controller_latency + 1:
+            raise ValueError(f"the incremental evaluation needs a controller that answers in "
+                             f"the clocks of a step (combinational or two-stage); {spec.name} "
+                             f"steps every {spec.step_period} clocks with a controller "
+                             f"{spec.controller_latency} clocks late")
         self._spec = spec
         self._incremental = bool(incremental)
         super().__init__(hardware_simulation_signature(self._incremental))
@@ -112,7 +113,8 @@ class HardwareSimulationSystem(wiring.Component):
                                                  loadable=self._incremental)
         assert vfpga.latency == self.controller_latency < spec.step_period
         if self._incremental:
-            m.submodules.incremental = inc = IncrementalEvaluation(spec.beam)
+            m.submodules.incremental = inc = IncrementalEvaluation(
+                spec.beam, latency=spec.controller_latency)
             m.d.comb += [
                 inc.start_reset.eq(self.sim_reset),
                 inc.start_resume.eq(self.sim_resume),

@@ -58,13 +58,15 @@ class IncrementalEvaluation(wiring.Component):
     and the beam's state now becomes the parent's final state.
 
     Latency: for an identical offspring ``neutral`` pulses with ``start_resume`` and ``done``
-    is high on the next clock. Otherwise ``neutral`` pulses 4 + n clocks after ``start_resume``
-    for a neutral offspring (n the entries of the parent's record; ``done`` follows a clock
-    later), and ``resumed`` 5 + n clocks after it for one that diverges at entry n; a resumed
-    run then takes a step per clock from the divergence. The walk is the whole overhead: a
-    generation costs at most 576 clocks more than the steps it simulates. (The walk is a
-    three-stage pipeline, an entry a clock: the block RAM's output is registered before the
-    controller, and the comparison after it, for timing.)
+    is high on the next clock. Otherwise ``neutral`` pulses 4 + L + n clocks after
+    ``start_resume`` for a neutral offspring (n the entries of the parent's record, L the
+    controller's ``latency``; ``done`` follows a clock later), and ``resumed`` 5 + L + n clocks
+    after it for one that diverges at entry n; a resumed run then takes a step every L + 1
+    clocks from the divergence (the beam simulator's period). The walk is the whole overhead:
+    a generation costs at most 576 + L clocks more than the steps it simulates. (The walk is a
+    pipeline of 3 + L stages, an entry a clock: the block RAM's output is registered before the
+    controller, the entry is carried beside the controller's L registers, and the comparison
+    is registered after it, for timing.)
     ``busy`` is high from the clock after ``start_resume`` to the end of the walk, and for the
     clock after each recorded step (its first visit is written then); the beam simulator's
     ``done`` means the evaluation's only while it is low, so a simulated run is done a clock
@@ -77,6 +79,11 @@ class IncrementalEvaluation(wiring.Component):
     ----------
     params : BeamParams
         The beam constants (its start state is the no-parent case's).
+    latency : int
+        Clocks from a sensor word to the controllers' motor bit (0: combinational; 1: the
+        two-stage reducing layer). Both copies must have it, and the beam simulator must step
+        every ``latency + 1`` clocks: a pipelined controller answers a new word every clock,
+        so the walk still compares an entry a clock.
     peek : bool
         Add ``peek_addr`` and ``peek_data``: a combinational read port on the record, for
         testbenches that read it back (not in the board: it would take the record out of
@@ -95,7 +102,8 @@ class IncrementalEvaluation(wiring.Component):
     motor : In(1)
         The controller's answer to ``beam_state`` (the beam's own controller).
     walk_motor : In(1)
-        The walk's controller's answer to ``word``: a second copy of the controller, configured
+        The walk's controller's answer to ``word`` (of ``latency`` clocks before): a second copy
+        of the controller, configured
         with the same offspring, so that the beam's loop (state, controller, next state: the
         system's longest path) has no multiplexer in it.
     word : Out(SensorWord)
@@ -119,8 +127,11 @@ class IncrementalEvaluation(wiring.Component):
         (combinational).
     """
 
-    def __init__(self, params=None, *, peek=False):
+    def __init__(self, params=None, *, latency=0, peek=False):
         self._params = BeamParams.ensure(params)
+        if isinstance(latency, bool) or not isinstance(latency, int) or not 0 <= latency <= 8:
+            raise ValueError(f"latency must be an integer in 0..8 clocks, not {latency!r}")
+        self._latency = latency
         self._peek = bool(peek)
         peek_ports = {"peek_addr": In(range(2 * BANK_DEPTH)),
                       "peek_data": Out(RecordEntry)} if peek else {}
@@ -159,6 +170,11 @@ class IncrementalEvaluation(wiring.Component):
         return self._params
 
     @property
+    def latency(self):
+        """The controllers' latency the walk allows for."""
+        return self._latency
+
+    @property
     def record(self):
         """The record memory (for tests that read it back)."""
         return self._record
@@ -186,6 +202,13 @@ class IncrementalEvaluation(wiring.Component):
         compared = Signal(name="compared")           # entry_q2 was compared: match_q
         entry_q2 = Signal(RecordEntry, name="entry_q2")
         match_q = Signal(name="match_q")
+        # The entry beside the walk's controller's registers: delayed[i] was presented i clocks
+        # ago, so delayed[-1] is the entry walk_motor answers.
+        delayed = [(entry_q, staged)]
+        for i in range(1, self._latency + 1):
+            delayed.append((Signal(RecordEntry, name=f"entry_d{i}"),
+                            Signal(name=f"staged_d{i}")))
+        answered, answered_valid = delayed[-1]
         visited = Signal(TABLE_SIZE, name="visited")             # of the run being written
         recording = Signal(name="recording")
         wrote = Signal(name="wrote")                 # this evaluation has a record of its own
@@ -238,7 +261,7 @@ class IncrementalEvaluation(wiring.Component):
                     m.d.sync += [*forget(), recording.eq(1), wrote.eq(1)]
                 with m.Elif(self.start_resume):
                     m.d.sync += [*forget(), recording.eq(0), k.eq(0), in_flight.eq(0),
-                                 staged.eq(0), compared.eq(0)]
+                                 compared.eq(0), *(valid.eq(0) for _, valid in delayed)]
                     with m.If(~has_parent):          # nothing to walk: a run from reset
                         m.d.comb += load(p.start_x, p.start_v, p.start_b, 0)
                         m.d.sync += [recording.eq(1), wrote.eq(1)]
@@ -254,28 +277,35 @@ class IncrementalEvaluation(wiring.Component):
                             m.next = "WALK"
 
             with m.State("WALK"):
-                # A three-stage walk, an entry a clock: read (rd.data), registered (entry_q,
-                # presented to the controller), compared (entry_q2 and match_q, acted on).
-                # Every action hangs on a registered comparison: the controller's answer only
+                # A walk of 3 + L stages, an entry a clock: read (rd.data), registered (entry_q,
+                # presented to the controller), carried L clocks beside the controller's
+                # registers (entry_d1 ...), compared (entry_q2 and match_q, acted on). Every
+                # action hangs on a registered comparison: the controller's answer only
                 # reaches match_q's input in its clock.
                 m.d.comb += self.busy.eq(1)
                 issue = k < count_p
                 m.d.sync += [in_flight.eq(issue), staged.eq(in_flight), entry_q.eq(entry),
-                             compared.eq(staged), match_q.eq(self.walk_motor == entry_q.motor)]
+                             compared.eq(answered_valid),
+                             match_q.eq(self.walk_motor == answered.motor)]
+                for (before, before_valid), (after, after_valid) in zip(delayed, delayed[1:]):
+                    m.d.sync += [after.eq(before), after_valid.eq(before_valid)]
+                in_pipeline = in_flight | staged
+                for _, valid in delayed[1:]:
+                    in_pipeline = in_pipeline | valid
                 with m.If(issue):
                     m.d.sync += k.eq(k + 1)
                 with m.If(compared & ~match_q):
                     # The divergence: entry_q2 is kept, and the beam is loaded from it next.
                     m.next = "RESUME"
                 with m.Else():
-                    m.d.sync += entry_q2.eq(entry_q)
+                    m.d.sync += entry_q2.eq(answered)
                     with m.If(compared):
                         # The offspring's run passes this cell as the parent's did: the entry
                         # is the offspring's too.
                         m.d.comb += [wr.en.eq(1), wr.data.eq(entry_q2)]
                         m.d.sync += [count_o.eq(count_o + 1),
                                      visited.bit_select(walk_cell, 1).eq(1)]
-                    with m.Elif(~issue & ~in_flight & ~staged):   # all agree: the parent's run
+                    with m.Elif(~issue & ~in_pipeline):   # all agree: the parent's run
                         m.d.comb += self.neutral.eq(1)
                         m.d.sync += self.walked.eq(count_p)
                         m.next = "IDLE"

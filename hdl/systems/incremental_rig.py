@@ -2,7 +2,7 @@
 controller set from a port (and the walk's copy of it), without the GA. The unit's testbenches
 (amaranth.sim and cocotb) drive it as the control unit does."""
 
-from amaranth.hdl import Module, signed
+from amaranth.hdl import Module, Signal, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
@@ -23,6 +23,14 @@ class IncrementalRig(wiring.Component):
     Parameters
     ----------
     params : BeamParams
+    latency : int
+        The controllers' latency: each RAM table's motor bit is delayed by ``latency``
+        registers (as a pipelined controller answers a word ``latency`` clocks late, a word a
+        clock), the beam simulator steps every ``latency + 1`` clocks and the unit is built
+        for it. 0: the combinational table.
+    unit_latency : int, optional
+        The latency the unit is built for, when not ``latency`` (a test's deliberate
+        mismatch: the walk then compares each entry with another entry's answer).
 
     Members
     -------
@@ -41,8 +49,11 @@ class IncrementalRig(wiring.Component):
         A combinational read of the unit's record.
     """
 
-    def __init__(self, params=None):
+    def __init__(self, params=None, *, latency=0, unit_latency=None):
         self._params = BeamParams.ensure(params)
+        self._unit = IncrementalEvaluation(
+            self._params, latency=latency if unit_latency is None else unit_latency, peek=True)
+        self._latency = latency
         super().__init__({
             "table":        In(TABLE_SIZE),
             "start_reset":  In(1),
@@ -72,12 +83,17 @@ class IncrementalRig(wiring.Component):
     def params(self):
         return self._params
 
+    @property
+    def latency(self):
+        return self._latency
+
     def elaborate(self, platform):
         m = Module()
-        m.submodules.beam = beam = BeamSimulator(self._params, loadable=True)
-        m.submodules.table = table = RamTable()
-        m.submodules.walker = walker = RamTable()
-        m.submodules.unit = unit = IncrementalEvaluation(self._params, peek=True)
+        m.submodules.beam = beam = BeamSimulator(self._params, period=self._latency + 1,
+                                                 loadable=True)
+        m.submodules.table = table = _Delayed(RamTable(), self._latency)
+        m.submodules.walker = walker = _Delayed(RamTable(), self._latency)
+        m.submodules.unit = unit = self._unit
         connect_incremental(m, unit, beam, table, walker)
         m.d.comb += [
             table.config.eq(self.table), walker.config.eq(self.table),
@@ -92,4 +108,27 @@ class IncrementalRig(wiring.Component):
         for name in ("neutral", "resumed", "load", "load_x", "load_v", "load_b",
                      "load_fitness", "walked", "parent_cells", "parent_bank"):
             m.d.comb += getattr(self, name).eq(getattr(unit, name))
+        return m
+
+
+class _Delayed(wiring.Component):
+    """A combinational controller whose motor bit is registered ``latency`` times: the answer
+    to the word of ``latency`` clocks before, as a pipelined controller gives it."""
+
+    def __init__(self, controller, latency):
+        self._controller = controller
+        self.latency = latency
+        super().__init__({"state": In(controller.state.shape()),
+                          "config": In(len(controller.config)), "motor": Out(1)})
+
+    def elaborate(self, platform):
+        m = Module()
+        m.submodules.controller = c = self._controller
+        m.d.comb += [c.state.eq(self.state), c.config.eq(self.config)]
+        motor = c.motor
+        for i in range(self.latency):
+            delayed = Signal(name=f"motor_d{i + 1}")
+            m.d.sync += delayed.eq(motor)
+            motor = delayed
+        m.d.comb += self.motor.eq(motor)
         return m

@@ -1,4 +1,5 @@
-"""Reducing-layer virtual FPGA: 16-8-4-2-1 LEs on 3-bit groups, combinational or pipelined."""
+"""Reducing-layer virtual FPGA: 16-8-4-2-1 LEs on 3-bit groups, combinational, in two stages or
+pipelined."""
 
 from amaranth.hdl import Array, Cat, Module, Signal
 from amaranth.lib.wiring import In, Out
@@ -6,13 +7,19 @@ from amaranth.lib.wiring import In, Out
 from evohw.hdl.vfpga.controller import Controller
 from evohw.params.vfpga import MOTOR_BIT, REDUCING
 
-__all__ = ["ReducingLayerVFPGA", "reducing_network", "FAULT_SITES"]
+__all__ = ["ReducingLayerVFPGA", "reducing_network", "FAULT_SITES", "TWO_STAGE_CUT"]
 
 #: LE output bits of the reducing layer, one fault-mask bit each ((16+8+4+2+1) LEs x 3 bits).
 FAULT_SITES = sum(layer.les for layer in REDUCING.layers) * REDUCING.group_bits
 
+#: The layer whose groups the two-stage network registers: layers 1-3 hold about half the
+#: logic levels of the whole (layer 1's 32-to-1 multiplexers are shallower than the later
+#: layers' choice and function), so each stage is about half the combinational network.
+TWO_STAGE_CUT = 3
 
-def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=None):
+
+def reducing_network(m, state, config, *, pipelined=False, two_stage=False, stuck0=None,
+                     stuck1=None):
     """Add the reducing-layer LE network to module ``m``; returns the 3-bit output group (layer
     5's LE; the motor direction is its bit :data:`evohw.params.vfpga.MOTOR_BIT`).
 
@@ -27,6 +34,8 @@ def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=N
         The chromosome: a port, or a ``Const`` for a specialised circuit.
     pipelined : bool
         Register every layer's groups in the ``sync`` domain (see :class:`ReducingLayerVFPGA`).
+    two_stage : bool
+        Register layer :data:`TWO_STAGE_CUT`'s groups only.
     stuck0, stuck1 : Value, 93 bits, optional
         Fault masks (combinational network only): bit ``3 r + k`` for group bit ``k`` of LE
         ``r``, the LEs counted layer by layer from layer 1's LE 0 (``r`` = 0 ... 30). That
@@ -36,16 +45,19 @@ def reducing_network(m, state, config, *, pipelined=False, stuck0=None, stuck1=N
     faulty = stuck0 is not None
     if faulty != (stuck1 is not None):
         raise ValueError("stuck0 and stuck1 must be given together")
-    if faulty and pipelined:
+    if faulty and (pipelined or two_stage):
         raise ValueError("fault masks are supported on the combinational network only")
-    # A registered layer's output is a flip-flop group; an unregistered one a wire.
-    domain = m.d.sync if pipelined else m.d.comb
+    if pipelined and two_stage:
+        raise ValueError("pipelined and two_stage are two variants; choose one")
     g = REDUCING.group_bits
     inputs = state
     cfg = config
     prev = []
     site = 0                                    # LE index; its fault-mask bits are 3 site + k
     for n, layer in enumerate(REDUCING.layers, start=1):
+        # A registered layer's output is a flip-flop group; an unregistered one a wire.
+        registered = pipelined or (two_stage and n == TWO_STAGE_CUT)
+        domain = m.d.sync if registered else m.d.comb
         w = layer.sel_bits
         groups = []
         for j in range(layer.les):
@@ -104,6 +116,10 @@ class ReducingLayerVFPGA(Controller):
         that of the new configuration. Registers reset to 0.
     faults : bool
         Add the fault-mask ports.
+    two_stage : bool
+        Register layer :data:`TWO_STAGE_CUT`'s groups only: ``out`` answers the ``state`` of
+        :attr:`latency` = 1 clock earlier, a new state every clock; the configuration must be
+        held a clock. It halves the combinational path (the board's loop through the vFPGA).
 
     Members
     -------
@@ -121,19 +137,22 @@ class ReducingLayerVFPGA(Controller):
     Raises
     ------
     TypeError
-        ``pipelined`` or ``faults`` is not a bool.
+        ``pipelined``, ``faults`` or ``two_stage`` is not a bool.
     ValueError
-        Both ``pipelined`` and ``faults``.
+        ``faults`` with ``pipelined`` or ``two_stage``, or both of those.
     """
 
-    def __init__(self, pipelined=False, faults=False):
-        if not isinstance(pipelined, bool):
-            raise TypeError(f"pipelined must be a bool, not {pipelined!r}")
-        if not isinstance(faults, bool):
-            raise TypeError(f"faults must be a bool, not {faults!r}")
-        if pipelined and faults:
+    def __init__(self, pipelined=False, faults=False, *, two_stage=False):
+        for name, value in (("pipelined", pipelined), ("faults", faults),
+                            ("two_stage", two_stage)):
+            if not isinstance(value, bool):
+                raise TypeError(f"{name} must be a bool, not {value!r}")
+        if faults and (pipelined or two_stage):
             raise ValueError("fault masks are supported on the combinational vFPGA only")
+        if pipelined and two_stage:
+            raise ValueError("pipelined and two_stage are two variants of the vFPGA; choose one")
         self._pipelined = pipelined
+        self._two_stage = two_stage
         self._faults = faults
         masks = {"stuck0": In(FAULT_SITES), "stuck1": In(FAULT_SITES)} if faults else {}
         super().__init__(REDUCING, {**masks, "out": Out(REDUCING.group_bits)})
@@ -143,19 +162,24 @@ class ReducingLayerVFPGA(Controller):
         return self._pipelined
 
     @property
+    def two_stage(self):
+        return self._two_stage
+
+    @property
     def faults(self):
         """Whether it has the fault-mask ports."""
         return self._faults
 
     @property
     def latency(self):
-        """Clocks from ``state`` to ``out``: 5 when pipelined (one register per layer), else 0."""
-        return len(REDUCING.layers) if self._pipelined else 0
+        """Clocks from ``state`` to ``out``: 5 when pipelined (one register per layer), 1 in two
+        stages, else 0."""
+        return len(REDUCING.layers) if self._pipelined else 1 if self._two_stage else 0
 
     def elaborate(self, platform):
         m = Module()
         masks = dict(stuck0=self.stuck0, stuck1=self.stuck1) if self._faults else {}
         out = reducing_network(m, self.state.as_value(), self.config,
-                               pipelined=self._pipelined, **masks)
+                               pipelined=self._pipelined, two_stage=self._two_stage, **masks)
         m.d.comb += [self.out.eq(out), self.motor.eq(out[MOTOR_BIT])]
         return m

@@ -54,7 +54,11 @@ def _canonical(value):
     if isinstance(value, type) or callable(value) or type(value).__name__ == "module":
         return _SKIP
     if dataclasses.is_dataclass(value):
-        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        # A field added after records were made says so in its metadata: at its default it is
+        # left out, so adding an option keeps the hashes of the records that do not use it.
+        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)
+                if not (f.metadata.get("omit_at_default")
+                        and getattr(value, f.name) == f.default)}
     if isinstance(value, dict):
         return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
     if isinstance(value, (list, tuple)):

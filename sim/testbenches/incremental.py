@@ -70,10 +70,12 @@ class AmaranthPorts:
 
 
 class IncrementalDriver:
-    """Evaluates tables on the rig as the control unit would and reads back what it did."""
+    """Evaluates tables on the rig as the control unit would and reads back what it did.
+    ``latency``: the rig's controllers' (the walk's timing depends on it)."""
 
-    def __init__(self, ports):
+    def __init__(self, ports, latency=0):
         self.ports = ports
+        self.latency = latency
 
     async def evaluate(self, table, *, resume, identical=False, limit=20_000):
         """Start an evaluation of ``table`` (from reset, or ``resume`` against the parent) and
@@ -136,9 +138,10 @@ def cell_of(visit, params):
     return flat_index(ball, beam, speed)
 
 
-def check_evaluation(got, model_eval, parent_run):
+def check_evaluation(got, model_eval, parent_run, latency=0):
     """The rig's evaluation (``got``, from :meth:`IncrementalDriver.evaluate`) against the
-    model's: result, final state, kind, the entries walked, the latency and the state loaded."""
+    model's: result, final state, kind, the entries walked, the latency (the walk's pipeline
+    is ``latency`` stages longer with a controller of that latency) and the state loaded."""
     run = model_eval.run
     assert got["fitness"] == run.fitness, (got, model_eval.kind)
     assert got["final"] == (run.final.x, run.final.v, run.final.b), got
@@ -147,13 +150,13 @@ def check_evaluation(got, model_eval, parent_run):
     elif model_eval.kind == "neutral":
         assert got["kind"] == "neutral", got
         assert got["walked"] == len(parent_run.visits), got
-        assert got["walk_clocks"] == len(parent_run.visits) + 4, got
+        assert got["walk_clocks"] == len(parent_run.visits) + 4 + latency, got
     else:
         n = model_eval.divergence
         visit = parent_run.visits[n]
         assert got["kind"] == "resumed", (got, n)
         assert got["walked"] == n + 1, (got, n)
-        assert got["walk_clocks"] == n + 5, (got, n)
+        assert got["walk_clocks"] == n + 5 + latency, (got, n)
         assert got["load"] == (visit.x, visit.v, visit.b, visit.step), (got, visit)
 
 
@@ -182,7 +185,7 @@ async def random_offspring(driver, seed, params=PARAMS, n=24):
             child[cell] ^= 1
         ev = evaluate_offspring(run, parent, child, params)
         got = await driver.evaluate(child, resume=True, identical=ev.kind == "identical")
-        check_evaluation(got, ev, run)
+        check_evaluation(got, ev, run, driver.latency)
         kinds.append(ev.kind)
         # the model's resumed run equals a run from reset
         assert ev.run.fitness == record_run(child, params).fitness
@@ -201,7 +204,7 @@ async def parent_then_child(driver, parent, child, params=PARAMS):
     await driver.evaluate(parent, resume=False)
     await driver.accept()
     got = await driver.evaluate(child, resume=True, identical=ev.kind == "identical")
-    check_evaluation(got, ev, run)
+    check_evaluation(got, ev, run, driver.latency)
     return ev
 
 

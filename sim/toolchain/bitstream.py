@@ -120,10 +120,10 @@ def build_bitstream(device=None, spec=None, build_dir=None, *, seed=1, board="ul
     device = target.default_device if device is None else device
     platform = target.platform(device)               # a ValueError for a device it lacks
     spec = target.spec() if spec is None else spec
-    if build_dir is None:               # a plain or pipelined board beside the default one
+    if build_dir is None:               # a plain or other vFPGA's board beside the default one
         here = device if board == "ulx3s" else f"{board}-{device}"
         here += "-plain" if spec.evaluation == "plain" else ""
-        here += "-pipelined" if spec.vfpga == "pipelined" else ""
+        here += "" if spec.vfpga == "combinational" else f"-{spec.vfpga}"
         build_dir = BUILD_DIR / "bitstream" / here
     build_dir = Path(build_dir)
     name = bitstream_name(board)
