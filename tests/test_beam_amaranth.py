@@ -156,6 +156,8 @@ def test_latencies_are_declared():
 @pytest.mark.parametrize("factory,message", [
     (lambda: BeamSimulator(params="x"), "params must be a BeamParams"),
     (lambda: BeamSimulator(period=0), "period must be an integer in 1..65536"),
+    (lambda: BeamSimulator(registered_next=True), "registered_next needs a step at most every "
+                                                  "2 clocks, not a period of 1"),
     (lambda: CompletionUnit(0), "max_fitness must be an integer"),
     (lambda: SensorEncoder(params=3), "params must be a BeamParams"),
 ])
@@ -182,16 +184,20 @@ def test_start_state_is_the_register_reset_value():
 REGISTER_CLOCKS = 1500
 
 
-@pytest.mark.parametrize("seed", [7, 8])
-def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed):
+@pytest.mark.parametrize("seed, period, registered_next", [(7, 1, False), (8, 1, False),
+                                                          (9, 2, True), (10, 3, True)])
+def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed, period,
+                                                                      registered_next):
     """The sensor word and the end-stop flag are registers formed from the next state's
     candidates; they must equal the encoding of the state registers on every clock, through
-    loads of arbitrary states (beyond the end-stops and at the bin edges), resets and steps."""
+    loads of arbitrary states (beyond the end-stops and at the bin edges), resets and steps.
+    With the next state registered too (the two-stage system's maths, a step every 2 or more
+    clocks) every step must still be the model's."""
     params = BeamParams()
     rng = np.random.default_rng(seed)
     edges = [e + d for e in (*params.ball_edges, params.stop_left, params.stop_right)
              for d in (-1, 0, 1)]
-    dut = BeamSimulator(params, loadable=True)
+    dut = BeamSimulator(params, loadable=True, period=period, registered_next=registered_next)
 
     def random_state():
         x = int(rng.choice(edges)) if rng.random() < 0.5 else int(rng.integers(-3_000_000,

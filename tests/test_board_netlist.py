@@ -70,24 +70,35 @@ def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
     assert summaries["netlist"]["readback_ok"]
 
 
+#: The boards that make 30 MHz with margin (docs/board.md): the pipelined vFPGA with the plain
+#: evaluation, and the two-stage one with the incremental evaluation; generations and seed.
+MARGIN_BOARDS = {
+    "pipelined": (BoardSpec(evaluation="plain", vfpga="pipelined"), 120, 5),
+    "two-stage": (BoardSpec(vfpga="two-stage"), 400, 3),
+}
+
+
 @pytest.mark.slow
-def test_the_pipelined_boards_netlist_runs_in_lockstep_and_replays_its_best():
-    """The board that makes 30 MHz with margin (plain evaluation, pipelined vFPGA: docs/board.md)
-    at gate level: the control program's log, the read-back and the replay state by state, as
-    its RTL does in tests/test_board_sim.py."""
-    board = BoardSpec(evaluation="plain", vfpga="pipelined")
-    generations, seed = 120, 5
+@pytest.mark.parametrize("name", list(MARGIN_BOARDS))
+def test_a_margin_boards_netlist_runs_in_lockstep_and_replays_its_best(name):
+    """A board that makes 30 MHz with margin at gate level: the control program's log, the
+    read-back and the replay state by state, as its RTL does in tests/test_board_sim.py."""
+    board, generations, seed = MARGIN_BOARDS[name]
     entries = []
     summary, rows = on_simulated_board(build_bridge(board, netlist=True), board.system_spec(),
                                        seed, max_seconds=3600, max_generations=generations,
-                                       evaluation="plain", on_generation=entries.append,
-                                       graphics_period=50)
+                                       evaluation=board.evaluation,
+                                       on_generation=entries.append, graphics_period=50)
     program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
     asyncio.run(program.evolve())
     assert comparable(entries) == comparable(program.log)
     assert summary["readback_ok"] and summary["replay_ok"]
     assert summary["best_fitness_ms"] == program.best
     assert rows == replay_rows(SPEC, [program.shadow[0].parent])
+    if board.incremental:                 # the steps the fast engine's shortcuts simulate
+        engine = CompiledEvolution(SPEC, seed)
+        engine.run(generations)
+        assert summary["steps_simulated"] == engine.stats.steps_simulated
 
 
 @pytest.mark.slow

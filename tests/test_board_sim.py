@@ -122,20 +122,23 @@ def test_the_two_stage_vfpgas_board_evaluates_incrementally_in_lockstep_and_repl
     assert rows == replay_rows(SPEC, [program.shadow[0].parent])
 
 
-def test_evohw_board_sim_builds_and_records_the_pipelined_board(tmp_path):
+@pytest.mark.parametrize("board", [PIPELINED, TWO_STAGE], ids=["pipelined", "two-stage"])
+def test_evohw_board_sim_builds_and_records_a_margin_board(tmp_path, board):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed", "2",
-                           "--vfpga", "pipelined", "--evaluation", "plain", "--target-ms", "3000",
-                           "--no-replay", "--json", "--out", str(out)], capture_output=True,
-                          text=True, timeout=900)
+                           "--vfpga", board.vfpga, "--evaluation", board.evaluation,
+                           "--target-ms", "3000", "--no-replay", "--json", "--out", str(out)],
+                          capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
     engine = CompiledEvolution(SPEC, 2, target_ms=3000)
     engine.run()
     assert summary["success"] and summary["generations"] == engine.generation
-    assert summary["evaluation"] == "plain"
+    assert summary["evaluation"] == board.evaluation
     spec = RunRecord.open(out).config["config"]["spec"]
-    assert spec["pipelined"] and spec == with_target(PIPELINED.system_spec(), 3000).to_dict()
+    assert spec == with_target(board.system_spec(), 3000).to_dict()
+    assert spec.get("pipelined") == (board.vfpga == "pipelined")
+    assert spec.get("two_stage", False) == (board.vfpga == "two-stage")
 
 
 def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):

@@ -1,6 +1,6 @@
 """Mathematical simulation unit: the ball-beam state registers and their 1-ms update."""
 
-from amaranth.hdl import Module, Mux, signed
+from amaranth.hdl import Module, Mux, Signal, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
@@ -23,6 +23,13 @@ class BeamMath(wiring.Component):
     params : BeamParams
     loadable : bool
         Add the ``load`` port (the incremental evaluation resumes a run from a recorded state).
+    registered_next : bool
+        Register the next state (``x_next``, ``v_next``, ``b_up``, ``b_down`` and its end-stop
+        test) every clock, for a system that steps at most every 2 clocks: a step then takes
+        the registers' values, formed in the clock after the state changed, so the multipliers
+        and the 32-bit sums end at a register instead of running on into the end-stop test,
+        the sensor encoder and the next sensor word in the same clock. Steps must be at least
+        2 clocks apart, and from a reset or a load too; the results are the same.
 
     Members
     -------
@@ -44,17 +51,19 @@ class BeamMath(wiring.Component):
         end-stop test of the value ``x`` is loaded with), so that the completion unit's path
         to the step enable starts at a flip-flop rather than after two 32-bit comparisons.
     x_next, v_next : Out(signed(32))
-        The state the next step gives (combinational; the motor does not enter them).
+        The state the next step gives (combinational, or with ``registered_next`` registers
+        that follow the state a clock late; the motor does not enter them).
     b_up, b_down : Out(signed(32))
-        The beam position the next step gives with the motor at 1 and at 0 (combinational):
+        The beam position the next step gives with the motor at 1 and at 0 (as ``x_next``):
         the sensor word of the next state is formed from both before the motor bit is known
         (:class:`evohw.hdl.beam.simulator.BeamSimulator`).
     """
 
-    def __init__(self, params=None, *, loadable=False):
+    def __init__(self, params=None, *, loadable=False, registered_next=False):
         params = BeamParams.ensure(params)
         self._params = params
         self._loadable = bool(loadable)
+        self._registered_next = bool(registered_next)
         load = {"load": In(1), "load_x": In(signed(32)), "load_v": In(signed(32)),
                 "load_b": In(signed(32))} if loadable else {}
         super().__init__({
@@ -75,6 +84,10 @@ class BeamMath(wiring.Component):
     @property
     def params(self):
         return self._params
+
+    @property
+    def registered_next(self):
+        return self._registered_next
 
     #: Clocks from ``en`` (motor sampled) to the new state on ``x``, ``v``, ``b``.
     latency = 1
@@ -97,12 +110,20 @@ class BeamMath(wiring.Component):
         v_next = v + ((x * EQ.c_vx + b * EQ.c_vb) >> EQ.s_va)
         # b_next = min(b + STEP, +limit) if motor else max(b - STEP, -limit)
         b_up, b_down = b + p.step, b - p.step
-        m.d.comb += [self.x_next.eq(x_next), self.v_next.eq(v_next),
-                     self.b_up.eq(Mux(b_up > p.limit, p.limit, b_up)),
-                     self.b_down.eq(Mux(b_down < -p.limit, -p.limit, b_down))]
+        beyond = self.beyond_end_stop
+        # the next state, at 32 bits as the registers take it, and its end-stop test
+        nexts = [(self.x_next, x_next), (self.v_next, v_next),
+                 (self.b_up, Mux(b_up > p.limit, p.limit, b_up)),
+                 (self.b_down, Mux(b_down < -p.limit, -p.limit, b_down))]
+        next_beyond = Signal(name="next_beyond")
+        domain = m.d.sync if self._registered_next else m.d.comb
+        domain += [port.eq(value) for port, value in nexts]
+        if self._registered_next:
+            m.d.sync += next_beyond.eq(beyond(x_next[:32].as_signed(), p))
+        else:
+            m.d.comb += next_beyond.eq(beyond(self.x_next, p))
         b_next = Mux(self.motor, self.b_up, self.b_down)
 
-        beyond = self.beyond_end_stop
         with m.If(self.reset):
             m.d.sync += [x.eq(p.start_x), v.eq(p.start_v), b.eq(p.start_b),
                          self.finished.eq(beyond(p.start_x, p))]
@@ -112,6 +133,6 @@ class BeamMath(wiring.Component):
                              self.finished.eq(beyond(self.load_x, p))]
         with m.Elif(self.en):
             # (the end-stop test of the 32-bit value the register takes, as if made after it)
-            m.d.sync += [x.eq(x_next), v.eq(v_next), b.eq(b_next),
-                         self.finished.eq(beyond(self.x_next, p))]
+            m.d.sync += [x.eq(self.x_next), v.eq(self.v_next), b.eq(b_next),
+                         self.finished.eq(next_beyond)]
         return m

@@ -33,6 +33,11 @@ class BeamSimulator(wiring.Component):
         Add the ``load`` port: the incremental evaluation
         (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`) resumes a run from a
         state it recorded.
+    registered_next : bool
+        The maths register the next state a clock after each change of the state
+        (:class:`evohw.hdl.beam.math_unit.BeamMath`), so the next sensor word is formed from
+        registers: the clock path ends at the maths' registers. Needs ``period`` >= 2; in
+        single-step mode the strobe's rising edges must be at least 2 clocks apart.
 
     Members
     -------
@@ -64,12 +69,16 @@ class BeamSimulator(wiring.Component):
         Observation ports: ball position, ball speed, beam position.
     """
 
-    def __init__(self, params=None, *, period=1, loadable=False):
+    def __init__(self, params=None, *, period=1, loadable=False, registered_next=False):
         params = BeamParams.ensure(params)
         self._params = params
         ClockSpeedUnit.check_period(period)
+        if registered_next and period < 2:
+            raise ValueError(f"registered_next needs a step at most every 2 clocks, not a "
+                             f"period of {period}")
         self._period = period
         self._loadable = bool(loadable)
+        self._registered_next = bool(registered_next)
         load = {"load": In(1), "load_x": In(signed(32)), "load_v": In(signed(32)),
                 "load_b": In(signed(32)), "load_fitness": In(32)} if loadable else {}
         super().__init__({
@@ -104,7 +113,8 @@ class BeamSimulator(wiring.Component):
         m = Module()
         p = self._params
         m.submodules.clock = clock = ClockSpeedUnit(self._period)
-        m.submodules.math = math = BeamMath(p, loadable=self._loadable)
+        m.submodules.math = math = BeamMath(p, loadable=self._loadable,
+                                            registered_next=self._registered_next)
         m.submodules.fitness_counter = fitness = FitnessCounter(loadable=self._loadable)
         m.submodules.completion = completion = CompletionUnit(p.max_fitness)
 

@@ -109,8 +109,11 @@ class HardwareSimulationSystem(wiring.Component):
         m.submodules.lfsr = lfsr = LFSR(spec.pos_width)
         m.submodules.ga = ga = GAUnit(spec.unit_length, spec.pos_width)
         m.submodules.vfpga = vfpga = controller_of(spec)
+        # (the two-stage system's step every 2 clocks gives the maths a register too: its
+        # multipliers and sums then end there, not in the next sensor word)
         m.submodules.beam = beam = BeamSimulator(spec.beam, period=spec.step_period,
-                                                 loadable=self._incremental)
+                                                 loadable=self._incremental,
+                                                 registered_next=spec.two_stage)
         assert vfpga.latency == self.controller_latency < spec.step_period
         if self._incremental:
             m.submodules.incremental = inc = IncrementalEvaluation(

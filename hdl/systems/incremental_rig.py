@@ -26,7 +26,8 @@ class IncrementalRig(wiring.Component):
     latency : int
         The controllers' latency: each RAM table's motor bit is delayed by ``latency``
         registers (as a pipelined controller answers a word ``latency`` clocks late, a word a
-        clock), the beam simulator steps every ``latency + 1`` clocks and the unit is built
+        clock), the beam simulator steps every ``latency + 1`` clocks (with its next state
+        registered when that is 2 or more, as the two-stage system's) and the unit is built
         for it. 0: the combinational table.
     unit_latency : int, optional
         The latency the unit is built for, when not ``latency`` (a test's deliberate
@@ -90,7 +91,8 @@ class IncrementalRig(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         m.submodules.beam = beam = BeamSimulator(self._params, period=self._latency + 1,
-                                                 loadable=True)
+                                                 loadable=True,
+                                                 registered_next=self._latency > 0)
         m.submodules.table = table = _Delayed(RamTable(), self._latency)
         m.submodules.walker = walker = _Delayed(RamTable(), self._latency)
         m.submodules.unit = unit = self._unit

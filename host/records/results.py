@@ -587,26 +587,55 @@ def _bitstreams(context):
 MARGIN_SEEDS = (1, 2, 3, 4, 5)
 
 
-def _bitstream_margin(context):
-    """The ULX3S-85F board with the pipelined vFPGA (plain evaluation) over nextpnr's placer
-    seeds :data:`MARGIN_SEEDS`: the clock each achieves against the 25 MHz it needs."""
-    from evohw.hdl.board.targets import get_target
-    spec = get_target("ulx3s").spec(evaluation="plain", vfpga="pipelined")
-    rows, raw = [], []
-    for seed in MARGIN_SEEDS:
-        r, seconds = _timed_bitstream(context, f"evohw bitstream --evaluation plain --vfpga "
-                                      f"pipelined --seed {seed}", raw, "85F", board="ulx3s",
-                                      seed=seed, spec=spec)
-        u = r.utilisation
-        rows.append([seed, f"{r.fmax_mhz:.2f}", f"{100 * (r.fmax_mhz / r.target_mhz - 1):.0f} %",
-                     *(f"{_fmt(u.get(c, (0, 0))[0])}" for c in ("TRELLIS_COMB", "TRELLIS_FF")),
-                     _duration(seconds)])
-    worst = min(raw, key=lambda b: b["fmax_mhz"])
-    rows.append(["worst", f"{worst['fmax_mhz']:.2f}",
-                 f"{100 * (worst['fmax_mhz'] / worst['target_mhz'] - 1):.0f} %", "", "", ""])
-    columns = ["placer seed", "clock (MHz)", "margin over 25 MHz", "logic cells", "flip-flops",
-               "build"]
-    return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+def _margin_build(device, board, seed, spec, build_dir):
+    """One placer seed's build for :func:`_bitstream_margin` (a worker process's job when
+    seeds build in parallel): its report and seconds."""
+    from evohw.sim.toolchain.bitstream import build_bitstream
+    t0 = time.perf_counter()
+    r = build_bitstream(device, board=board, seed=seed, spec=spec, build_dir=build_dir)
+    return r, time.perf_counter() - t0
+
+
+def _bitstream_margin(vfpga, evaluation):
+    """The producer of a ULX3S-85F board's timing margin over nextpnr's placer seeds
+    :data:`MARGIN_SEEDS`: the clock each achieves against the 25 MHz it needs. With more than
+    one job the seeds build in parallel, each in a build directory of its own."""
+
+    def produce(context):
+        from concurrent.futures import ProcessPoolExecutor
+
+        from evohw.hdl.board.targets import get_target
+        from evohw.sim.toolchain.bitstream import BUILD_DIR
+        spec = get_target("ulx3s").spec(evaluation=evaluation, vfpga=vfpga)
+        options = ("" if evaluation == "incremental" else f" --evaluation {evaluation}") \
+            + f" --vfpga {vfpga}"
+        here = BUILD_DIR / "bitstream" / ("85F" + ("" if evaluation == "incremental" else
+                                                   f"-{evaluation}") + f"-{vfpga}")
+        jobs = max(1, min(context.jobs, len(MARGIN_SEEDS)))
+        _say(context, f"evohw bitstream{options} --seed S (S = "
+                      f"{', '.join(map(str, MARGIN_SEEDS))}; {jobs} at a time)")
+        with ProcessPoolExecutor(jobs) as pool:
+            builds = list(pool.map(_margin_build, *zip(*(
+                ("85F", "ulx3s", seed, spec, here / f"seed{seed}") for seed in MARGIN_SEEDS))))
+        rows, raw = [], []
+        for seed, (r, seconds) in zip(MARGIN_SEEDS, builds):
+            figures = r.to_dict()
+            for key in ("path", "build_dir"):    # the checkout's own paths, not this machine's
+                figures[key] = _in_checkout(figures[key])
+            raw.append(dict(figures, seconds=round(seconds, 1)))
+            u = r.utilisation
+            rows.append([seed, f"{r.fmax_mhz:.2f}",
+                         f"{100 * (r.fmax_mhz / r.target_mhz - 1):.0f} %",
+                         *(f"{_fmt(u.get(c, (0, 0))[0])}" for c in ("TRELLIS_COMB", "TRELLIS_FF")),
+                         _duration(seconds)])
+        worst = min(raw, key=lambda b: b["fmax_mhz"])
+        rows.append(["worst", f"{worst['fmax_mhz']:.2f}",
+                     f"{100 * (worst['fmax_mhz'] / worst['target_mhz'] - 1):.0f} %", "", "", ""])
+        columns = ["placer seed", "clock (MHz)", "margin over 25 MHz", "logic cells",
+                   "flip-flops", "build"]
+        return dict(tables=[dict(columns=columns, rows=rows)], figures=raw)
+
+    return produce
 
 
 def _say(context, text):
@@ -665,8 +694,13 @@ _RESULTS = (
            (*EVOLUTION, "board"), _bitstreams, quick=False,
            about="every board's bitstream: utilisation and the clock nextpnr achieves"),
     Result("bitstream-margin", "evohw bitstream --evaluation plain --vfpga pipelined --seed S "
-           "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin, quick=False,
+           "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin("pipelined", "plain"),
+           quick=False,
            about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds"),
+    Result("bitstream-margin-two-stage", "evohw bitstream --vfpga two-stage --seed S "
+           "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin("two-stage", "incremental"),
+           quick=False, about="the ULX3S-85F board with the incremental evaluation and the "
+                              "two-stage vFPGA over five placer seeds"),
     Result("make-targets", "make setup; make check; make test; make test-gates; make bench "
            "BENCH_ARGS=--quick (a fresh clone)", EVOLUTION, _make_targets, quick=False,
            about="the make targets' times on a fresh clone of the commit"),
