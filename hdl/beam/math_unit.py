@@ -1,6 +1,6 @@
 """Mathematical simulation unit: the ball-beam state registers and their 1-ms update."""
 
-from amaranth.hdl import Module, Mux, Signal, signed
+from amaranth.hdl import Module, Mux, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
@@ -24,11 +24,11 @@ class BeamMath(wiring.Component):
     loadable : bool
         Add the ``load`` port (the incremental evaluation resumes a run from a recorded state).
     registered_next : bool
-        Register the next state (``x_next``, ``v_next``, ``b_up``, ``b_down`` and its end-stop
-        test) every clock, for a system that steps at most every 2 clocks: a step then takes
-        the registers' values, formed in the clock after the state changed, so the multipliers
-        and the 32-bit sums end at a register instead of running on into the end-stop test,
-        the sensor encoder and the next sensor word in the same clock. Steps must be at least
+        Register the next state (``x_next``, ``v_next``, ``b_up``, ``b_down``) every clock, for a
+        system that steps at most every 2 clocks: a step then takes the registers' values,
+        formed in the clock after the state changed, so the multipliers and the 32-bit sums
+        end at a register instead of running on into the end-stop test, the sensor encoder and
+        the next sensor word in the same clock (those are made from the registers). Steps must be at least
         2 clocks apart, and from a reset or a load too; the results are the same.
 
     Members
@@ -115,13 +115,10 @@ class BeamMath(wiring.Component):
         nexts = [(self.x_next, x_next), (self.v_next, v_next),
                  (self.b_up, Mux(b_up > p.limit, p.limit, b_up)),
                  (self.b_down, Mux(b_down < -p.limit, -p.limit, b_down))]
-        next_beyond = Signal(name="next_beyond")
         domain = m.d.sync if self._registered_next else m.d.comb
         domain += [port.eq(value) for port, value in nexts]
-        if self._registered_next:
-            m.d.sync += next_beyond.eq(beyond(x_next[:32].as_signed(), p))
-        else:
-            m.d.comb += next_beyond.eq(beyond(self.x_next, p))
+        # (registered: the end-stop test is made in the step's clock, after the register)
+        next_beyond = beyond(self.x_next, p)
         b_next = Mux(self.motor, self.b_up, self.b_down)
 
         with m.If(self.reset):
