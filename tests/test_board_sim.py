@@ -70,55 +70,43 @@ def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed
         assert summary["neutral_offspring"] == summary["resumed_offspring"] == 0
 
 
-# The board that meets 30 MHz (docs/board.md): the clocked reducing layer, a step every 10
-# clocks, plain evaluation. Its own build; a short run, with the replay (single steps that wait
-# for the vFPGA's latency), against the same model as every other board.
+# The boards that meet 30 MHz (docs/board.md), each its own build, against the same model as
+# every other board: the log, the read-back, the replay (single steps that wait for the
+# vFPGA's latency) and the counters.
+# - pipelined: the clocked reducing layer, a step every 10 clocks, the plain evaluation;
+# - two-stage: layer 3 registered, a step every 2 clocks, the incremental evaluation with a
+#   walk a stage longer.
 PIPELINED = BoardSpec(evaluation="plain", vfpga="pipelined")
-
-
-def test_the_pipelined_vfpgas_board_runs_in_lockstep_and_replays_its_best():
-    spec = PIPELINED.system_spec()
-    assert spec.step_period == 10 and spec.controller_latency == 5
-    generations, seed = 120, 5
-    entries = []
-    summary, rows = on_simulated_board(build_bridge(PIPELINED), spec, seed,
-                                       max_generations=generations, evaluation="plain",
-                                       on_generation=entries.append, graphics_period=50)
-    program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
-    asyncio.run(program.evolve())
-    assert comparable(entries) == comparable(program.log), f"seed {seed}"
-    assert summary["readback_ok"] and summary["replay_ok"]
-    assert summary["best_fitness_ms"] == program.best
-    assert summary["steps_simulated"] == sum(e["fitness"] for e in program.log)
-    assert summary["cycles"] >= 10 * summary["steps_simulated"]
-    assert rows == replay_rows(SPEC, [program.shadow[0].parent])
-
-
-# The board with the incremental evaluation that meets 30 MHz (docs/board.md): the reducing
-# layer in two stages, a step every 2 clocks, the walk a stage longer. Its own build; the same
-# log, counters, read-back and replay as the combinational board's.
 TWO_STAGE = BoardSpec(vfpga="two-stage")
+#: board -> (generations, seed, replay's graphics period, step period, controller latency)
+MARGIN_BOARDS = {"pipelined": (PIPELINED, 120, 5, 50, 10, 5),
+                 "two-stage": (TWO_STAGE, 1500, 3, 200, 2, 1)}
 
 
-def test_the_two_stage_vfpgas_board_evaluates_incrementally_in_lockstep_and_replays():
-    spec = TWO_STAGE.system_spec()
-    assert spec.step_period == 2 and spec.controller_latency == 1 and TWO_STAGE.incremental
-    generations, seed = 1500, 3
+@pytest.mark.parametrize("name", list(MARGIN_BOARDS))
+def test_a_margin_board_runs_in_lockstep_and_replays_its_best(name):
+    board, generations, seed, graphics_period, period, latency = MARGIN_BOARDS[name]
+    spec = board.system_spec()
+    assert (spec.step_period, spec.controller_latency) == (period, latency)
     entries = []
-    summary, rows = on_simulated_board(build_bridge(TWO_STAGE), spec, seed,
-                                       max_generations=generations, evaluation="incremental",
-                                       on_generation=entries.append, graphics_period=200)
+    summary, rows = on_simulated_board(build_bridge(board), spec, seed,
+                                       max_generations=generations, evaluation=board.evaluation,
+                                       on_generation=entries.append,
+                                       graphics_period=graphics_period)
     program = ControlProgram(ModelAccess(SPEC), SPEC, seed=seed, max_generations=generations)
     asyncio.run(program.evolve())
     assert comparable(entries) == comparable(program.log), f"seed {seed}"
     assert summary["readback_ok"] and summary["replay_ok"]
     assert summary["best_fitness_ms"] == program.best
-    engine = CompiledEvolution(SPEC, seed)
-    engine.run(generations)
-    assert summary["steps_simulated"] == engine.stats.steps_simulated
-    assert summary["neutral_offspring"] == engine.stats.neutral
-    assert summary["neutral_offspring"] + summary["resumed_offspring"] == generations
-    assert summary["cycles"] >= 2 * summary["steps_simulated"]
+    if board.incremental:             # the steps and neutral offspring of the engine's shortcuts
+        engine = CompiledEvolution(SPEC, seed)
+        engine.run(generations)
+        assert summary["steps_simulated"] == engine.stats.steps_simulated
+        assert summary["neutral_offspring"] == engine.stats.neutral
+        assert summary["neutral_offspring"] + summary["resumed_offspring"] == generations
+    else:
+        assert summary["steps_simulated"] == sum(e["fitness"] for e in program.log)
+    assert summary["cycles"] >= period * summary["steps_simulated"]
     assert rows == replay_rows(SPEC, [program.shadow[0].parent])
 
 
