@@ -28,8 +28,8 @@ class BeamMath(wiring.Component):
         system that steps at most every 2 clocks: a step then takes the registers' values,
         formed in the clock after the state changed, so the multipliers and the 32-bit sums
         end at a register instead of running on into the end-stop test, the sensor encoder and
-        the next sensor word in the same clock (those are made from the registers). Steps must be at least
-        2 clocks apart, and from a reset or a load too; the results are the same.
+        the next sensor word in the same clock (those are made from the registers). Steps must
+        be at least 2 clocks apart, and from a reset or a load too; the results are the same.
 
     Members
     -------
@@ -111,7 +111,7 @@ class BeamMath(wiring.Component):
         # b_next = min(b + STEP, +limit) if motor else max(b - STEP, -limit)
         b_up, b_down = b + p.step, b - p.step
         beyond = self.beyond_end_stop
-        # the next state, at 32 bits as the registers take it, and its end-stop test
+        # the next state, at 32 bits as the state registers take it
         nexts = [(self.x_next, x_next), (self.v_next, v_next),
                  (self.b_up, Mux(b_up > p.limit, p.limit, b_up)),
                  (self.b_down, Mux(b_down < -p.limit, -p.limit, b_down))]

@@ -64,7 +64,8 @@ class HardwareSimulationSystem(wiring.Component):
     ser_data : Out(1)
     sim_resume, accept : In(1); stepped, neutral, resumed : Out(1)
         Only with ``incremental`` (a combinational or two-stage controller: one that answers
-        the clock before the step): the incremental evaluation unit's lines (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`).
+        by the clock of the step): the incremental evaluation unit's lines
+        (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`).
     state : Out(SensorWord)
         Observation: the vFPGA's input word.
     motor : Out(1)
