@@ -545,16 +545,32 @@ BITSTREAM_BUILDS = (("ulx3s", "85F"), ("ulx3s", "12F"), ("ecpix5", "85F"), ("ora
 def _timed_bitstream(context, command, raw, device, **options):
     """``build_bitstream(device, **options)``, said as ``command``; its report and seconds
     appended to ``raw``. Returns ``(result, seconds)``."""
-    from evohw.sim.toolchain.bitstream import build_bitstream
     _say(context, command)
+    r, figures = _built_bitstream(device, **options)
+    raw.append(figures)
+    return r, figures["seconds"]
+
+
+def _built_bitstream(device, **options):
+    """``build_bitstream(device, **options)`` timed: the result and its figures for a record
+    (a worker process's job when builds run in parallel)."""
+    from evohw.sim.toolchain.bitstream import build_bitstream
     t0 = time.perf_counter()
     r = build_bitstream(device, **options)
     seconds = time.perf_counter() - t0
     figures = r.to_dict()
     for key in ("path", "build_dir"):        # the checkout's own paths, not this machine's
         figures[key] = _in_checkout(figures[key])
-    raw.append(dict(figures, seconds=round(seconds, 1)))
-    return r, seconds
+    return r, dict(figures, seconds=round(seconds, 1))
+
+
+def _built_bitstream_in_worker(device, **options):
+    """:func:`_built_bitstream` in a pool's worker: a stop (the pool terminating it) ends the
+    worker quietly, after its build's tools are stopped (the parent reports the stop)."""
+    try:
+        return _built_bitstream(device, **options)
+    except KeyboardInterrupt:
+        raise SystemExit(130) from None
 
 
 def _in_checkout(path):
@@ -587,42 +603,34 @@ def _bitstreams(context):
 MARGIN_SEEDS = (1, 2, 3, 4, 5)
 
 
-def _margin_build(device, board, seed, spec, build_dir):
-    """One placer seed's build for :func:`_bitstream_margin` (a worker process's job when
-    seeds build in parallel): its report and seconds."""
-    from evohw.sim.toolchain.bitstream import build_bitstream
-    t0 = time.perf_counter()
-    r = build_bitstream(device, board=board, seed=seed, spec=spec, build_dir=build_dir)
-    return r, time.perf_counter() - t0
-
-
 def _bitstream_margin(vfpga, evaluation):
     """The producer of a ULX3S-85F board's timing margin over nextpnr's placer seeds
     :data:`MARGIN_SEEDS`: the clock each achieves against the 25 MHz it needs. With more than
     one job the seeds build in parallel, each in a build directory of its own."""
 
     def produce(context):
-        from concurrent.futures import ProcessPoolExecutor
+        from multiprocessing import Pool
 
         from evohw.hdl.board.targets import get_target
-        from evohw.sim.toolchain.bitstream import BUILD_DIR
+        from evohw.sim.toolchain.bitstream import default_build_dir
         spec = get_target("ulx3s").spec(evaluation=evaluation, vfpga=vfpga)
         options = ("" if evaluation == "incremental" else f" --evaluation {evaluation}") \
             + f" --vfpga {vfpga}"
-        here = BUILD_DIR / "bitstream" / ("85F" + ("" if evaluation == "incremental" else
-                                                   f"-{evaluation}") + f"-{vfpga}")
+        here = default_build_dir("ulx3s", "85F", spec)
         jobs = max(1, min(context.jobs, len(MARGIN_SEEDS)))
         _say(context, f"evohw bitstream{options} --seed S (S = "
                       f"{', '.join(map(str, MARGIN_SEEDS))}; {jobs} at a time)")
-        with ProcessPoolExecutor(jobs) as pool:
-            builds = list(pool.map(_margin_build, *zip(*(
-                ("85F", "ulx3s", seed, spec, here / f"seed{seed}") for seed in MARGIN_SEEDS))))
+        # (leaving the block terminates the workers: a stop does not wait for their builds)
+        with Pool(jobs) as pool:
+            pending = [pool.apply_async(_built_bitstream_in_worker, ("85F",),
+                                        dict(board="ulx3s", seed=seed, spec=spec,
+                                             build_dir=here / f"seed{seed}"))
+                       for seed in MARGIN_SEEDS]
+            builds = [build.get() for build in pending]
         rows, raw = [], []
-        for seed, (r, seconds) in zip(MARGIN_SEEDS, builds):
-            figures = r.to_dict()
-            for key in ("path", "build_dir"):    # the checkout's own paths, not this machine's
-                figures[key] = _in_checkout(figures[key])
-            raw.append(dict(figures, seconds=round(seconds, 1)))
+        for seed, (r, figures) in zip(MARGIN_SEEDS, builds):
+            raw.append(figures)
+            seconds = figures["seconds"]
             u = r.utilisation
             rows.append([seed, f"{r.fmax_mhz:.2f}",
                          f"{100 * (r.fmax_mhz / r.target_mhz - 1):.0f} %",
