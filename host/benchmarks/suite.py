@@ -24,6 +24,9 @@ BENCHMARKS = {
     "vfpga": ("evohw.host.benchmarks.vfpga", "vFPGA models: equivalent tables, word throughput"),
     "board": ("evohw.host.benchmarks.board",
               "the board: clocks to 300 s, incremental against plain evaluation, seeds 1-10"),
+    "board-variants": ("evohw.host.benchmarks.board_variants",
+                       "the board's vFPGA variants: clocks of the two-stage board against the "
+                       "combinational one for the same evolution, seeds 1-3"),
     "netlist": ("evohw.host.benchmarks.netlist",
                 "the gate-level board: synthesis, export and build times; its clock rate "
                 "against the RTL board's"),

@@ -705,6 +705,9 @@ _RESULTS = (
            "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin("pipelined", "plain"),
            quick=False,
            about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds"),
+    Result("bench-board-variants", "evohw bench board-variants", (*EVOLUTION, "board"),
+           _bench("board-variants", False), quick=False,
+           about="the two-stage board's clocks against the combinational board's"),
     Result("bitstream-margin-two-stage", "evohw bitstream --vfpga two-stage --seed S "
            "(S = 1..5)", (*EVOLUTION, "board"), _bitstream_margin("two-stage", "incremental"),
            quick=False, about="the ULX3S-85F board with the incremental evaluation and the "
