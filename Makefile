@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test test-gates check sim bench results verilog synth bitstream program calibrate clean
+.PHONY: setup test test-gates test-bitstream check sim bench results verilog synth bitstream program calibrate clean
 
 setup: $(STAMP)
 
@@ -27,6 +27,12 @@ test: $(STAMP)
 # `make test`; CI runs it after `make test`.
 test-gates: $(STAMP)
 	$(PY) -m pytest -m gates $(PYTEST_ARGS)
+
+# The bitstream tier: `make bitstream`'s build (the default board, the ULX3S 85F, placer seed 1)
+# from the tree as it is, failing when its clock misses the core's 25 MHz with 10 % to spare
+# (about 7 minutes on two cores; CI runs it after the gate-level tier).
+test-bitstream: $(STAMP)
+	$(PY) -m pytest -m bitstream $(PYTEST_ARGS)
 
 # The edit loop's tier (about a minute on two cores): the bit-exact models against each other, the gateware
 # under amaranth.sim, the packet codec and the house's structure; no Verilator build.
@@ -74,7 +80,8 @@ synth: $(STAMP)
 # The board's bitstream, built with pip-installed tools only; fails when timing is not met at
 # the core's clock. BOARD=ulx3s (default), ecpix5, orangecrab or colorlight-5a-75b; DEVICE the
 # board's ECP5 size (the ULX3S: 85F by default, 45F, 25F or 12F; docs/board.md, Boards).
-# BITSTREAM_ARGS: e.g. "--evaluation plain --vfpga pipelined" (the board with timing margin).
+# BITSTREAM_ARGS: e.g. "--seed 3", or "--vfpga combinational" (a step every clock, no timing
+# margin: it can miss the clock).
 BOARD  ?= ulx3s
 DEVICE ?= 85F
 DEVICE_ARG = $(if $(filter ulx3s,$(BOARD)),--device $(DEVICE),$(if $(filter command line,$(origin DEVICE)),--device $(DEVICE)))

@@ -16,7 +16,8 @@ __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMAND
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
            "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FLAG_LOG", "REPLAY_STATE", "LOG_ENTRY_BYTES",
            "LOG_ENTRIES", "LOG_FORCE_EVERY", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD",
-           "board_divisor", "SIM_DIVISOR", "BoardSpec", "real_board"]
+           "board_divisor", "SIM_DIVISOR", "BOARD_VFPGAS", "DEFAULT_VFPGA", "BoardSpec",
+           "real_board"]
 
 HEADER = 0xC4
 END = 0xA4
@@ -168,6 +169,15 @@ BAUD = 1_000_000
 SIM_DIVISOR = 4
 
 
+#: The board's vFPGA variants: the system's (:data:`evohw.params.systems.VFPGA_VARIANTS`) and the
+#: two-stage reducing layer, which is a board build only.
+BOARD_VFPGAS = ("two-stage", "combinational", "pipelined")
+#: The board's vFPGA unless one is asked for: the two-stage reducing layer, the incremental
+#: board that meets its clock with margin on every board, device and placer seed (the
+#: combinational one evolves in fewer clocks but has none; docs/board.md, Timing).
+DEFAULT_VFPGA = "two-stage"
+
+
 def board_divisor(baud=BAUD, clock_hz=CLOCK_HZ):
     """Clocks per bit for a serial speed; ValueError if the error would exceed 2 %."""
     divisor = round(clock_hz / baud)
@@ -196,22 +206,22 @@ class BoardSpec:
         way (the "start" flag :data:`FLAG_PLAIN` picks plain); ``"plain"``: without it, every
         offspring from reset (:data:`EVALUATIONS`).
     vfpga : str
-        ``"combinational"``: the reducing layer unclocked, a simulation step per clock;
-        ``"two-stage"``: layer 3 registered, a step every 2 clocks, the loop through the vFPGA
-        cut in two (with either evaluation); ``"pipelined"``: every layer registered, a step
-        every 10 clocks (only with ``evaluation="plain"``). The same evolution each way
-        (docs/board.md, The bitstream). :attr:`VFPGAS` lists them.
+        ``"two-stage"`` (:data:`DEFAULT_VFPGA`): layer 3 registered, a step every 2 clocks, the
+        loop through the vFPGA cut in two (with either evaluation); ``"combinational"``: the
+        reducing layer unclocked, a simulation step per clock (no timing margin);
+        ``"pipelined"``: every layer registered, a step every 10 clocks (only with
+        ``evaluation="plain"``). The same evolution each way (docs/board.md, The bitstream).
+        :attr:`VFPGAS` lists them.
     """
     divisor: int = SIM_DIVISOR
     timeout: int = 64 * SIM_DIVISOR
     system: str = "ch9"
     calibration: str = DEFAULT_CALIBRATION
     evaluation: str = "incremental"
-    vfpga: str = "combinational"
+    vfpga: str = DEFAULT_VFPGA
 
-    #: The board's vFPGA variants: the system's (:data:`evohw.params.systems.VFPGA_VARIANTS`)
-    #: and the two-stage reducing layer, which is a board build only.
-    VFPGAS = ("combinational", "two-stage", "pipelined")
+    #: :data:`BOARD_VFPGAS`, the default first.
+    VFPGAS = BOARD_VFPGAS
 
     def __post_init__(self):
         if not isinstance(self.divisor, int) or self.divisor < 4:
@@ -252,11 +262,13 @@ class BoardSpec:
 
     @classmethod
     def from_dict(cls, d):
-        return cls(**d)
+        # a spec written before the vFPGA was an option is of the combinational board, the
+        # only one there was then (not of today's default)
+        return cls(**{"vfpga": "combinational", **d})
 
 
 def real_board(baud=BAUD, clock_hz=CLOCK_HZ, calibration=DEFAULT_CALIBRATION,
-               evaluation="incremental", vfpga="combinational"):
+               evaluation="incremental", vfpga=DEFAULT_VFPGA):
     """The spec of a real board: the divisor of the baud rate, a packet timeout of 10 ms."""
     return BoardSpec(divisor=board_divisor(baud, clock_hz), timeout=clock_hz // 100,
                      calibration=calibration, evaluation=evaluation, vfpga=vfpga)

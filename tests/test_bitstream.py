@@ -1,5 +1,6 @@
-"""The board's bitstream from the pip-installed toolchain (slow: several minutes; run with
-make test PYTEST_ARGS='-m slow')."""
+"""The board's bitstream from the pip-installed toolchain: the default board's build with its
+clock's margin (the bitstream tier, `make test-bitstream`, which CI runs; about 7 minutes) and
+every board's (slow: half an hour; make test PYTEST_ARGS='-m slow')."""
 
 import json
 import subprocess
@@ -24,6 +25,27 @@ def test_evohw_bitstream_builds_each_board_with_timing_met(board, device):
     assert abs(path["ns"] - 1000 / result["fmax_mhz"]) < 0.1 and path["logic_levels"] > 0
     used, total = result["utilisation"]["TRELLIS_COMB"]
     assert 5_000 < used < total
+    with open(result["path"], "rb") as f:
+        assert len(f.read()) > 100_000
+
+
+@pytest.mark.bitstream
+def test_make_bitstream_builds_the_default_board_with_its_clocks_margin(tmp_path):
+    """What `make bitstream` builds on a fresh clone (the ULX3S 85F, the two-stage incremental
+    board, placer seed 1) meets its 25 MHz with the margin the records promise for the worst
+    of five seeds: a change that eats into the margin fails here before a user's build does."""
+    from evohw.host.records.results import REQUIRED_MARGIN
+    from evohw.params.board import CLOCK_HZ
+    proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--json"],
+                          capture_output=True, text=True, timeout=3600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert (result["board"], result["device"], result["seed"]) == ("ulx3s", "85F", 1)
+    assert result["target_mhz"] == CLOCK_HZ / 1e6
+    path = result["critical_path"]
+    assert result["fmax_mhz"] >= (1 + REQUIRED_MARGIN) * result["target_mhz"], (
+        f"{result['fmax_mhz']:.2f} MHz is less than {100 * REQUIRED_MARGIN:.0f} % over "
+        f"{result['target_mhz']:g} MHz; critical path {path}")
     with open(result["path"], "rb") as f:
         assert len(f.read()) > 100_000
 

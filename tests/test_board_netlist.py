@@ -30,10 +30,10 @@ def _on_board(bridge, seed, **options):
 
 @pytest.mark.gates
 def test_a_short_lockstep_of_the_netlist_board_reads_back_and_replays():
-    """The default board's netlist (the incremental unit) runs seed 7 to 1.8 s (190
-    generations): the best of every generation is the fast engine's, the chromosome read back
-    is the engine's, and the replay of the best run (the board replays a run that reached its
-    target) is the model's, state by state."""
+    """The default board's netlist (the two-stage vFPGA, the incremental unit) runs seed 7 to
+    1.8 s (190 generations): the best of every generation is the fast engine's, the
+    chromosome read back is the engine's, and the replay of the best run (the board replays a
+    run that reached its target) is the model's, state by state."""
     netlist = build_bridge(BoardSpec(), netlist=True)
     entries = []
     summary, rows = _on_board(netlist, 7, target_ms=1800, on_generation=entries.append)
@@ -70,20 +70,20 @@ def test_the_netlist_board_evolves_as_the_rtl_board_and_the_engine(evaluation):
     assert summaries["netlist"]["readback_ok"]
 
 
-#: The boards that make 30 MHz with margin (docs/board.md): the pipelined vFPGA with the plain
-#: evaluation, and the two-stage one with the incremental evaluation; generations and seed.
-MARGIN_BOARDS = {
+#: The board's other vFPGAs (docs/board.md): the pipelined one with the plain evaluation, and
+#: the combinational one with the incremental evaluation; generations and seed.
+OTHER_BOARDS = {
     "pipelined": (BoardSpec(evaluation="plain", vfpga="pipelined"), 120, 5),
-    "two-stage": (BoardSpec(vfpga="two-stage"), 400, 3),
+    "combinational": (BoardSpec(vfpga="combinational"), 400, 3),
 }
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(MARGIN_BOARDS))
-def test_a_margin_boards_netlist_runs_in_lockstep_and_replays_its_best(name):
-    """A board that makes 30 MHz with margin at gate level: the control program's log, the
-    read-back and the replay state by state, as its RTL does in tests/test_board_sim.py."""
-    board, generations, seed = MARGIN_BOARDS[name]
+@pytest.mark.parametrize("name", list(OTHER_BOARDS))
+def test_another_vfpgas_netlist_runs_in_lockstep_and_replays_its_best(name):
+    """A board with another vFPGA at gate level: the control program's log, the read-back
+    and the replay state by state, as its RTL does in tests/test_board_sim.py."""
+    board, generations, seed = OTHER_BOARDS[name]
     entries = []
     summary, rows = on_simulated_board(build_bridge(board, netlist=True), board.system_spec(),
                                        seed, max_seconds=3600, max_generations=generations,

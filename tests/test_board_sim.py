@@ -70,26 +70,28 @@ def test_the_control_unit_runs_in_lockstep_with_the_control_program(bridge, seed
         assert summary["neutral_offspring"] == summary["resumed_offspring"] == 0
 
 
-# The boards that meet 30 MHz (docs/board.md), each its own build, against the same model as
-# every other board: the log, the read-back, the replay (single steps that wait for the
-# vFPGA's latency) and the counters.
-# - pipelined: the clocked reducing layer, a step every 10 clocks, the plain evaluation;
-# - two-stage: layer 3 registered, a step every 2 clocks, the incremental evaluation with a
-#   walk a stage longer.
+# The default board (the two-stage vFPGA: layer 3 registered, a step every 2 clocks, the
+# incremental evaluation with a walk a stage longer) and the board's other vFPGAs
+# (docs/board.md), each its own build, against the same model: the log, the read-back, the
+# replay (single steps that wait for the vFPGA's latency) and the counters.
+# - combinational: the reducing layer unclocked, a step every clock (no timing margin);
+# - pipelined: the clocked reducing layer, a step every 10 clocks, the plain evaluation.
 PIPELINED = BoardSpec(evaluation="plain", vfpga="pipelined")
-TWO_STAGE = BoardSpec(vfpga="two-stage")
+COMBINATIONAL = BoardSpec(vfpga="combinational")
 #: board -> (generations, seed, replay's graphics period, step period, controller latency)
-MARGIN_BOARDS = {"pipelined": (PIPELINED, 120, 5, 50, 10, 5),
-                 "two-stage": (TWO_STAGE, 1500, 3, 200, 2, 1)}
+BOARDS = {"two-stage": (BoardSpec(), 1500, 3, 200, 2, 1),
+          "combinational": (COMBINATIONAL, 1500, 3, 200, 1, 0),
+          "pipelined": (PIPELINED, 120, 5, 50, 10, 5)}
 
 
-@pytest.mark.parametrize("name", list(MARGIN_BOARDS))
-def test_a_margin_board_runs_in_lockstep_and_replays_its_best(name):
-    board, generations, seed, graphics_period, period, latency = MARGIN_BOARDS[name]
+@pytest.mark.parametrize("name", list(BOARDS))
+def test_each_boards_vfpga_runs_in_lockstep_and_replays_its_best(name, bridge):
+    board, generations, seed, graphics_period, period, latency = BOARDS[name]
     spec = board.system_spec()
     assert (spec.step_period, spec.controller_latency) == (period, latency)
     entries = []
-    summary, rows = on_simulated_board(build_bridge(board), spec, seed,
+    summary, rows = on_simulated_board(bridge if board == BoardSpec() else build_bridge(board),
+                                       spec, seed,
                                        max_generations=generations, evaluation=board.evaluation,
                                        on_generation=entries.append,
                                        graphics_period=graphics_period)
@@ -110,8 +112,9 @@ def test_a_margin_board_runs_in_lockstep_and_replays_its_best(name):
     assert rows == replay_rows(SPEC, [program.shadow[0].parent])
 
 
-@pytest.mark.parametrize("board", [PIPELINED, TWO_STAGE], ids=["pipelined", "two-stage"])
-def test_evohw_board_sim_builds_and_records_a_margin_board(tmp_path, board):
+@pytest.mark.parametrize("board", [PIPELINED, COMBINATIONAL],
+                         ids=["pipelined", "combinational"])
+def test_evohw_board_sim_builds_and_records_another_vfpgas_board(tmp_path, board):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "board", "--sim", "--seed", "2",
                            "--vfpga", board.vfpga, "--evaluation", board.evaluation,

@@ -14,8 +14,10 @@ from evohw.hdl.board.core import LEDS
 from evohw.hdl.board.targets import TARGETS, BoardTarget, BoardTop, Pll, get_target
 from evohw.params.board import BAUD, BoardSpec
 from evohw.params.systems import VFPGA_VARIANTS, SystemSpec
-from evohw.sim.toolchain.bitstream import (DeviceTooSmall, bitstream_name, build_bitstream,
-                                           critical_path, over_capacity)
+from evohw.sim.toolchain import bitstream as flow
+from evohw.sim.toolchain.bitstream import (BitstreamResult, DeviceTooSmall, TimingNotMet,
+                                           bitstream_name, build_bitstream, critical_path,
+                                           over_capacity, place_again, timing_failure)
 
 #: board -> (clock pin, UART TX pin, UART RX pin, LED pins), from the boards' schematics as
 #: amaranth-boards gives them; the header UARTs are where docs/board.md says.
@@ -109,7 +111,7 @@ def test_the_pipelined_vfpga_goes_with_the_plain_evaluation_and_is_refused_other
     assert proc.returncode == 1 and "give --evaluation plain with --vfpga pipelined" \
         in proc.stderr and not (tmp_path / "run").exists()
     with pytest.raises(ValueError, match="unknown vfpga 'clocked'; expected one of "
-                                         "combinational, two-stage, pipelined"):
+                                         "two-stage, combinational, pipelined"):
         BoardSpec(evaluation="plain", vfpga="clocked")
     assert set(VFPGA_VARIANTS) < set(BoardSpec.VFPGAS)     # the system's, and the board's own
     # the board that meets the margin: ch.9 with the clocked layer, its own build directory
@@ -194,3 +196,124 @@ def test_a_design_too_big_for_its_device_names_the_cells_needed_and_available(tm
     message = str(caught.value)
     assert "does not fit the OrangeCrab r0.2 25F: it needs 27,400 TRELLIS_COMB of its 24,288" \
         in message and "try --device 85F" in message
+
+
+#: The same log as nextpnr ends it when the clock is missed (its last line an ERROR).
+MISSED_LOG = PATH_LOG.replace(
+    "Info: Max frequency for clock '$glbnet$clk25.buf.i': 80.45 MHz (PASS at 25.00 MHz)",
+    "ERROR: Max frequency for clock '$glbnet$clk25.buf.i': 24.47 MHz (FAIL at 25.00 MHz)")
+
+
+class _MissingItsClock:
+    """The flow as nextpnr ends it on a missed clock: its log written, then a failure."""
+    device = "LFE5U-85F"
+
+    def __init__(self, build_dir):
+        self.build_dir = build_dir
+
+    def build(self, top, name, build_dir, **_):
+        top._MustUse__silence = True
+        (self.build_dir / f"{name}.tim").write_text(MISSED_LOG)
+        raise subprocess.CalledProcessError(1, "nextpnr-ecp5")
+
+
+@pytest.mark.parametrize("vfpga", ["combinational", "two-stage"])
+def test_a_build_that_misses_its_clock_names_the_clocks_the_path_and_what_to_try(
+        vfpga, tmp_path, monkeypatch):
+    assert timing_failure(MISSED_LOG) == (24.47, 25.0) and timing_failure(PATH_LOG) is None
+    monkeypatch.setattr(BoardTarget, "platform",
+                        lambda self, device=None: _MissingItsClock(tmp_path))
+    with pytest.raises(TimingNotMet) as caught:
+        build_bitstream("85F", spec=get_target("ulx3s").spec(vfpga=vfpga), build_dir=tmp_path,
+                        seed=4)
+    missed = caught.value
+    assert (missed.fmax_mhz, missed.target_mhz) == (24.47, 25.0)
+    assert missed.critical_path == critical_path(MISSED_LOG)
+    message = str(missed)
+    assert "the Radiona ULX3S 85F build missed its clock: 24.47 MHz achieved, 25 MHz required " \
+           "(placer seed 4)" in message
+    assert "runs from core.system.beam.math.x_FF_Q_21 to core.control.crc_FF_Q_26" in message
+    assert "another placer seed (--seed)" in message
+    assert "docs/board.md, Timing margin lists the options" in message
+    assert message.endswith(str(tmp_path / "evohw_ulx3s.tim"))
+    # the board with the margin is named to whoever built another
+    assert ("--vfpga two-stage, the default" in message) == (vfpga != "two-stage")
+
+
+def _fake_tool(tmp_path, log_text, exit_code=0):
+    """A stand-in for nextpnr and ecppack: it notes its arguments and writes ``log_text`` to
+    the ``--log`` it is given."""
+    fake = tmp_path / "fake-tool"
+    fake.write_text(f"""#!{sys.executable}
+import json, sys
+args = sys.argv[1:]
+with open({str(tmp_path / "calls.jsonl")!r}, "a") as f:
+    f.write(json.dumps(args) + "\\n")
+if "--log" in args:
+    open(args[args.index("--log") + 1], "w").write({log_text!r})
+sys.exit({exit_code})
+""")
+    fake.chmod(0o755)
+    return str(fake)
+
+
+#: The lines of a ULX3S build's script that place, route and pack (Amaranth writes them).
+_SCRIPT = """\
+#!/bin/sh
+set -e
+"$YOSYS" -q -l evohw_ulx3s.rpt evohw_ulx3s.ys
+"$NEXTPNR_ECP5" --quiet --seed 1 --router router2 --log evohw_ulx3s.tim --85k --package CABGA381 --speed 6 --json evohw_ulx3s.json --lpf evohw_ulx3s.lpf --textcfg evohw_ulx3s.config
+"$ECPPACK" --compress --input evohw_ulx3s.config --bit evohw_ulx3s.bit
+"""
+
+
+def _first_build(tmp_path):
+    first = tmp_path / "seed1"
+    first.mkdir()
+    (first / "build_evohw_ulx3s.sh").write_text(_SCRIPT)
+    (first / "evohw_ulx3s.json").write_text('{"modules": {}}')
+    (first / "evohw_ulx3s.lpf").write_text("LOCATE COMP x SITE y;")
+    return BitstreamResult(first / "evohw_ulx3s.bit", "85F", 80.45, 25.0, {}, first, 1, "ulx3s")
+
+
+def test_placing_again_runs_the_builds_own_nextpnr_and_ecppack_with_only_the_seed_changed(
+        tmp_path, monkeypatch):
+    import json
+    monkeypatch.setattr(flow, "tool", lambda name: _fake_tool(tmp_path, PATH_LOG))
+    again = place_again(_first_build(tmp_path), 3, tmp_path / "seed3")
+    nextpnr, ecppack = (json.loads(line)
+                        for line in (tmp_path / "calls.jsonl").read_text().splitlines())
+    assert nextpnr == ["--quiet", "--seed", "3", "--router", "router2", "--log", "evohw_ulx3s.tim",
+                       "--85k", "--package", "CABGA381", "--speed", "6", "--json",
+                       "evohw_ulx3s.json", "--lpf", "evohw_ulx3s.lpf", "--textcfg",
+                       "evohw_ulx3s.config"]
+    assert ecppack == ["--compress", "--input", "evohw_ulx3s.config", "--bit", "evohw_ulx3s.bit"]
+    # the same netlist and pins, in a directory of its own; the result read from its log
+    assert (tmp_path / "seed3" / "evohw_ulx3s.json").read_text() == '{"modules": {}}'
+    assert (tmp_path / "seed3" / "evohw_ulx3s.lpf").exists()
+    assert (again.seed, again.fmax_mhz, again.board, again.device) == (3, 80.45, "ulx3s", "85F")
+    assert again.build_dir == tmp_path / "seed3"
+    assert again.critical_path == critical_path(PATH_LOG)
+
+
+def test_placing_again_names_a_missed_clock_and_a_bad_seed(tmp_path, monkeypatch):
+    monkeypatch.setattr(flow, "tool", lambda name: _fake_tool(tmp_path, MISSED_LOG, 1))
+    first = _first_build(tmp_path)
+    with pytest.raises(TimingNotMet, match="missed its clock: 24.47 MHz achieved, 25 MHz "
+                                           r"required \(placer seed 2\)"):
+        place_again(first, 2, tmp_path / "seed2", vfpga="combinational")
+    with pytest.raises(ValueError, match="the placer seed must be an integer"):
+        place_again(first, 0, tmp_path / "seed0")
+    (first.build_dir / "build_evohw_ulx3s.sh").write_text("#!/bin/sh\n")
+    with pytest.raises(OSError, match="has no nextpnr-ecp5 line"):
+        place_again(first, 2, tmp_path / "seed2")
+
+
+def test_the_default_board_builds_in_the_devices_own_directory_and_a_variant_beside_it():
+    ulx3s = get_target("ulx3s")
+    assert BoardSpec().vfpga == ulx3s.spec().vfpga == "two-stage"
+    assert flow.default_build_dir("ulx3s", "85F", ulx3s.spec()).name == "85F"
+    assert flow.default_build_dir("ulx3s", "85F", ulx3s.spec(vfpga="combinational")).name \
+        == "85F-combinational"
+    assert flow.default_build_dir("ecpix5", "45F", ulx3s.spec(
+        evaluation="plain", vfpga="pipelined")).name == "ecpix5-45F-plain-pipelined"

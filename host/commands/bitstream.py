@@ -6,7 +6,7 @@ import json
 
 from evohw.hdl.board.targets import TARGETS, get_target
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
-from evohw.params.board import EVALUATIONS, BoardSpec
+from evohw.params.board import DEFAULT_VFPGA, EVALUATIONS, BoardSpec
 from evohw.sim.toolchain.bitstream import build_bitstream
 
 __all__ = ["add_arguments", "run"]
@@ -32,11 +32,12 @@ def add_arguments(parser):
                         help="incremental: with the incremental evaluation unit (it evaluates "
                              "either way); plain: without it, every offspring from reset, the "
                              "thesis' gateware (docs/incremental.md)")
-    parser.add_argument("--vfpga", choices=BoardSpec.VFPGAS, default="combinational",
-                        help="combinational: a simulation step per clock; two-stage: layer 3 "
-                             "registered, a step every 2 clocks, the clock with margin (with "
-                             "either evaluation); pipelined: the layers registered, a step "
-                             "every 10 clocks (with --evaluation plain)")
+    parser.add_argument("--vfpga", choices=BoardSpec.VFPGAS, default=DEFAULT_VFPGA,
+                        help="two-stage: layer 3 registered, a step every 2 clocks, the clock "
+                             "with margin (with either evaluation); combinational: a step per "
+                             "clock, no timing margin (it can miss the clock); pipelined: the "
+                             "layers registered, a step every 10 clocks (with --evaluation "
+                             f"plain) (default: {DEFAULT_VFPGA})")
     parser.add_argument("--seed", type=int, default=1,
                         help="nextpnr's placer seed (the clock achieved varies with it)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -20,7 +20,7 @@ from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG
 from evohw.host.records.terminal import console as terminal_console
-from evohw.params.board import BAUD, EVALUATIONS, BoardSpec
+from evohw.params.board import BAUD, DEFAULT_VFPGA, EVALUATIONS, BoardSpec
 
 __all__ = ["add_arguments", "run"]
 
@@ -65,11 +65,12 @@ def add_arguments(parser):
                              "simulated from where it differs (a board built without the unit "
                              "refuses it); plain: every offspring from reset, as the thesis' "
                              "board; the same log (default: incremental)")
-    parser.add_argument("--vfpga", choices=BoardSpec.VFPGAS, default="combinational",
+    parser.add_argument("--vfpga", choices=BoardSpec.VFPGAS, default=DEFAULT_VFPGA,
                         help="the board's vFPGA, as its bitstream was built (--sim: the "
-                             "simulated board is built with it): combinational, two-stage (a "
-                             "step every 2 clocks, the clock with margin), or pipelined (with "
-                             "--evaluation plain); the same log (default: combinational)")
+                             "simulated board is built with it): two-stage (a step every 2 "
+                             "clocks, the clock with margin), combinational (a step every "
+                             "clock, no timing margin) or pipelined (with --evaluation plain); "
+                             f"the same log (default: {DEFAULT_VFPGA})")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the replay of the final controller on the board")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")

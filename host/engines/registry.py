@@ -28,7 +28,7 @@ from evohw.host.records.columns import columns_to_entries, read_columns
 from evohw.host.engines.program_run import run_evolution, run_fast
 from evohw.host.records.record import LOG, STOP_FILE, read_replay
 from evohw.params.beam import DEFAULT_CALIBRATION
-from evohw.params.board import BAUD, CLOCK_HZ, EVALUATIONS, BoardSpec
+from evohw.params.board import BAUD, CLOCK_HZ, DEFAULT_VFPGA, EVALUATIONS, BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.cocotb_runner import run_bench
 from evohw.sim.toolchain.simulators import SIMULATORS
@@ -247,7 +247,7 @@ class BoardEngine(Engine):
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=None,
                  report_improvements=True, graphics_period=1000, live_beam=False,
                  calibration=DEFAULT_CALIBRATION, evaluation="incremental",
-                 vfpga="combinational", netlist=False):
+                 vfpga=DEFAULT_VFPGA, netlist=False):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
                              "(--sim), not both")
