@@ -3,6 +3,7 @@ is its record's rendering, and its record was measured with the parameters the c
 (host/records/results.py; `make results` regenerates them). Fast: nothing is measured here."""
 
 import dataclasses
+import json
 import shutil
 import subprocess
 import sys
@@ -35,16 +36,21 @@ def test_every_published_table_is_fresh_and_not_edited_by_hand():
 
 
 def test_a_changed_beam_constant_fails_the_check_and_names_the_tables(monkeypatch):
+    # (a block marked stale already says it does not stand for the code as it is)
+    marked = {s["block"] for s in results.block_states(ROOT) if s["marked"]}
     default = beam.CALIBRATIONS[beam.DEFAULT_CALIBRATION]
     monkeypatch.setitem(beam.CALIBRATIONS, beam.DEFAULT_CALIBRATION,
                         dataclasses.replace(default, stop_left=default.stop_left - 1))
     problems = results.check_blocks(ROOT)
-    stale = {p.name for p in problems if "parameters changed" in p.why}
-    on_beam = {name for name in _marked() if "beam" in results.RESULTS[name].depends}
+    stale = {p.name for p in problems if "stale" in p.why and p.name not in marked}
+    on_beam = {name for name in _marked() if "beam" in results.RESULTS[name].depends} - marked
     assert on_beam, "no marked table depends on the beam"
     assert stale == on_beam
     for p in problems:
-        assert "(beam)" in p.why and f"evohw results {p.name}" in p.why
+        if p.name in marked:              # its mark gives the reasons of its measurement's day
+            assert "its mark names other changes than the code has" in p.why, p.why
+            continue
+        assert "its parameters changed (beam)" in p.why and f"evohw results {p.name}" in p.why
 
 
 def test_a_table_edited_by_hand_fails_the_check(tmp_path):
@@ -85,6 +91,54 @@ def test_blocks_are_rewritten_from_records_and_then_pass(tmp_path):
     assert [(p.path, p.name) for p in problems] == [("README.md", "nonesuch")]
     assert "no result of that name" in problems[0].why
     assert results.rewrite_blocks(tmp_path) == []       # a second rewrite changes nothing
+
+
+def test_a_stale_block_is_marked_in_words_and_a_false_mark_is_named(tmp_path, monkeypatch,
+                                                                     capsys):
+    (tmp_path / "docs").mkdir()
+    _fake_record(tmp_path)
+    page = tmp_path / "docs" / "page.md"
+    page.write_text("<!-- results: freeroll -->\n<!-- /results -->\n")
+    (tmp_path / "README.md").write_text("")
+    results.rewrite_blocks(tmp_path)
+    [state] = results.block_states(tmp_path)
+    assert state == dict(block="freeroll", doc="docs/page.md", stale=False, marked=False,
+                         why=None)
+    # the beam changes: the block is stale, and its text does not say so yet
+    monkeypatch.setattr(beam, "PULSE_STEP", {**beam.PULSE_STEP, 8: 1251})
+    [state] = results.block_states(tmp_path)
+    assert state["stale"] and not state["marked"]
+    assert state["why"].startswith("stale but not marked: its parameters changed (beam)")
+    # re-rendered, it says so in words: where it was measured and what changed since
+    results.rewrite_blocks(tmp_path)
+    text = page.read_text()
+    assert f"{results.STALE_MARK} These figures were measured at 0000000 on 2026-12-18; since " \
+           "then its parameters changed (beam). They stand until re-measured with `evohw " \
+           "results freeroll` (it took 1.5 s).</sub>" in text
+    [state] = results.block_states(tmp_path)
+    assert state["stale"] and state["marked"] and state["why"] is None
+    # in the README a stale block is a problem, marked or not
+    (tmp_path / "README.md").write_text(text)
+    readme = [s for s in results.block_states(tmp_path) if s["doc"] == "README.md"]
+    assert readme[0]["why"].startswith("stale in the README (its parameters changed (beam)")
+    (tmp_path / "README.md").write_text("")
+    # the beam as it was: the mark is now false
+    monkeypatch.undo()
+    [state] = results.block_states(tmp_path)
+    assert not state["stale"] and state["marked"]
+    assert state["why"].startswith("marked stale but current")
+    # --check prints every block's state, as JSON a block with --json, and exits 1
+    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    assert main(["results", "--check", "--json"]) == 1
+    [line] = capsys.readouterr().out.splitlines()
+    assert json.loads(line) == dict(block="freeroll", doc="docs/page.md", stale=False,
+                                    marked=True, why=state["why"])
+    results.rewrite_blocks(tmp_path)
+    assert main(["results", "--check"]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        "docs/page.md: freeroll: current", "1 blocks, 0 stale, 0 with a false statement"]
+    assert main(["results", "--json"]) == 1
+    assert "--json goes with --check" in capsys.readouterr().err
 
 
 def test_a_missing_record_is_named(tmp_path):

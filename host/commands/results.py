@@ -1,16 +1,20 @@
 """`evohw results` (`make results`): measure the figures the docs publish, write their records
 under docs/results/ and regenerate every marked table of README.md and docs/*.md."""
 
+import json
 import time
 
 from evohw.host.records.results import (
     QUICK,
+    duration,
     RESULTS,
     Context,
+    block_states,
     is_fresh,
     read_record,
     render,
     rewrite_blocks,
+    staleness,
     start_of_measurement,
     write_record,
 )
@@ -32,6 +36,14 @@ def add_arguments(parser):
                         help="measure nothing: re-render the marked tables from the records")
     parser.add_argument("--list", action="store_true",
                         help="list the results, their commands and whether each is quick")
+    parser.add_argument("--check", action="store_true",
+                        help="measure nothing: list every marked block with its state (stale "
+                             "or current, marked or not); exit 1 when a block's statement is "
+                             "false (stale but not marked, marked but current, stale in the "
+                             "README, edited by hand)")
+    parser.add_argument("--json", action="store_true",
+                        help="with --check: one JSON object a block, {block, doc, stale, "
+                             "marked, why}")
     parser.add_argument("--jobs", type=int, default=1,
                         help="processes for the experiments and studies")
     parser.add_argument("--backend", choices=("local", "dask"), default="local",
@@ -50,6 +62,10 @@ def run(args):
                          f"{', '.join(RESULTS)}")
     if args.jobs < 1:
         raise ValueError("--jobs must be at least 1")
+    if args.json and not args.check:
+        raise ValueError("--json goes with --check")
+    if args.check:
+        return _check(args)
     console = terminal_console(soft_wrap=True)
     if args.list:
         for name, r in RESULTS.items():
@@ -84,4 +100,37 @@ def run(args):
     console.print(f"{len(names)} result(s) in {time.perf_counter() - t_all:.0f} s; tables "
                   f"rewritten in: {', '.join(str(p) for p in changed) or 'none changed'}",
                   highlight=False)
+    _say_stale(console)
     return 0
+
+
+def _say_stale(console):
+    """The stale results the run left (the full set's, marked so in the docs), each with the
+    command that refreshes it and the time it took last."""
+    stale = []
+    for name, result in RESULTS.items():
+        record = read_record(name)
+        why = staleness(result, record) if record is not None else None
+        if why:
+            stale.append(f"  {name}: {'; '.join(why)}; refresh with `evohw results {name}` "
+                         f"(it took {duration(record['wall_s'])})")
+    if stale:
+        console.print(f"{len(stale)} result(s) stale, marked so in the docs:\n"
+                      + "\n".join(stale), highlight=False, markup=False)
+
+
+def _check(args):
+    """`evohw results --check`: every block's state; 1 when a statement is false."""
+    states = block_states()
+    if args.json:
+        for state in states:
+            print(json.dumps(state))
+    else:
+        for s in states:
+            what = "stale" if s["stale"] else "current" if s["stale"] is not None else "?"
+            what += ", marked" if s["marked"] else ""
+            print(f"{s['doc']}: {s['block']}: {what}" + (f": {s['why']}" if s["why"] else ""))
+        wrong = sum(1 for s in states if s["why"])
+        print(f"{len(states)} blocks, {sum(1 for s in states if s['stale'])} stale, {wrong} "
+              f"with a false statement")
+    return 1 if any(s["why"] for s in states) else 0

@@ -33,8 +33,8 @@ from evohw.params.paths import SOURCE_CHECKOUT
 
 __all__ = ["GROUPS", "EVOLUTION", "Result", "RESULTS", "QUICK", "group_hash", "params_hashes",
            "render", "read_record", "write_record", "start_of_measurement", "machine", "blocks",
-           "rewrite_blocks", "check_blocks", "markdown_files", "is_fresh", "results_dir",
-           "Problem"]
+           "rewrite_blocks", "check_blocks", "block_states", "staleness", "markdown_files",
+           "is_fresh", "results_dir", "Problem", "STALE_MARK", "duration"]
 
 #: The parameter groups a result can depend on: modules of :mod:`evohw.params`.
 GROUPS = ("beam", "sensors", "vfpga", "controllers", "ga", "systems", "board", "thesis")
@@ -255,7 +255,7 @@ def _make_targets(context):
             if done.returncode:
                 raise RuntimeError(f"{label} failed in the fresh clone (exit "
                                    f"{done.returncode}); its output is {log}")
-            rows.append([f"`{label}`", _duration(seconds), tally[-1] if tally else ""])
+            rows.append([f"`{label}`", duration(seconds), tally[-1] if tally else ""])
             raw.append(dict(command=label, seconds=round(seconds, 1),
                             tests=tally[-1] if tally else None))
     finally:
@@ -640,7 +640,7 @@ def _timing_over_seeds(name, builds, evaluation=None, vfpga=None):
             _say(context, f"{figures['board']} {figures['device']} seed {figures['seed']}: "
                           f"{figures['fmax_mhz']:.2f} MHz"
                           f"{'' if figures['met'] else ' (MISSED)'}, "
-                          f"{_duration(figures['seconds'])}")
+                          f"{duration(figures['seconds'])}")
             return figures
 
         first_seed, *other_seeds = MARGIN_SEEDS
@@ -704,7 +704,7 @@ def _timing_tables(boards, results):
                       f"{path.get('ns', 0):.2f}", f"{path.get('routing_ns', 0):.2f}",
                       path.get("logic_levels", "–"), f"`{path.get('from', '–')}`",
                       f"`{path.get('to', '–')}`",
-                      _duration(statistics.median(f["seconds"] for f in seeds))])
+                      duration(statistics.median(f["seconds"] for f in seeds))])
     columns = ["board", "device", "logic cells", "flip-flops",
                "clock by placer seed 1-5 (MHz)", "worst (MHz)", "required (MHz)",
                "margin of the worst"]
@@ -917,8 +917,10 @@ def _cell(text):
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def render(record):
-    """The Markdown a block holds: the record's tables and a caption of its provenance."""
+def render(record, stale=()):
+    """The Markdown a block holds: the record's tables and a caption of its provenance, and,
+    when the code or parameters behind it have changed since it was measured (``stale``: the
+    reasons, :func:`staleness`), a line that says so in words."""
     parts = []
     for table in record["tables"]:
         lines = ["| " + " | ".join(_cell(c) for c in table["columns"]) + " |",
@@ -932,12 +934,34 @@ def render(record):
     caption = (f"<sub>Made by `{record['command']}` (`evohw results {record['name']}`) on "
                f"{record['date']} at {commit}, {m['cores']} cores, {m['cpu']}"
                + (f", load {m['load']} at the start" if m.get("load") is not None else "")
-               + f"; took {_duration(record['wall_s'])}."
+               + f"; took {duration(record['wall_s'])}."
                + (f" Beam calibration `{record['calibration']}`." if record.get("calibration")
                   else "")
                + _toolchain(record)
                + f" Parameter hashes: {params}.</sub>")
+    if stale:
+        parts.append(_stale_line(record, stale))
     return "\n\n".join(parts + [caption])
+
+
+#: How a block marked stale begins (what :func:`check_blocks` looks for).
+STALE_MARK = "<sub>**Stale.**"
+
+
+def _stale_line(record, stale):
+    commit = (record.get("commit") or "no commit")[:7]
+    return (f"{STALE_MARK} These figures were measured at {commit} on {record['date'][:10]}; "
+            f"since then {'; '.join(stale)}. They stand until re-measured with `evohw results "
+            f"{record['name']}` (it took {duration(record['wall_s'])}).</sub>")
+
+
+def staleness(result, record):
+    """Why ``record`` no longer stands for the code as it is (``[]``: it does): the parameter
+    groups whose values changed since it was measured."""
+    groups = _stale_groups(result, record)
+    if not groups:
+        return []
+    return [f"its parameters changed ({', '.join(groups)})"]
 
 
 #: The results whose figures the FPGA toolchain makes (synthesis, place and route): their
@@ -954,7 +978,8 @@ def _toolchain(record):
                                       if versions.get(t)) + "."
 
 
-def _duration(seconds):
+def duration(seconds):
+    """A duration as a caption says it: 7.3 s, 18 min 28 s, 2 h 15 min."""
     if seconds < 90:
         return f"{seconds:.1f} s"
     minutes, s = divmod(round(seconds), 60)
@@ -987,7 +1012,7 @@ def rewrite_blocks(root=None, names=None):
             record = read_record(m["name"], root) if m["name"] in RESULTS else None
             if record is None or (names is not None and m["name"] not in names):
                 return m[0]
-            return m[1] + render(record) + "\n" + m[4]
+            return m[1] + render(record, staleness(RESULTS[m["name"]], record)) + "\n" + m[4]
 
         new = _BLOCK.sub(sub, text)
         if new != text:
@@ -1007,34 +1032,60 @@ class Problem:
         return f"{self.path}: {self.name}: {self.why}"
 
 
-def check_blocks(root=None):
-    """Every problem of every marked block: an unknown result, a missing record, parameters
-    changed since it was measured, or text that is not its record's rendering."""
+def block_states(root=None):
+    """Every marked block of README.md and docs/*.md as ``{"block", "doc", "stale", "marked",
+    "why"}``: whether the code or parameters behind it changed since it was measured, whether
+    its text says so, and what is wrong with it (None: nothing). A block's statement is false
+    when it is stale but not marked, or marked but current; a block of README.md, the page a
+    newcomer reads first, must not be stale at all; and a block must be its record's rendering
+    (not edited by hand)."""
     root = Path(root) if root is not None else SOURCE_CHECKOUT
-    problems = []
+    states = []
     for path in markdown_files(root):
         where = str(path.relative_to(root))
         for name, body in blocks(path.read_text()):
+            state = dict(block=name, doc=where, stale=None, marked=STALE_MARK in body, why=None)
+            states.append(state)
             result = RESULTS.get(name)
             if result is None:
-                problems.append(Problem(where, name, f"no result of that name (known: "
-                                                     f"{', '.join(RESULTS)})"))
+                state["why"] = f"no result of that name (known: {', '.join(RESULTS)})"
                 continue
             record = read_record(name, root)
             if record is None:
-                problems.append(Problem(where, name, f"no record docs/results/{name}.json; "
-                                                     f"make it with `evohw results {name}`"))
+                state["why"] = (f"no record docs/results/{name}.json; make it with `evohw "
+                                f"results {name}`")
                 continue
-            stale = _stale_groups(result, record)
-            if stale:
-                problems.append(Problem(
-                    where, name, f"parameters changed since it was measured "
-                                 f"({', '.join(stale)}); re-measure with `evohw results "
-                                 f"{name}`" + ("" if result.quick else " (part of "
-                                                                       "`make results FULL=1`)")))
-            if body != render(record) + "\n":
-                problems.append(Problem(where, name, "the text between the markers is not its "
-                                                     "record's rendering (edited by hand?); "
-                                                     "`evohw results --render-only` restores "
-                                                     "it"))
-    return problems
+            stale = staleness(result, record)
+            state["stale"] = bool(stale)
+            redo = f"re-measure with `evohw results {name}`" + (
+                "" if result.quick else " (part of `make results FULL=1`)")
+            if stale and where == "README.md":
+                state["why"] = (f"stale in the README ({'; '.join(stale)} since it was "
+                                f"measured): {redo}")
+            elif stale and not state["marked"]:
+                state["why"] = (f"stale but not marked: {'; '.join(stale)} since it was "
+                                f"measured; {redo}, or mark it with `evohw results "
+                                f"--render-only`")
+            elif state["marked"] and not stale:
+                state["why"] = ("marked stale but current: `evohw results --render-only` "
+                                "removes the mark")
+            elif body != render(record, stale) + "\n":
+                state["why"] = (
+                    f"its mark names other changes than the code has ({'; '.join(stale)}); "
+                    "`evohw results --render-only` renews it"
+                    if stale and _unmarked(body) == render(record) + "\n"
+                    else "the text between the markers is not its record's rendering "
+                         "(edited by hand?); `evohw results --render-only` restores it")
+    return states
+
+
+def _unmarked(body):
+    """A block's text without its mark of staleness."""
+    return re.sub(re.escape(STALE_MARK) + r".*?</sub>\n\n", "", body, count=1, flags=re.S)
+
+
+def check_blocks(root=None):
+    """Every problem of every marked block (:func:`block_states`): an unknown result, a
+    missing record, a stale block not marked so (or one marked but current, or one in the
+    README), or text that is not its record's rendering."""
+    return [Problem(s["doc"], s["block"], s["why"]) for s in block_states(root) if s["why"]]
