@@ -1,6 +1,7 @@
 """Published figures of the thesis that the project calibrates against or compares with."""
 
-__all__ = ["TABLE_9_3", "TABLE_9_4", "TABLE_7_4", "CH9_GENERATIONS"]
+__all__ = ["TABLE_9_3", "TABLE_9_4", "TABLE_7_4", "CH9_GENERATIONS", "CH9_RUN_SECONDS",
+           "CH9_CLOCK_HZ"]
 
 #: Thesis Table 9-3: free roll from reset with the beam held still. Each row is the time (ms) at
 #: which the discretised state changed to (ball bin, speed bin, beam bin).
@@ -65,3 +66,6 @@ TABLE_7_4 = {
 #: Thesis ch. 9: the hardware evolution (reducing-layer vFPGA, beam in hardware) took about
 #: 100,000 generations on average to reach 300 s.
 CH9_GENERATIONS = 100_000
+#: ... and about 110 s a run on its FPGA, clocked at 50 MHz.
+CH9_RUN_SECONDS = 110
+CH9_CLOCK_HZ = 50_000_000

@@ -27,6 +27,9 @@ BENCHMARKS = {
     "board-variants": ("evohw.host.benchmarks.board_variants",
                        "the board's vFPGA variants: clocks of the two-stage board against the "
                        "combinational one for the same evolution, seeds 1-3"),
+    "board-time": ("evohw.host.benchmarks.board_time",
+                   "the default board's time to 300 s at its 25 MHz: seed 1 and the median of "
+                   "seeds 1-10, beside the thesis' 110 s at 50 MHz"),
     "netlist": ("evohw.host.benchmarks.netlist",
                 "the gate-level board: synthesis, export and build times; its clock rate "
                 "against the RTL board's"),

@@ -777,6 +777,10 @@ _RESULTS = (
                               evaluation="plain", vfpga="pipelined"),
            quick=False,
            about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds"),
+    Result("bench-board-time", "evohw bench board-time", (*EVOLUTION, "board", "thesis"),
+           _bench("board-time", False), quick=False,
+           about="the default board's time to 300 s at its clock: seed 1 and the median of "
+                 "seeds 1-10"),
     Result("bench-board-variants", "evohw bench board-variants", (*EVOLUTION, "board"),
            _bench("board-variants", False), quick=False,
            about="the two-stage board's clocks against the combinational board's"),
