@@ -317,3 +317,24 @@ def test_the_default_board_builds_in_the_devices_own_directory_and_a_variant_bes
         == "85F-combinational"
     assert flow.default_build_dir("ecpix5", "45F", ulx3s.spec(
         evaluation="plain", vfpga="pipelined")).name == "ecpix5-45F-plain-pipelined"
+
+
+def test_every_offered_board_and_device_meets_its_clock_with_margin_in_the_record():
+    """The bitstreams record (docs/board.md, Timing margin) has every board and device of
+    `evohw bitstream` over placer seeds 1-5, built as the default board, and the worst seed of
+    each is at least 10 % over the core's clock: a board or device added without its builds,
+    or a build that lost the margin, fails here."""
+    from evohw.host.records.results import MARGIN_SEEDS, REQUIRED_MARGIN, read_record
+    record = read_record("bitstreams")
+    assert record is not None, "no docs/results/bitstreams.json: `evohw results bitstreams`"
+    builds = {}
+    for f in record["figures"]:
+        builds.setdefault((f["board"], f["device"]), {})[f["seed"]] = f
+    offered = {(t.name, d) for t in TARGETS.values() for d in t.devices}
+    assert set(builds) == offered
+    for (board, device), seeds in builds.items():
+        assert sorted(seeds) == list(MARGIN_SEEDS), (board, device)
+        target = get_target(board).core_hz / 1e6
+        worst = min(seeds.values(), key=lambda f: f["fmax_mhz"])
+        assert all(f["met"] and f["target_mhz"] == target for f in seeds.values())
+        assert worst["fmax_mhz"] >= (1 + REQUIRED_MARGIN) * target, (board, device, worst)
