@@ -36,19 +36,19 @@ def test_every_published_table_is_fresh_and_not_edited_by_hand():
 
 
 def test_a_changed_beam_constant_fails_the_check_and_names_the_tables(monkeypatch):
-    # (a block marked stale already says it does not stand for the code as it is)
-    marked = {s["block"] for s in results.block_states(ROOT) if s["marked"]}
+    # (a block stale already, or with no record, is not this test's)
+    marked = {s["block"] for s in results.block_states(ROOT) if s["stale"] or s["why"]}
     default = beam.CALIBRATIONS[beam.DEFAULT_CALIBRATION]
     monkeypatch.setitem(beam.CALIBRATIONS, beam.DEFAULT_CALIBRATION,
                         dataclasses.replace(default, stop_left=default.stop_left - 1))
     problems = results.check_blocks(ROOT)
     stale = {p.name for p in problems if "stale" in p.why and p.name not in marked}
-    on_beam = {name for name in _marked() if "beam" in results.RESULTS[name].depends} - marked
+    on_beam = {name for name in _marked() if "beam" in results.RESULTS[name].depends
+               and results.read_record(name, ROOT) is not None} - marked
     assert on_beam, "no marked table depends on the beam"
     assert stale == on_beam
     for p in problems:
-        if p.name in marked:              # its mark gives the reasons of its measurement's day
-            assert "its mark names other changes than the code has" in p.why, p.why
+        if p.name in marked:
             continue
         assert "its parameters changed (beam)" in p.why and f"evohw results {p.name}" in p.why
 
@@ -70,7 +70,9 @@ def _fake_record(root, name="freeroll"):
                   commit="0" * 40, dirty=False, machine=dict(cores=2, cpu="CPU", system="Linux"),
                   wall_s=1.5, calibration="evolution",
                   params=results.params_hashes(results.RESULTS[name].depends), versions={},
+                  code=results.RESULTS[name].code_digests(),
                   tables=[dict(columns=["a", "b|c"], rows=[["1", "2"]])], figures=None)
+    record["seal"] = results.seal(record)
     results.write_json_atomic(results.results_dir(root) / f"{name}.json", record)
     return record
 
@@ -108,7 +110,8 @@ def test_a_stale_block_is_marked_in_words_and_a_false_mark_is_named(tmp_path, mo
     monkeypatch.setattr(beam, "PULSE_STEP", {**beam.PULSE_STEP, 8: 1251})
     [state] = results.block_states(tmp_path)
     assert state["stale"] and not state["marked"]
-    assert state["why"].startswith("stale but not marked: its parameters changed (beam)")
+    assert state["why"].startswith("stale but not marked: since then its parameters changed "
+                                   "(beam)")
     # re-rendered, it says so in words: where it was measured and what changed since
     results.rewrite_blocks(tmp_path)
     text = page.read_text()
@@ -120,7 +123,8 @@ def test_a_stale_block_is_marked_in_words_and_a_false_mark_is_named(tmp_path, mo
     # in the README a stale block is a problem, marked or not
     (tmp_path / "README.md").write_text(text)
     readme = [s for s in results.block_states(tmp_path) if s["doc"] == "README.md"]
-    assert readme[0]["why"].startswith("stale in the README (its parameters changed (beam)")
+    assert readme[0]["why"].startswith("stale in the README: since then its parameters changed "
+                                       "(beam)")
     (tmp_path / "README.md").write_text("")
     # the beam as it was: the mark is now false
     monkeypatch.undo()
@@ -220,7 +224,79 @@ def test_the_command_names_the_pages_a_measured_result_rewrote(tmp_path, monkeyp
     monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
     monkeypatch.setitem(results.RESULTS, "fake", results.Result(
         "fake", "evohw fake", ("beam",), lambda context: dict(
-            tables=[dict(columns=["a"], rows=[["1"]])], figures=None)))
+            tables=[dict(columns=["a"], rows=[["1"]])], figures=None),
+        code=("evohw.params.beam",)))
+    monkeypatch.setattr(results, "provenance", lambda: ({}, dict(commit="0" * 40, dirty=False)))
+    monkeypatch.setattr(results, "_code_dirty", lambda dirty: dirty)
     assert main(["results", "fake", "--work", str(tmp_path / "work")]) == 0
     assert "| a |\n|---|\n| 1 |" in page.read_text()
     assert f"tables rewritten in: {page}" in capsys.readouterr().out.replace("\n", "")
+
+
+def test_a_record_keeps_the_code_it_measured_and_goes_stale_when_that_code_changes(
+        tmp_path, monkeypatch):
+    from evohw.host.records import code
+    root = tmp_path / "checkout"
+    shutil.copytree(ROOT / "params", root / "params")
+    shutil.copytree(ROOT / "sim" / "beam", root / "sim" / "beam")
+    (root / "evohw").mkdir()
+    for package in ("evohw", "sim"):
+        shutil.copy(ROOT / package / "__init__.py", root / package / "__init__.py")
+    subprocess.run(["git", "init", "-q", str(root)], check=True)
+    subprocess.run(["git", "-C", str(root), "add", "."], check=True)
+    reader = code.TreeReader(root)
+    result = results.RESULTS["freeroll"]           # the beam model's free roll
+    digests = result.code_digests(reader)
+    assert "sim/beam/model.py" in digests and "params/beam.py" in digests
+    assert not any(p.startswith(("host/", "hdl/")) for p in digests)
+    record = dict(name="freeroll", dirty=False, params=results.params_hashes(result.depends),
+                  code=digests)
+    assert results.staleness(result, record, reader) == []
+    # a comment, a docstring or a reflowed line is not a change of the code
+    model = root / "sim" / "beam" / "model.py"
+    text = model.read_text()
+    model.write_text(text.replace('"""', '"""Reworded. ', 1) + "\n# a comment\n")
+    assert results.staleness(result, record, code.TreeReader(root)) == []
+    # a changed line of code is, and the stale mark names the file
+    model.write_text(text + "\nEXTRA = 1\n")
+    assert results.staleness(result, record, code.TreeReader(root)) == [
+        "since then the code it measures changed (sim/beam/model.py)"]
+    # a record measured on uncommitted changes keeps no code: it says so
+    assert results.staleness(result, dict(record, code=None, dirty=True), reader) == [
+        "it was measured on uncommitted changes, so no commit holds the code it measured"]
+    # the same digests read from a commit through git
+    subprocess.run(["git", "-C", str(root), "add", "."], check=True)
+    subprocess.run(["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t",
+                    "commit", "-qm", "x"], check=True)
+    with code.GitReader("HEAD", root) as git:
+        assert result.code_digests(git) == result.code_digests(code.TreeReader(root))
+    with pytest.raises(OSError, match="is not in this repository"):
+        code.GitReader("0" * 40, root)
+
+
+def test_a_record_edited_by_hand_is_named_with_its_fields(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "README.md").write_text("")
+    record = _fake_record(tmp_path)
+    page = tmp_path / "docs" / "page.md"
+    page.write_text("<!-- results: freeroll -->\n<!-- /results -->\n")
+    results.rewrite_blocks(tmp_path)
+    assert results.check_blocks(tmp_path) == []
+    assert results.unsealed_fields(record) == []
+    edited = dict(record, tables=[dict(columns=["a", "b|c"], rows=[["1", "3"]])])
+    edited["code"] = dict(edited["code"], **{"sim/beam/model.py": "0" * 16})
+    results.write_json_atomic(results.results_dir(tmp_path) / "freeroll.json", edited)
+    [problem] = results.check_blocks(tmp_path)
+    assert problem.name == "freeroll" and problem.why.startswith(
+        "docs/results/freeroll.json is not as the tool wrote it: its code, tables differ from "
+        "its seal")
+
+
+def test_a_measurement_is_refused_on_a_dirty_tree(monkeypatch, capsys):
+    monkeypatch.setattr(results, "provenance", lambda: ({}, dict(commit="0" * 40, dirty=True)))
+    monkeypatch.setattr(results, "_code_dirty", lambda dirty: dirty)
+    assert main(["results", "freeroll"]) == 1
+    assert "evohw results measures from a clean tree only" in capsys.readouterr().err
+    monkeypatch.setattr(results, "provenance", lambda: ({}, None))
+    assert main(["results", "freeroll"]) == 1
+    assert "measures from a git checkout only" in capsys.readouterr().err

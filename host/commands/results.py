@@ -12,6 +12,7 @@ from evohw.host.records.results import (
     block_states,
     is_fresh,
     read_record,
+    refuse_a_dirty_tree,
     render,
     rewrite_blocks,
     staleness,
@@ -73,6 +74,8 @@ def run(args):
                           highlight=False)
         return 0
     names = [] if args.render_only else (args.names or (list(RESULTS) if args.full else QUICK))
+    if names:
+        refuse_a_dirty_tree()
     commit = ((provenance()[1] or {}).get("commit")) or "no-commit"
     # (the work folder and freshness are of the commit the run starts at)
     context = Context(f"{args.work}/{commit[:12]}", jobs=args.jobs, backend=args.backend,
@@ -85,7 +88,7 @@ def run(args):
             console.print(f"{head}: fresh at this commit, kept", highlight=False)
             continue
         console.print(f"{head} ...", highlight=False)
-        started, t0 = start_of_measurement(), time.perf_counter()
+        started, t0 = start_of_measurement(result), time.perf_counter()
         produced = result.produce(context)
         seconds = time.perf_counter() - t0
         path = write_record(result, produced, seconds, started=started)

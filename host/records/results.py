@@ -34,7 +34,8 @@ from evohw.params.paths import SOURCE_CHECKOUT
 __all__ = ["GROUPS", "EVOLUTION", "Result", "RESULTS", "QUICK", "group_hash", "params_hashes",
            "render", "read_record", "write_record", "start_of_measurement", "machine", "blocks",
            "rewrite_blocks", "check_blocks", "block_states", "staleness", "markdown_files",
-           "is_fresh", "results_dir", "Problem", "STALE_MARK", "duration"]
+           "is_fresh", "results_dir", "Problem", "STALE_MARK", "duration", "seal",
+           "unsealed_fields", "refuse_a_dirty_tree"]
 
 #: The parameter groups a result can depend on: modules of :mod:`evohw.params`.
 GROUPS = ("beam", "sensors", "vfpga", "controllers", "ga", "systems", "board", "thesis")
@@ -116,6 +117,27 @@ class Result:
     about: str = ""
     #: the beam calibration its runs are set to, where it is not the parameters' default
     calibration: str = None
+    #: the modules its producer runs (their import closure is the code it measures: a
+    #: benchmark's own module by default) and other files it reads (globs)
+    code: tuple = ()
+    files: tuple = ()
+
+    @property
+    def entries(self):
+        """The modules whose import closure is the code this result measures."""
+        if self.code:
+            return self.code
+        if self.name.startswith("bench-"):
+            from evohw.host.benchmarks.suite import BENCHMARKS
+            bench = self.name[len("bench-"):].removesuffix("-quick")
+            return (BENCHMARKS[bench][0],)
+        raise ValueError(f"result {self.name} names no code it measures")
+
+    def code_digests(self, reader=None):
+        """``{path: digest}`` of the code it measures as it is (or as ``reader`` reads it:
+        :mod:`evohw.host.records.code`)."""
+        from evohw.host.records.code import code_digests
+        return code_digests(self.entries, self.files, reader)
 
 
 class Context:
@@ -719,23 +741,37 @@ def _say(context, text):
         context.console.print(f"  {text}")
 
 
+#: The code of the experiments, the bitstreams and the peers' sweeps (Result.code, .files).
+_EXPERIMENT = ("evohw.host.studies.experiment",)
+_BITSTREAM = ("evohw.sim.toolchain.bitstream",)
+_PEERS = ("evohw.host.sweeps.sweep", "evohw.host.peers.comparison")
+_PEER_FILES = ("docs/peers/*.toml", "host/peers/*.py", "host/sweeps/*.py")
+#: The make targets' times measure everything: the package, the tests and the build files.
+_EVERYTHING = ("Makefile", "pyproject.toml", ".ci/run", "tests/*", "evohw/*", "params/*",
+               "hdl/*", "sim/*", "host/*")
+
 _RESULTS = (
     Result("freeroll", "evohw freeroll; evohw freeroll --calibration trace",
-           ("beam", "sensors", "thesis"), _freeroll,
+           ("beam", "sensors", "thesis"), _freeroll, code=("evohw.sim.beam.model",),
            about="thesis Table 9-3 beside the model's free roll"),
     Result("experiment-ch9", "evohw experiment ch9 --runs 10", EVOLUTION,
            _experiment("ch9", 10, plots={"fitness_vs_generation.png":
                                          "experiment_ch9_generations.png",
                                          "fitness_vs_time.png": "experiment_ch9_time.png"}),
-           about="the ch.9 evolution over 10 seeds, fast engine"),
+           about="the ch.9 evolution over 10 seeds, fast engine",
+           code=_EXPERIMENT),
     Result("experiment-fixed-vs-reducing", "evohw experiment fixed-vs-reducing --runs 5",
-           EVOLUTION, _experiment("fixed-vs-reducing", 5), about="fixed vs reducing layer"),
+           EVOLUTION, _experiment("fixed-vs-reducing", 5), about="fixed vs reducing layer",
+           code=_EXPERIMENT),
     Result("experiment-ch8-1ms", "evohw experiment ch8-1ms --runs 10", EVOLUTION,
-           _experiment("ch8-1ms", 10), about="the ch.8 system, a pulse every 1 ms"),
+           _experiment("ch8-1ms", 10), about="the ch.8 system, a pulse every 1 ms",
+           code=_EXPERIMENT),
     Result("experiment-ch8-2ms", "evohw experiment ch8-2ms --runs 10", EVOLUTION,
-           _experiment("ch8-2ms", 10), about="the ch.8 system, a pulse every 2 ms"),
+           _experiment("ch8-2ms", 10), about="the ch.8 system, a pulse every 2 ms",
+           code=_EXPERIMENT),
     Result("make-sim", "make sim", EVOLUTION, _make_sim,
-           about="the ch.9 system's Verilog, Verilated, seed 18"),
+           about="the ch.9 system's Verilog, Verilated, seed 18",
+           code=("evohw.host.cli", "evohw.host.commands.evolve")),
     Result("bench-engine-quick", "evohw bench --quick engine", EVOLUTION,
            _bench("engine", True), about="fast engine, seeds 1-5"),
     Result("bench-vfpga", "evohw bench vfpga", ("vfpga", "sensors"), _bench("vfpga", False),
@@ -745,7 +781,8 @@ _RESULTS = (
            _bench("systems", True), about="hardware vs software simulation"),
     Result("bench-lut-quick", "evohw bench --quick lut", ("beam", "sensors"),
            _bench("lut", True)),
-    Result("bench-faults", "evohw bench --quick faults", EVOLUTION, _bench("faults", True)),
+    Result("bench-faults", "evohw bench --quick faults", EVOLUTION, _bench("faults", True),
+           code=("evohw.host.benchmarks.faults", "evohw.host.cli", "evohw.host.commands.vfpga")),
     Result("bench-board-quick", "evohw bench --quick board", (*EVOLUTION, "board"),
            _bench("board", True), about="the simulated board, seed 1"),
     # The full set: minutes to hours each.
@@ -761,28 +798,34 @@ _RESULTS = (
            quick=False, about="the simulated board, seeds 1-10, both calibrations"),
     Result("lut-runs", "evohw lut --plant beam --speeds S --pulse-ms P --seed 1 --runs 5 "
            "[--spread 6 | --start hardware]", ("beam", "sensors"), _lut_runs, quick=False,
-           about="the ch. 7 lookup-table GA on the beam, 11 cases"),
+           about="the ch. 7 lookup-table GA on the beam, 11 cases",
+           code=("evohw.host.cli", "evohw.host.commands.lut")),
     Result("tables-vs-vfpgas", "evohw lut ... --seed 1; evohw experiment ch9 / "
            "fixed-vs-reducing; compare_tables", EVOLUTION, _tables_vs_vfpgas, quick=False,
-           about="lookup tables and vFPGAs on both tasks"),
-    Result("synth", "make synth", EVOLUTION, _synth, quick=False),
+           about="lookup tables and vFPGAs on both tasks",
+           code=("evohw.sim.beam.reference", "evohw.sim.lut.beam", "evohw.sim.lut.tables", *_EXPERIMENT)),
+    Result("synth", "make synth", EVOLUTION, _synth, quick=False,
+           code=("evohw.sim.toolchain.synth",)),
     Result("bitstreams", "evohw bitstream --board B --device D --seed S (every board and "
            "device, S = 1..5)", (*EVOLUTION, "board"),
            _timing_over_seeds("bitstreams", _every_board_and_device), quick=False,
            about="every board's default bitstream over five placer seeds: utilisation, the "
-                 "clock nextpnr achieves and its margin"),
+                 "clock nextpnr achieves and its margin",
+           code=_BITSTREAM),
     Result("bitstream-margin", "evohw bitstream --evaluation plain --vfpga pipelined --seed S "
            "(S = 1..5)", (*EVOLUTION, "board"),
            _timing_over_seeds("bitstream-margin", lambda: (("ulx3s", "85F"),),
                               evaluation="plain", vfpga="pipelined"),
            quick=False,
-           about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds"),
+           about="the ULX3S-85F board with the pipelined vFPGA over five placer seeds",
+           code=_BITSTREAM),
     Result("bitstream-margin-combinational", "evohw bitstream --vfpga combinational --seed S "
            "(S = 1..5)", (*EVOLUTION, "board"),
            _timing_over_seeds("bitstream-margin-combinational", lambda: (("ulx3s", "85F"),),
                               vfpga="combinational"),
            quick=False, about="the ULX3S-85F board with the combinational vFPGA (a step every "
-                              "clock) over five placer seeds"),
+                              "clock) over five placer seeds",
+           code=_BITSTREAM),
     Result("bench-board-time", "evohw bench board-time", (*EVOLUTION, "board", "thesis"),
            _bench("board-time", False), quick=False,
            about="the default board's time to 300 s at its clock: seed 1 and the median of "
@@ -792,33 +835,41 @@ _RESULTS = (
            about="the two-stage board's clocks against the combinational board's"),
     Result("make-targets", "make setup; make check; make test; make test-gates; make bench "
            "BENCH_ARGS=--quick (a fresh clone)", EVOLUTION, _make_targets, quick=False,
-           about="the make targets' times on a fresh clone of the commit"),
+           about="the make targets' times on a fresh clone of the commit",
+           code=("evohw.host.cli",), files=_EVERYTHING),
     Result("bench-view", "evohw bench view", ("systems",), _bench("view", False), quick=False,
-           about="a 5-million-generation run's records and its page in Chromium"),
+           about="a 5-million-generation run's records and its page in Chromium",
+           files=("host/view/static/*",)),
     Result("bench-coldstart", "evohw bench coldstart", EVOLUTION, _bench("coldstart", False),
-           quick=False, about="a new user's first run on a fresh clone, after make setup"),
+           quick=False, about="a new user's first run on a fresh clone, after make setup",
+           code=("evohw.host.benchmarks.coldstart", "evohw.host.cli", "evohw.host.commands.evolve")),
     Result("bench-netlist", "evohw bench netlist", (*EVOLUTION, "board"),
            _bench("netlist", False), quick=False,
            about="the gate-level board's flow and clock rate against the RTL board's"),
-    Result("vfpga-study", "evohw vfpga study --runs 10", EVOLUTION, _study(1), quick=False),
+    Result("vfpga-study", "evohw vfpga study --runs 10", EVOLUTION, _study(1), quick=False,
+           code=("evohw.host.studies.robustness",)),
     Result("peers-tuning", "evohw sweep docs/peers/gp-tuning.toml; evohw sweep "
            "docs/peers/tuning.toml (seeds 1-3, 30,000 evaluations)", EVOLUTION, _peers_tuning,
            quick=False, about="every peer's example settings against one change of each main "
-                              "parameter"),
+                              "parameter",
+           code=_PEERS, files=_PEER_FILES),
     Result("peers-comparison", "evohw sweep docs/peers/{defaults,slow,one-plus-one,tuned,"
            "hardware-ga}.toml --seeds 1..30; python -m evohw.host.peers.comparison",
            EVOLUTION, _peers_comparison("evolution", "comparison",
                                         "ch.9 task to 300 s, STEP 1,250, evolution"),
-           quick=False, about="every peer and hardware-GA method, 30 seeds, evolution"),
+           quick=False, about="every peer and hardware-GA method, 30 seeds, evolution",
+           code=_PEERS, files=_PEER_FILES),
     Result("peers-comparison-trace", "evohw sweep docs/peers/{defaults,slow,one-plus-one,"
            "tuned,hardware-ga}.toml --seeds 1..30 --set calibration=trace; python -m "
            "evohw.host.peers.comparison", EVOLUTION,
            _peers_comparison("trace", "comparison-trace",
                              "ch.9 task to 300 s, STEP 1,250, trace"),
            quick=False, about="every peer and hardware-GA method, 30 seeds, trace",
-           calibration="trace"),
+           calibration="trace",
+           code=_PEERS, files=_PEER_FILES),
     Result("vfpga-study-k4", "evohw vfpga study --runs 10 --faults-per-evaluation 4",
-           EVOLUTION, _study(4), quick=False),
+           EVOLUTION, _study(4), quick=False,
+           code=("evohw.host.studies.robustness",)),
 )
 
 #: name -> Result, in the order ``evohw results`` runs them.
@@ -854,14 +905,30 @@ def machine():
     return dict(cores=os.cpu_count(), cpu=cpu, system=platform.system(), load=load)
 
 
-def start_of_measurement():
+def start_of_measurement(result=None):
     """What a record says of its measurement, taken as it begins (a long one can outlast a
-    commit): the date, the machine and its load, the versions, the commit."""
+    commit): the date, the machine and its load, the versions, the commit, and the digests of
+    the code ``result`` measures (:meth:`Result.code_digests`)."""
     versions, git = provenance()
     if git:
         git = dict(git, dirty=_code_dirty(git["dirty"]))
     return dict(date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), machine=machine(),
-                versions=versions, git=git or {})
+                versions=versions, git=git or {},
+                code=result.code_digests() if result is not None else None)
+
+
+def refuse_a_dirty_tree():
+    """ValueError unless the checkout's code is its commit's: a record says which commit it
+    was measured at, so it is measured from a clean tree only (the docs may differ: they are
+    what ``evohw results`` rewrites)."""
+    _, git = provenance()
+    if not git:
+        raise ValueError("evohw results measures from a git checkout only: a record names the "
+                         "commit its figures were measured at")
+    if _code_dirty(git["dirty"]):
+        raise ValueError("evohw results measures from a clean tree only (tracked files other "
+                         "than docs/ and README.md differ from the commit): commit or stash "
+                         "them first; --render-only and --check measure nothing and need none")
 
 
 def _code_dirty(dirty):
@@ -889,8 +956,24 @@ def write_record(result, produced, wall_s, root=None, started=None):
                   calibration=(result.calibration or _default_calibration())
                   if "beam" in result.depends else None,
                   params=params_hashes(result.depends), versions=started["versions"],
-                  tables=produced["tables"], figures=produced.get("figures"))
+                  code=started.get("code"), tables=produced["tables"],
+                  figures=produced.get("figures"))
+    record["seal"] = seal(record)
     return write_json_atomic(results_dir(root) / f"{result.name}.json", record)
+
+
+def seal(record):
+    """``{field: digest}`` of a record's fields as the tool wrote them: a field edited by hand
+    afterwards no longer matches (:func:`unsealed_fields`)."""
+    return {key: hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()[:16]
+            for key, value in record.items() if key != "seal"}
+
+
+def unsealed_fields(record):
+    """The fields of ``record`` that differ from its seal (added or removed ones too), sorted;
+    all of them for a record without a seal."""
+    sealed, now = record.get("seal") or {}, seal(record)
+    return sorted(k for k in set(sealed) | set(now) if sealed.get(k) != now.get(k))
 
 
 def _default_calibration():
@@ -916,9 +999,9 @@ def _stale_groups(result, record):
 
 def is_fresh(result, record, commit):
     """Whether ``record`` still stands for this checkout: made at ``commit`` with the current
-    parameters (so a rerun of an interrupted ``--full`` skips it)."""
+    parameters and code (so a rerun of an interrupted ``--full`` skips it)."""
     return (record is not None and record.get("commit") == commit
-            and not _stale_groups(result, record))
+            and not staleness(result, record))
 
 
 # --- Markdown ---------------------------------------------------------------------------------
@@ -961,17 +1044,32 @@ STALE_MARK = "<sub>**Stale.**"
 def _stale_line(record, stale):
     commit = (record.get("commit") or "no commit")[:7]
     return (f"{STALE_MARK} These figures were measured at {commit} on {record['date'][:10]}; "
-            f"since then {'; '.join(stale)}. They stand until re-measured with `evohw results "
+            f"{'; '.join(stale)}. They stand until re-measured with `evohw results "
             f"{record['name']}` (it took {duration(record['wall_s'])}).</sub>")
 
 
-def staleness(result, record):
+def staleness(result, record, reader=None):
     """Why ``record`` no longer stands for the code as it is (``[]``: it does): the parameter
-    groups whose values changed since it was measured."""
+    groups whose values changed since it was measured, and the files of the code it measures
+    that changed (``reader``: :class:`evohw.host.records.code.TreeReader`, shared by calls
+    that look at one tree)."""
+    from evohw.host.records.code import changed_files
+    why = []
     groups = _stale_groups(result, record)
-    if not groups:
-        return []
-    return [f"its parameters changed ({', '.join(groups)})"]
+    if groups:
+        why.append(f"since then its parameters changed ({', '.join(groups)})")
+    code = record.get("code")
+    if code is None:
+        why.append("it was measured on uncommitted changes, so no commit holds the code it "
+                   "measured" if record.get("dirty") else
+                   "it keeps no digest of the code it measured")
+    else:
+        changed = changed_files(code, result.code_digests(reader))
+        if changed:
+            names = ", ".join(changed[:3]) + (f" and {len(changed) - 3} other files"
+                                              if len(changed) > 3 else "")
+            why.append(f"since then the code it measures changed ({names})")
+    return why
 
 
 #: The results whose figures the FPGA toolchain makes (synthesis, place and route): their
@@ -1015,7 +1113,9 @@ def blocks(text):
 def rewrite_blocks(root=None, names=None):
     """Re-render every marked block (of ``names``, default all) from its record; returns the
     files changed. A block whose record is missing is left as it is."""
-    changed = []
+    from evohw.host.records.code import TreeReader
+    changed, reader = [], TreeReader()            # (the code is the checkout's, wherever
+    #                                                the docs are)
     for path in markdown_files(root):
         text = path.read_text()
 
@@ -1023,7 +1123,8 @@ def rewrite_blocks(root=None, names=None):
             record = read_record(m["name"], root) if m["name"] in RESULTS else None
             if record is None or (names is not None and m["name"] not in names):
                 return m[0]
-            return m[1] + render(record, staleness(RESULTS[m["name"]], record)) + "\n" + m[4]
+            return m[1] + render(record, staleness(RESULTS[m["name"]], record, reader)) \
+                + "\n" + m[4]
 
         new = _BLOCK.sub(sub, text)
         if new != text:
@@ -1050,8 +1151,9 @@ def block_states(root=None):
     when it is stale but not marked, or marked but current; a block of README.md, the page a
     newcomer reads first, must not be stale at all; and a block must be its record's rendering
     (not edited by hand)."""
+    from evohw.host.records.code import TreeReader
     root = Path(root) if root is not None else SOURCE_CHECKOUT
-    states = []
+    states, reader = [], TreeReader()             # (the code: the checkout's)
     for path in markdown_files(root):
         where = str(path.relative_to(root))
         for name, body in blocks(path.read_text()):
@@ -1066,27 +1168,37 @@ def block_states(root=None):
                 state["why"] = (f"no record docs/results/{name}.json; make it with `evohw "
                                 f"results {name}`")
                 continue
-            stale = staleness(result, record)
+            edited = unsealed_fields(record)
+            if edited:
+                state["why"] = (f"docs/results/{name}.json is not as the tool wrote it: its "
+                                f"{', '.join(edited)} differ from its seal (edited by hand?); "
+                                f"re-measure with `evohw results {name}`")
+                continue
+            stale = staleness(result, record, reader)
             state["stale"] = bool(stale)
             redo = f"re-measure with `evohw results {name}`" + (
                 "" if result.quick else " (part of `make results FULL=1`)")
-            if stale and where == "README.md":
-                state["why"] = (f"stale in the README ({'; '.join(stale)} since it was "
-                                f"measured): {redo}")
+            # its text: the rendering as it stands, or as it was before the record went stale
+            # (unmarked), or marked for other reasons than now; anything else is an edit
+            rendered = render(record) + "\n"
+            as_now = body == render(record, stale) + "\n"
+            unmarked_stale = stale and body == rendered
+            marked_otherwise = stale and state["marked"] and _unmarked(body) == rendered
+            if not (as_now or unmarked_stale or marked_otherwise
+                    or (not stale and _unmarked(body) == rendered)):
+                state["why"] = ("the text between the markers is not its record's rendering "
+                                "(edited by hand?); `evohw results --render-only` restores it")
+            elif stale and where == "README.md":
+                state["why"] = f"stale in the README: {'; '.join(stale)}; {redo}"
             elif stale and not state["marked"]:
-                state["why"] = (f"stale but not marked: {'; '.join(stale)} since it was "
-                                f"measured; {redo}, or mark it with `evohw results "
-                                f"--render-only`")
+                state["why"] = (f"stale but not marked: {'; '.join(stale)}; {redo}, or mark it "
+                                f"with `evohw results --render-only`")
             elif state["marked"] and not stale:
                 state["why"] = ("marked stale but current: `evohw results --render-only` "
                                 "removes the mark")
-            elif body != render(record, stale) + "\n":
-                state["why"] = (
-                    f"its mark names other changes than the code has ({'; '.join(stale)}); "
-                    "`evohw results --render-only` renews it"
-                    if stale and _unmarked(body) == render(record) + "\n"
-                    else "the text between the markers is not its record's rendering "
-                         "(edited by hand?); `evohw results --render-only` restores it")
+            elif marked_otherwise and not as_now:
+                state["why"] = (f"its mark names other changes than the code has "
+                                f"({'; '.join(stale)}); `evohw results --render-only` renews it")
     return states
 
 
