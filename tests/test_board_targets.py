@@ -238,6 +238,9 @@ def test_a_build_that_misses_its_clock_names_the_clocks_the_path_and_what_to_try
     assert message.endswith(str(tmp_path / "evohw_ulx3s.tim"))
     # the board with the margin is named to whoever built another
     assert ("--vfpga two-stage, the default" in message) == (vfpga != "two-stage")
+    # (each line whole on the command line, which cuts a longer one)
+    from evohw.host.cli import MESSAGE_LINE
+    assert max(map(len, message.splitlines())) <= MESSAGE_LINE
 
 
 def _fake_tool(tmp_path, log_text, exit_code=0):

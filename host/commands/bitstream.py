@@ -1,6 +1,7 @@
 """`evohw bitstream` (`make bitstream`): the board's bitstream for one of the boards of
 :data:`evohw.hdl.board.targets.TARGETS` (the Radiona ULX3S by default), with its utilisation and
-timing; it fails when the clock misses the core's (25 MHz; 24 MHz on the OrangeCrab)."""
+timing; it fails when the clock misses the core's (25 MHz; 24 MHz on the OrangeCrab), naming the
+clocks, the critical path and what to try (docs/board.md, Timing margin)."""
 
 import json
 
@@ -58,8 +59,9 @@ def run(args):
         used, total = result.utilisation.get(cell, (0, 0))
         share = f"{100 * used / total:.1f} %" if total else "-"
         print(f"  {what:<28}{used:>8,} of {total:>7,}  {share}")
-    print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required "
-          f"(placer seed {result.seed})")
+    margin = result.fmax_mhz / result.target_mhz - 1
+    print(f"  clock: {result.fmax_mhz:.2f} MHz achieved, {result.target_mhz:g} MHz required, "
+          f"{100 * margin:.0f} % to spare (placer seed {result.seed})")
     path = result.critical_path
     if path:
         print(f"  critical path: {path['ns']:.2f} ns, {path['logic_levels']} logic levels "

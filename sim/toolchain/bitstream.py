@@ -139,14 +139,16 @@ def _timing_message(what, log, log_text, seed, vfpga):
     path = critical_path(log_text)
     text = (f"the {what} build missed its clock: {achieved:.2f} MHz achieved, {required:g} MHz "
             f"required (placer seed {seed})")
+    # (a line each: the command line cuts a long line)
     if path:
-        text += (f"; the critical path, {path['ns']:.2f} ns ({path['routing_ns']:.2f} ns of it "
+        text += (f"\nthe critical path, {path['ns']:.2f} ns ({path['routing_ns']:.2f} ns of it "
                  f"routing), runs from {path['from']} to {path['to']}")
     tries = ["another placer seed (--seed)"]
     if vfpga != DEFAULT_VFPGA:
         tries.insert(0, f"the {DEFAULT_VFPGA} board, which has the margin (--vfpga "
                         f"{DEFAULT_VFPGA}, the default)")
-    text += f". Try {' or '.join(tries)}; {MARGIN_DOC} lists the options. nextpnr's report: {log}"
+    text += (f"\ntry {' or '.join(tries)}; {MARGIN_DOC} lists the options"
+             f"\nnextpnr's report: {log}")
     return TimingNotMet(text, achieved, required, path, log)
 
 
