@@ -152,14 +152,14 @@ def test_a_missing_record_is_named(tmp_path):
     assert "no record docs/results/freeroll.json" in problem.why
 
 
-def test_a_record_fresh_at_its_commit_is_kept_and_stale_after_a_change(tmp_path, monkeypatch):
+def test_a_current_record_is_kept_and_stale_after_a_change(tmp_path, monkeypatch):
     record = _fake_record(tmp_path)
     result = results.RESULTS["freeroll"]
-    assert results.is_fresh(result, record, "0" * 40)
-    assert not results.is_fresh(result, record, "1" * 40)
-    assert not results.is_fresh(result, None, "0" * 40)
+    assert results.is_fresh(result, record)            # (made at another commit: no matter)
+    assert not results.is_fresh(result, None)
+    assert not results.is_fresh(result, dict(record, code=None))
     monkeypatch.setattr(beam, "PULSE_STEP", {**beam.PULSE_STEP, 8: 1251})
-    assert not results.is_fresh(result, record, "0" * 40)
+    assert not results.is_fresh(result, record)
 
 
 def test_the_parameter_hash_is_the_same_in_every_process():

@@ -26,11 +26,12 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser):
     parser.add_argument("names", nargs="*", metavar="NAME",
-                        help="results to measure (default: the quick set; --full: all): "
-                             + ", ".join(RESULTS))
+                        help="results to measure (default: the quick set; --full: all); a "
+                             "result whose code and parameters are as it was measured with is "
+                             "kept: " + ", ".join(RESULTS))
     parser.add_argument("--full", action="store_true",
-                        help="every result the docs cite (hours); resumable: a result already "
-                             "recorded at this commit with the current parameters is kept")
+                        help="every result the docs cite (hours); resumable: what it has "
+                             "measured is current, so a rerun keeps it")
     parser.add_argument("--force", action="store_true",
                         help="measure even the results whose records are fresh")
     parser.add_argument("--render-only", action="store_true",
@@ -77,15 +78,16 @@ def run(args):
     if names:
         refuse_a_dirty_tree()
     commit = ((provenance()[1] or {}).get("commit")) or "no-commit"
-    # (the work folder and freshness are of the commit the run starts at)
+    # (the producers' work folder is of the commit the run starts at)
     context = Context(f"{args.work}/{commit[:12]}", jobs=args.jobs, backend=args.backend,
                       address=args.address, console=console, force=args.force)
     t_all, changed = time.perf_counter(), []
     for i, name in enumerate(names, 1):
         result = RESULTS[name]
         head = f"[{i}/{len(names)}] {name}: {result.command}"
-        if not args.force and is_fresh(result, read_record(name), commit):
-            console.print(f"{head}: fresh at this commit, kept", highlight=False)
+        if not args.force and is_fresh(result, read_record(name)):
+            console.print(f"{head}: current (its code and parameters are as measured), kept",
+                          highlight=False)
             continue
         console.print(f"{head} ...", highlight=False)
         started, t0 = start_of_measurement(result), time.perf_counter()

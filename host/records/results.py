@@ -997,11 +997,11 @@ def _stale_groups(result, record):
     return [g for g in result.depends if recorded[g] != now[g]]
 
 
-def is_fresh(result, record, commit):
-    """Whether ``record`` still stands for this checkout: made at ``commit`` with the current
-    parameters and code (so a rerun of an interrupted ``--full`` skips it)."""
-    return (record is not None and record.get("commit") == commit
-            and not staleness(result, record))
+def is_fresh(result, record):
+    """Whether ``record`` still stands for this checkout: its parameters and the code it
+    measures are as they are now (so ``evohw results`` keeps it, at whatever commit it was
+    made, and a rerun of an interrupted ``--full`` skips what it has done)."""
+    return record is not None and not staleness(result, record)
 
 
 # --- Markdown ---------------------------------------------------------------------------------
