@@ -35,7 +35,8 @@ COMMANDS = {
               "virtual-FPGA chromosome files: inspect, export as Verilog, fault analysis"),
     "synth": ("evohw.host.commands.synth", "Yosys synth_ecp5 of the designs, cell counts"),
     "bitstream": ("evohw.host.commands.bitstream",
-                  "the board's bitstream for a ULX3S, with utilisation and timing"),
+                  "the board's bitstream for a ULX3S or another ECP5 board, with utilisation "
+                  "and timing"),
     "bench": ("evohw.host.commands.bench",
               "measured speed figures of models, simulators and engines"),
     "lut": ("evohw.host.commands.lut",

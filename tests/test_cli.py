@@ -45,3 +45,18 @@ def test_bad_command_lines_exit_non_zero_with_a_clear_message(argv, needle):
                           text=True)
     assert proc.returncode == 2
     assert needle in proc.stderr
+
+
+def test_the_usage_docs_command_reference_is_the_parsers_own():
+    """docs/usage.md lists every command, subcommand and option as the parsers have them: an
+    option added, removed or re-worded without the docs fails here."""
+    from evohw.host.commands.reference import BLOCK, reference
+    from evohw.params.paths import SOURCE_CHECKOUT
+    block = BLOCK.search((SOURCE_CHECKOUT / "docs" / "usage.md").read_text())
+    assert block, "docs/usage.md has no <!-- commands --> block"
+    assert block[2] == reference(), ("docs/usage.md's command reference differs from the "
+                                     "parsers: python -m evohw.host.commands.reference")
+    for name in ("evohw evolve", "evohw vfpga faults", "evohw results", "evohw bitstream"):
+        assert f"`{name}`" in block[2]
+    assert "| `--check` |" in block[2] and "| `--vfpga` `{two-stage,combinational,pipelined}` |" \
+        in block[2]
