@@ -162,3 +162,59 @@ def on_simulated_board(bridge, spec, seed, *, max_seconds=600, **options):
     finally:
         _, log = process.communicate(timeout=60)
         assert "the host disconnected" in log, log
+
+
+class SerialDeviceBridge:
+    """A pseudo-terminal whose other end is a TCP connection to ``port`` on this machine (the
+    simulated board's socket): ``device`` is a serial device path, as a real board's
+    USB-UART is, for ``evohw board --port``. Bytes are pumped both ways by a thread until the
+    device's user closes it (or :meth:`close`). A context manager."""
+
+    def __init__(self, port):
+        import os
+        import socket
+        import threading
+        import tty
+        self._master, slave = os.openpty()
+        tty.setraw(slave)
+        self.device = os.ttyname(slave)
+        os.close(slave)                          # (the user opens it by its path)
+        self._socket = socket.create_connection(("127.0.0.1", port), timeout=30)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._pump, daemon=True)
+        self._thread.start()
+
+    def _pump(self):
+        import os
+        import select
+        import time
+        opened = False
+        while not self._stop.is_set():
+            ready, _, _ = select.select([self._master, self._socket], [], [], 0.05)
+            try:
+                if self._master in ready:
+                    data = os.read(self._master, 4096)
+                    opened = True
+                    self._socket.sendall(data)
+                if self._socket in ready:
+                    data = self._socket.recv(4096)
+                    if not data:
+                        break
+                    os.write(self._master, data)
+            except OSError:                      # EIO: the device's last user closed it
+                if opened:
+                    break
+                time.sleep(0.05)                 # (not opened yet)
+        self._socket.close()
+
+    def close(self):
+        import os
+        self._stop.set()
+        self._thread.join(timeout=10)
+        os.close(self._master)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

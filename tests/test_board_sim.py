@@ -22,7 +22,7 @@ from evohw.params.board import BoardSpec
 from evohw.params.systems import with_target
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
-from tests.support import on_simulated_board
+from tests.support import SerialDeviceBridge, on_simulated_board
 
 pytestmark = pytest.mark.cocotb
 SPEC = BoardSpec().system_spec()
@@ -247,3 +247,31 @@ def test_the_bridge_dying_during_the_replay_keeps_the_evolution_and_says_so(tmp_
     assert "the replay failed" in text and f"are in {out}/" in text
     summary = _evolution_kept(out)
     assert summary["replay"] == "failed" and summary["replay_error"]
+
+
+def test_the_board_quickstarts_command_runs_over_a_serial_device(bridge, tmp_path):
+    """docs/board.md's quickstart command, `evohw board --port /dev/ttyUSB0 --seed 1`, read from
+    the docs, on a pseudo-terminal bridged to the simulated board (a real board's USB-UART is
+    a tty too), to 3 s of balance: the evolution, the read-back and the replay."""
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "board.md").read_text()
+    [command] = {line.strip() for line in doc.splitlines()
+                 if line.strip().startswith("evohw board --port /dev/ttyUSB0")}
+    args = command.split()[1:]
+    process, port = start_bridge(bridge, max_seconds=600)
+    try:
+        with SerialDeviceBridge(port) as device:
+            args[args.index("/dev/ttyUSB0")] = device.device
+            proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", *args,
+                                   "--target-ms", "3000", "--json",
+                                   "--out", str(tmp_path / "run")],
+                                  capture_output=True, text=True, timeout=600)
+    finally:
+        _, log = process.communicate(timeout=60)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads(proc.stdout.strip().splitlines()[-1])
+    engine = CompiledEvolution(SPEC, 1, target_ms=3000)
+    engine.run()
+    assert summary["success"] and summary["readback_ok"] and summary["replay_ok"]
+    assert (summary["generations"], summary["best_fitness_ms"]) == (engine.generation,
+                                                                    engine.best)
+    assert "the host disconnected" in log, log
