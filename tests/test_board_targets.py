@@ -341,3 +341,20 @@ def test_every_offered_board_and_device_meets_its_clock_with_margin_in_the_recor
         worst = min(seeds.values(), key=lambda f: f["fmax_mhz"])
         assert all(f["met"] and f["target_mhz"] == target for f in seeds.values())
         assert worst["fmax_mhz"] >= (1 + REQUIRED_MARGIN) * target, (board, device, worst)
+
+
+def test_two_sizes_of_one_die_are_placed_alike_only_when_their_designs_match(tmp_path,
+                                                                               monkeypatch):
+    from evohw.host.records import results
+    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    assert get_target("ulx3s").same_die == {"12F": "25F"}
+    builds = {}
+    for device, tile in (("25F", "0101"), ("12F", "0101"), ("45F", "0110")):
+        (tmp_path / device).mkdir()
+        (tmp_path / device / "evohw_ulx3s.config").write_text(
+            f".device LFE5U-{device}\n.comment Part: LFE5U-{device}-6CABGA381\n"
+            f".tile R2C2:PLC2\narc: A0 {tile}\n")
+        builds[device] = dict(board="ulx3s", device=device, build_dir=device, met=True)
+    assert results._placed_alike(builds["12F"], builds["25F"])
+    assert not results._placed_alike(builds["45F"], builds["25F"])      # another design
+    assert not results._placed_alike(dict(builds["12F"], met=False), builds["25F"])

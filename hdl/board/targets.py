@@ -83,6 +83,10 @@ class BoardTarget:
     #: The platform's own tools the flow does not need to build (a DFU suffix tool, for
     #: example); they are left out of the build, and the docs say how to run them.
     skip_tools: tuple = ()
+    #: ECP5 size -> the size whose die it is, for nextpnr (its database gives the LFE5U-12F the
+    #: 25F's die): on the same package and speed grade both place and route alike, but for the
+    #: part's name.
+    same_die: dict = field(default_factory=dict)
 
     @property
     def devices(self):
@@ -122,7 +126,8 @@ TARGETS = {t.name: t for t in (
         {"85F": "ULX3S_85F_Platform", "45F": "ULX3S_45F_Platform",
          "25F": "ULX3S_25F_Platform", "12F": "ULX3S_12F_Platform"},
         clock="clk25", clock_hz=25_000_000, reset=("button_fire", 0),
-        leds=tuple(("led", k, None, name) for k, name in enumerate(LEDS))),
+        leds=tuple(("led", k, None, name) for k, name in enumerate(LEDS)),
+        same_die={"12F": "25F"}),
     BoardTarget(
         "ecpix5", "LambdaConcept ECPIX-5", "amaranth_boards.ecpix5",
         {"85F": "ECPIX585Platform", "45F": "ECPIX545Platform"},

@@ -678,11 +678,16 @@ def _timing_over_seeds(name, builds, evaluation=None, vfpga=None):
                 firsts[board, device] = figures if figures is not None else pool.apply_async(
                     _timing_build, (board, device, first_seed, spec_of(board),
                                     where(board, device, first_seed)))
-            pending = []
+            pending, alike = [], []
             for (board, device), first in firsts.items():
                 if not isinstance(first, dict):
                     first = keep(first.get())
                 results[board, device, first_seed] = first
+                die = get_target(board).same_die.get(device)
+                if die and (board, die, first_seed) in results and _placed_alike(
+                        first, results[board, die, first_seed]):
+                    alike.append((board, device, die))   # its other seeds are its die's
+                    continue
                 for seed in other_seeds:
                     figures = kept_figures(board, device, seed)
                     if figures is not None:
@@ -697,7 +702,23 @@ def _timing_over_seeds(name, builds, evaluation=None, vfpga=None):
                                             where(board, device, seed), first))))
             for key, build in pending:
                 results[key] = keep(build.get())
+        for board, device, die in alike:
+            for seed in other_seeds:
+                results[board, device, seed] = dict(results[board, die, seed], device=device,
+                                                    placed_as=die, seconds=0.0)
         return _timing_tables(boards, results)
+
+
+def _placed_alike(a, b):
+    """Whether two builds' placed and routed designs (their ``.config``) are the same but for
+    the part's name: two sizes of one die (``BoardTarget.same_die``)."""
+    from evohw.sim.toolchain.bitstream import bitstream_name
+
+    def design(figures):
+        config = f"{bitstream_name(figures['board'])}.config"
+        return [line for line in (SOURCE_CHECKOUT / figures["build_dir"] / config).read_text()
+                .splitlines() if not line.startswith((".device", ".comment Part:"))]
+    return a["met"] and b["met"] and design(a) == design(b)
 
     return produce
 
@@ -722,10 +743,13 @@ def _timing_tables(boards, results):
                      f"{100 * margin:.0f} %"
                      + ("" if margin >= REQUIRED_MARGIN else " (below 10 %)")])
         path = worst.get("critical_path") or {}
+        die = seeds[-1].get("placed_as")
         paths.append([get_target(board).title, device, worst["seed"],
                       f"{path.get('ns', 0):.2f}", f"{path.get('routing_ns', 0):.2f}",
                       path.get("logic_levels", "–"), f"`{path.get('from', '–')}`",
                       f"`{path.get('to', '–')}`",
+                      f"seed 1: {duration(seeds[0]['seconds'])}; seeds 2-5 placed as the "
+                      f"{die} (the same die, the same seed 1 placement)" if die else
                       duration(statistics.median(f["seconds"] for f in seeds))])
     columns = ["board", "device", "logic cells", "flip-flops",
                "clock by placer seed 1-5 (MHz)", "worst (MHz)", "required (MHz)",
