@@ -217,7 +217,8 @@ def _experiment(name, runs, plots=None):
 
 
 def _make_sim(context):
-    """`make sim`'s run (the ch.9 system on the Verilated RTL, seed 18), timed as a command."""
+    """`make sim`'s run (the ch.9 system on the Verilated RTL, seed 18), timed as a command;
+    its replay's plot is the README's picture (docs/sim_replay.png)."""
     import subprocess
     import sys
     out = context.folder("make-sim")
@@ -230,6 +231,8 @@ def _make_sim(context):
     done = subprocess.run(command, capture_output=True, text=True, check=True)
     whole = time.perf_counter() - t0
     summary = json.loads(done.stdout.strip().splitlines()[-1])
+    # the README's picture is this run's replay, so it shows the seed the table gives
+    shutil.copyfile(out / "replay.png", results_dir().parent / "sim_replay.png")
     clocks = summary.get("cycles")
     rows = [["generations to 300 s (Verilated RTL)", _fmt(summary["generations"])],
             ["wall time of the evolution", f"{summary['wall_s']:.1f} s"],
