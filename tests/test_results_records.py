@@ -187,6 +187,8 @@ def test_a_field_added_at_its_default_keeps_the_hash_and_changes_it_when_used(mo
 def test_every_result_declares_known_groups_and_a_command():
     for name, r in results.RESULTS.items():
         assert r.name == name and r.command and set(r.depends) <= set(results.GROUPS)
+        assert callable(r.produce), name
+        assert r.entries and all(e.startswith("evohw.") for e in r.entries), name
     assert set(results.QUICK) < set(results.RESULTS)
     with pytest.raises(ValueError, match="unknown parameter group 'nope'"):
         results.group_hash("nope")

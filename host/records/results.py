@@ -711,6 +711,8 @@ def _timing_over_seeds(name, builds, evaluation=None, vfpga=None):
                                                     placed_as=die, seconds=0.0)
         return _timing_tables(boards, results)
 
+    return produce
+
 
 def _placed_alike(a, b):
     """Whether two builds' placed and routed designs (their ``.config``) are the same but for
@@ -722,8 +724,6 @@ def _placed_alike(a, b):
         return [line for line in (SOURCE_CHECKOUT / figures["build_dir"] / config).read_text()
                 .splitlines() if not line.startswith((".device", ".comment Part:"))]
     return a["met"] and b["met"] and design(a) == design(b)
-
-    return produce
 
 
 def _timing_tables(boards, results):
