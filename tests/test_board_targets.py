@@ -358,3 +358,57 @@ def test_two_sizes_of_one_die_are_placed_alike_only_when_their_designs_match(tmp
     assert results._placed_alike(builds["12F"], builds["25F"])
     assert not results._placed_alike(builds["45F"], builds["25F"])      # another design
     assert not results._placed_alike(dict(builds["12F"], met=False), builds["25F"])
+
+
+def _fake_timing_build(board, device, seed, spec, build_dir, placed_from=None):
+    """A stand-in for one build of a timing record: a clock made of its board, device and
+    seed, the design of its die written as its .config, a mark of the call left beside it."""
+    from pathlib import Path
+
+    from evohw.host.records import results
+    build_dir = Path(build_dir)
+    build_dir.mkdir(parents=True, exist_ok=True)
+    die = get_target(board).same_die.get(device, device)
+    (build_dir / f"{bitstream_name(board)}.config").write_text(
+        f".device LFE5U-{device}\n.comment Part: LFE5U-{device}\n.tile {board} {die} {seed}\n")
+    (build_dir.parent.parent / f"called-{board}-{device}-{seed}").write_text("")
+    clock = {"25F": 30.0, "12F": 30.0, "85F": 40.0}[device] + seed / 10
+    return dict(board=board, device=device, seed=seed, fmax_mhz=clock, target_mhz=25.0,
+                met=True, build_dir=results._in_checkout(build_dir), seconds=1.0,
+                utilisation={"TRELLIS_COMB": [17_000, 24_288]}, critical_path=None,
+                placed_from=None if placed_from is None else placed_from["build_dir"])
+
+
+def test_the_timing_record_builds_each_seed_once_places_a_same_die_size_alike_and_resumes(
+        tmp_path, monkeypatch):
+    from evohw.host.records import results
+    from evohw.sim.toolchain import bitstream as flow
+    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    monkeypatch.setattr(results, "_timing_build", _fake_timing_build)
+    monkeypatch.setattr(flow, "default_build_dir",
+                        lambda board, device, spec: tmp_path / "build" / f"{board}-{device}")
+    boards = (("ulx3s", "25F"), ("ulx3s", "12F"), ("ecpix5", "85F"))
+    produce = results._timing_over_seeds("fake-timing", lambda: boards)
+    context = results.Context(tmp_path / "work", jobs=2)
+    produced = produce(context)
+    called = sorted(p.name for p in (tmp_path / "build").glob("called-*"))
+    # every seed of the 25F and the ECPIX-5, the 12F's first only: its others are the 25F's
+    assert called == sorted([*(f"called-ulx3s-25F-{s}" for s in range(1, 6)),
+                             "called-ulx3s-12F-1",
+                             *(f"called-ecpix5-85F-{s}" for s in range(1, 6))])
+    twelve = [f for f in produced["figures"] if f["device"] == "12F"]
+    assert [f["fmax_mhz"] for f in twelve] == [30.1, 30.2, 30.3, 30.4, 30.5]
+    assert [f.get("placed_as") for f in twelve] == [None, "25F", "25F", "25F", "25F"]
+    # the table: every seed's clock, the worst and its margin
+    rows = {(r[0], r[1]): r for r in produced["tables"][0]["rows"]}
+    assert rows["LambdaConcept ECPIX-5", "85F"][4:] == [
+        "40.10, 40.20, 40.30, 40.40, 40.50", "40.10", "25", "60 %"]
+    assert rows["Radiona ULX3S", "12F"][5:] == ["30.10", "25", "20 %"]
+    # the seeds 2-5 of a board place its first seed's netlist again
+    ecpix = [f for f in produced["figures"] if f["board"] == "ecpix5"]
+    assert [f["placed_from"] for f in ecpix] == [None] + ["build/ecpix5-85F/seed1"] * 4
+    # a rerun keeps what it measured and builds nothing
+    for mark in (tmp_path / "build").glob("called-*"):
+        mark.unlink()
+    assert produce(context) == produced
+    assert not list((tmp_path / "build").glob("called-*"))
