@@ -47,8 +47,8 @@ COMMANDS = {
     "clean": ("evohw.host.commands.clean", "prune the simulator builds under build/ that are no "
                                      "longer needed"),
     "results": ("evohw.host.commands.results",
-                "measure the figures the docs publish and regenerate their tables "
-                "(docs/results.md)"),
+                "measure the figures the docs publish and rewrite their tables in this "
+                "checkout's README.md and docs/ (docs/results.md)"),
     "view": ("evohw.host.commands.view",
              "a run directory as a local web page (live while it runs), HTML file or GIF"),
 }

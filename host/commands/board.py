@@ -122,7 +122,11 @@ def run(args):
         f"{'reached' if summary['success'] else 'did not reach'} {summary['target_ms']:,} ms: "
         f"best {summary['best_fitness_ms']:,} ms after {summary['generations']:,} generations, "
         f"{summary['wall_s']:.1f} s ({summary['cycles']:,} board clocks, "
-        f"{summary.get('board_seconds', 0):.1f} s at 25 MHz); read-back "
+        f"{summary.get('board_seconds', 0):.1f} s at 25 MHz"
+        + (f"; the simulated board's serial line runs at {engine.board.divisor} clocks a bit, "
+           f"a real board's at 25, so its clocks are not quite a real board's"
+           if args.sim else "")
+        + "); read-back "
         f"{'matches' if summary['readback_ok'] else 'DIFFERS FROM'} the model"
         + ("; the replay matches the model" if summary.get("replay_ok") else "")
         + f"\nrecords: {record.dir}/")
