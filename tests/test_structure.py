@@ -153,8 +153,9 @@ def test_the_compiled_models_load_without_amaranth():
 def test_every_command_module_is_listed_and_loads_its_arguments():
     from evohw.host.cli import COMMANDS, build_parser
     listed = {module for module, _ in COMMANDS.values()}
+    # (besides the commands: their shared options and the docs' reference made from them)
     present = {_module_name(p) for p in (ROOT / "host" / "commands").glob("*.py")
-               if p.stem not in ("__init__", "options")}
+               if p.stem not in ("__init__", "options", "reference")}
     assert listed == present
     build_parser()                     # every command's arguments can be built
 
