@@ -92,7 +92,7 @@ def run(quick):
                f"seeds {' and '.join(map(str, middle))} cycle-accurate, the middle of the ten "
                f"ranked by the fast engine's steps and generations"),
         Figure(f"median of seeds 1-10 to 300 s at {clock_hz / 1e6:g} MHz", median / clock_hz,
-               "s", f"{thesis}; the median seed takes {gens:,.0f} generations"),
+               "s", f"{thesis}; seeds 1-10 take a median of {gens:,.0f} generations"),
         Figure("clocks a generation besides twice its steps", statistics.mean(ks), "clocks",
                "fitted on " + ", ".join(f"seed {s}: {k:.1f}" for s, k in zip(measured, ks))),
     ]
