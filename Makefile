@@ -62,8 +62,9 @@ bench: $(STAMP)
 
 # Every figure the docs publish, measured and written as records under docs/results/, then the
 # marked tables of README.md and docs/*.md regenerated from them (docs/results.md). The quick set
-# takes minutes; FULL=1 measures everything the docs cite (hours; resumable: a rerun at the same
-# commit keeps what is recorded). RESULTS_ARGS: e.g. NAME..., --force, --render-only, --jobs 2.
+# takes minutes; FULL=1 measures everything the docs cite (hours). A result whose code and
+# parameters are as measured is kept, so a rerun measures only what is stale. RESULTS_ARGS: e.g.
+# NAME..., --force, --render-only, --check, --jobs 2.
 results: $(STAMP)
 	$(VENV)/bin/evohw results $(if $(FULL),--full) $(RESULTS_ARGS)
 
