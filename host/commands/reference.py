@@ -19,7 +19,10 @@ BLOCK = re.compile(r"(<!-- commands -->\n)(.*?)(<!-- /commands -->)", re.S)
 
 
 def _cell(text):
-    return " ".join(str(text).split()).replace("|", "\\|")
+    # A default under the checkout (build/verilog, ...) is written relative to it, so the
+    # reference reads the same on every clone.
+    text = str(text).replace(f"{SOURCE_CHECKOUT}/", "")
+    return " ".join(text.split()).replace("|", "\\|")
 
 
 def _commands(parser, prefix):
