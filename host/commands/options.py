@@ -116,9 +116,9 @@ _SYSTEM_HELP = {
                       "(ch9: 1250; ch8: set by --pulse-ms)"),
     "calibration": dict(choices=tuple(CALIBRATIONS),
                         help=f"the named beam constants: "
-                             + "; ".join(f"{c.name}: fitted to {c.fitted_to}, {c.why}"
+                             + "; ".join(f"{c.name}: fitted to {c.fitted_to}"
                                          for c in CALIBRATIONS.values())
-                             + f" (default: {DEFAULT_CALIBRATION})"),
+                             + f" (docs/beam.md, Calibration; default: {DEFAULT_CALIBRATION})"),
     "target_ms": dict(type=positive, metavar="T",
                       help="fitness cap and target in ms (default: the system's, 300,000 for "
                            "ch9, 500,000 for ch8)"),

@@ -316,6 +316,171 @@ def _freeroll(context):
                 figures=dict(worst_difference_ms=worst))
 
 
+def _table_9_4_event(motor, bins, before):
+    """The name of a Table 9-4 event: the bins that change in it."""
+    if bins == (None, None, None):
+        return "left end-stop" if motor == 0 else "right end-stop"
+    if before is None:
+        return ("reset: ball {}, speed {}, beam {}".format(*bins) if motor == 0 else
+                "ball {}→{} (Table 9-3's last row)".format(bins[0] - 1, bins[0]))
+    return ", ".join(f"{name} {a}→{b}" for name, a, b in zip(("ball", "speed", "beam"), before,
+                                                          bins) if a != b)
+
+
+def _table_9_4_ms(events, bins, before):
+    """When a trace shows a Table 9-4 event: the first ms at which the bins that change in it
+    have their new values (the end-stop: when it ends), None if never."""
+    if bins == (None, None, None):
+        return next((ms for *b, ms in events if b == [None] * 3), None)
+    changed = [i for i in range(3) if before is None or bins[i] != before[i]]
+    return next((ms for *b, ms in events
+                 if b[0] is not None and all(b[i] == bins[i] for i in changed)), None)
+
+
+def _table_9_4(context):
+    """Thesis Table 9-4 (the trace with the motor held) beside the model's under each
+    calibration."""
+    from evohw.params.beam import CALIBRATIONS, BeamParams
+    from evohw.params.thesis import TABLE_9_4
+    from evohw.sim.beam.calibrate import trace_events
+    traces = {(cal, motor): trace_events(BeamParams().calibrated(cal), motor)
+              for cal in CALIBRATIONS for motor in (0, 1)}
+    rows, worst = [], {cal: 0 for cal in CALIBRATIONS}
+    previous = {}
+    for motor, ball, speed, beam, thesis_ms in TABLE_9_4:
+        bins, before = (ball, speed, beam), previous.get(motor)
+        previous[motor] = bins
+        row = [str(motor), _table_9_4_event(motor, bins, before), _fmt(thesis_ms, ",")]
+        for cal in CALIBRATIONS:
+            got = _table_9_4_ms(traces[cal, motor], bins, before)
+            if got is None:
+                row.append("not reached")
+                continue
+            worst[cal] = max(worst[cal], abs(got - thesis_ms))
+            row.append(_fmt(got, ",") + ("" if got == thesis_ms else f" ({got - thesis_ms:+d})"))
+        rows.append(row)
+    columns = ["motor", "event", "thesis ms", *(f"evohw ms, `{cal}`" for cal in CALIBRATIONS)]
+    return dict(tables=[dict(columns=columns, rows=rows)],
+                figures=dict(worst_difference_ms=worst))
+
+
+def _markdown_table(text):
+    """``{"columns", "rows"}`` of a Markdown table (a study's own rendering)."""
+    lines = [line.strip().strip("|").split("|") for line in text.strip().splitlines()]
+    return dict(columns=[c.strip() for c in lines[0]],
+                rows=[[c.strip() for c in row] for row in lines[2:]])
+
+
+def _table_7_4(context):
+    """Thesis Table 7-4 beside evohw's lookup tables, 10 seeds a cell, default calibration."""
+    from evohw.host.studies.thesis_figures import table_7_4, table_7_4_markdown
+    cells = []
+    for cell in table_7_4(runs=TABLE_7_4_RUNS, on_cell=lambda c: _say(
+            context, f"table-7-4: {c['pulse_ms']} ms, {c['speeds']} speeds done")):
+        cells.append(cell)
+    return dict(tables=[_markdown_table(table_7_4_markdown(cells))],
+                figures=dict(cells=[{k: c[k] for k in ("pulse_ms", "speeds", "reached",
+                                                       "generations_mean", "evohw_solved")}
+                                    for c in cells]))
+
+
+#: Seeds per cell of Table 7-4, and the ch.9 seeds and generation cap of its 30-seed figures.
+TABLE_7_4_RUNS = 10
+CH9_SEEDS, CH9_CAP = range(1, 31), 2_000_000
+
+
+def _ch9_generations(context):
+    """The ch.9 evolution's generations to 300 s over seeds 1-30 under each calibration, beside
+    the thesis' mean of about 100,000: its mean is set against evohw's mean (over the runs
+    that got there) and evohw's median (a run that did not counted as beyond the cap)."""
+    import statistics
+
+    from evohw.host.studies.thesis_figures import ch9_generations
+    from evohw.params.beam import CALIBRATIONS
+    from evohw.params.thesis import CH9_GENERATIONS
+    stats = {}
+    for cal in CALIBRATIONS:
+        _say(context, f"ch9-generations: {cal}, seeds {CH9_SEEDS[0]}-{CH9_SEEDS[-1]}")
+        stats[cal] = ch9_generations(CH9_SEEDS, CH9_CAP, calibration=cal)
+
+    def every(cal):                      # a run that did not get there counts beyond the cap
+        return sorted(g if g is not None else float("inf")
+                      for g in stats[cal]["generations"].values())
+
+    def quartiles(cal):
+        runs = every(cal)
+        q = [runs[(len(runs) - 1) // 4], statistics.median(runs), runs[3 * (len(runs) - 1) // 4]]
+        return " / ".join(_fmt(v) for v in q)
+
+    def fastest(cal):
+        gens = {s: g for s, g in stats[cal]["generations"].items() if g is not None}
+        seed = min(gens, key=gens.get)
+        return f"{_fmt(gens[seed])} (seed {seed})"
+
+    def failed(cal):
+        missing = [s for s, g in stats[cal]["generations"].items() if g is None]
+        return ", ".join(f"seed {s}" for s in missing) or "none"
+
+    rows = [
+        ["runs reaching 300 s", "", *(f"{stats[c]['successes']}/{stats[c]['runs']} within "
+                                      f"{_fmt(CH9_CAP)}" for c in CALIBRATIONS)],
+        ["runs that did not", "", *(failed(c) for c in CALIBRATIONS)],
+        ["generations to 300 s, mean (of the runs that got there)",
+         f"about {CH9_GENERATIONS:,}", *(_fmt(stats[c]["mean"]) for c in CALIBRATIONS)],
+        ["q1 / median / q3 (every run; one that did not get there counts beyond the cap)", "",
+         *(quartiles(c) for c in CALIBRATIONS)],
+        ["fastest", "", *(fastest(c) for c in CALIBRATIONS)],
+        ["slowest that got there", "", *(_fmt(stats[c]["max"]) for c in CALIBRATIONS)],
+        ["seed 1", "", *(_fmt(stats[c]["generations"][1]) for c in CALIBRATIONS)],
+    ]
+    columns = ["figure", "thesis", *(f"evohw `{c}`, seeds {CH9_SEEDS[0]}-{CH9_SEEDS[-1]}"
+                                     for c in CALIBRATIONS)]
+    return dict(tables=[dict(columns=columns, rows=rows)],
+                figures={c: dict(generations=stats[c]["generations"], mean=stats[c]["mean"],
+                                 median_all=statistics.median(every(c)),
+                                 successes=stats[c]["successes"]) for c in CALIBRATIONS})
+
+
+def _ch8_generations(context):
+    """Why the ch.8 task is easy here: per pulse period and reconstruction of the beam, the
+    share of random circuits and tables that solve it, and the GA's generations."""
+    from evohw.host.studies.ch8_generations import RECONSTRUCTIONS, analyse, markdown
+    from evohw.params.systems import CH8_PULSE_MS
+    findings = []
+    for pulse in CH8_PULSE_MS:
+        for name in RECONSTRUCTIONS:
+            _say(context, f"ch8-generations: {pulse} ms, {name}")
+            findings.append(analyse(pulse, name))
+    return dict(tables=[_markdown_table(markdown(findings))],
+                figures=dict(findings=[dict(system=f.system, reconstruction=f.reconstruction,
+                                            share=f.random_share, generations=list(f.generations))
+                                       for f in findings]))
+
+
+def _open_questions(calibration):
+    """The study of the thesis' open questions (docs/study.md) under ``calibration``: its sweep
+    over seeds 1-30, its ECDFs and tables written into docs/study/, its two tables as the
+    record."""
+    def produce(context):
+        from evohw.host.studies.open_questions import (comparisons, comparisons_markdown,
+                                                       study_markdown, study_rows, write_report)
+        out = _run_sweep_file(context, STUDY_SWEEP, f"study-{calibration}", seeds="1..30",
+                              calibration=calibration)
+        suffix = "" if calibration == _default_calibration() else f"-{calibration}"
+        write_report(out, results_dir().parent / "study", suffix=suffix)
+        rows = study_rows(out)
+        raw = [dict(variant=r["name"], step=r["step"], runs=r["runs"], successes=r["successes"],
+                    evaluations=r["evaluations"]) for r in rows]
+        return dict(tables=[_markdown_table(study_markdown(rows)),
+                            _markdown_table(comparisons_markdown(comparisons(rows)))],
+                    figures=raw)
+    return produce
+
+
+#: The study's sweep (docs/study.md).
+STUDY_SWEEP = "docs/study/open-questions.toml"
+
+
 def _synth(context):
     """`make synth`: Yosys synth_ecp5 of the designs, nextpnr-ecp5 of the systems."""
     from evohw.sim.toolchain.synth import CELL_GROUPS, place_and_route, synthesize
@@ -781,6 +946,30 @@ _RESULTS = (
     Result("freeroll", "evohw freeroll; evohw freeroll --calibration trace",
            ("beam", "sensors", "thesis"), _freeroll, code=("evohw.sim.beam.model",),
            about="thesis Table 9-3 beside the model's free roll"),
+    Result("table-9-4", "python -m evohw.sim.beam.calibrate (both calibrations)",
+           ("beam", "sensors", "thesis"), _table_9_4, code=("evohw.sim.beam.calibrate",),
+           about="thesis Table 9-4 beside the model's trace with the motor held"),
+    Result("ch9-generations", "python -m evohw.host.studies.thesis_figures ch9 --runs 30 "
+           "(under each calibration, at most 2,000,000 generations)", (*EVOLUTION, "thesis"),
+           _ch9_generations, code=("evohw.host.studies.thesis_figures",),
+           about="the ch.9 evolution's generations to 300 s over 30 seeds, beside the thesis'"),
+    Result("table-7-4", "python -m evohw.host.studies.thesis_figures table-7-4 --runs 10",
+           ("beam", "sensors", "ga", "thesis"), _table_7_4, quick=False,
+           code=("evohw.host.studies.thesis_figures",),
+           about="thesis Table 7-4 beside evohw's lookup tables, 10 seeds a cell"),
+    Result("ch8-generations", "python -m evohw.host.studies.ch8_generations", EVOLUTION,
+           _ch8_generations, code=("evohw.host.studies.ch8_generations",),
+           about="the ch.8 task: random circuits and tables that solve it, the GA's generations"),
+    Result("study", "evohw sweep docs/study/open-questions.toml --seeds 1..30; python -m "
+           "evohw.host.studies.open_questions", EVOLUTION, _open_questions("evolution"),
+           quick=False, calibration="evolution",
+           code=("evohw.host.studies.open_questions", "evohw.host.sweeps.runners"),
+           files=(STUDY_SWEEP,), about="the thesis' open questions, 30 seeds a variant"),
+    Result("study-trace", "evohw sweep docs/study/open-questions.toml --seeds 1..30 --set "
+           "calibration=trace; python -m evohw.host.studies.open_questions", EVOLUTION,
+           _open_questions("trace"), quick=False, calibration="trace",
+           code=("evohw.host.studies.open_questions", "evohw.host.sweeps.runners"),
+           files=(STUDY_SWEEP,), about="the same under the trace calibration"),
     Result("experiment-ch9", "evohw experiment ch9 --runs 10", EVOLUTION,
            _experiment("ch9", 10, plots={"fitness_vs_generation.png":
                                          "experiment_ch9_generations.png",

@@ -115,9 +115,10 @@ def comparisons_markdown(found):
     return "\n".join(lines) + "\n"
 
 
-def write_report(out, docs, seeds=None):
+def write_report(out, docs, seeds=None, suffix=""):
     """ECDF plots (evaluations, wall time; one per STEP) and ``study.md`` into ``docs`` (of
-    ``seeds`` only, if given); returns the paths written."""
+    ``seeds`` only, if given; ``suffix`` after each file's stem, "-trace" for the other
+    calibration's); returns the paths written."""
     docs = Path(docs)
     docs.mkdir(parents=True, exist_ok=True)
     rows = study_rows(out, seeds)
@@ -128,9 +129,10 @@ def write_report(out, docs, seeds=None):
                                    "evaluations"),
                                   ("wall_s", "wall seconds (this machine, one core)", "wall")):
             series = {r["label"]: (r[key], r["runs"]) for r in mine}
-            paths.append(plot_ecdf(docs / f"ecdf-{stem}-step{step}.png", series, xlabel=xlabel,
+            paths.append(plot_ecdf(docs / f"ecdf-{stem}-step{step}{suffix}.png", series,
+                                   xlabel=xlabel,
                                    title=f"ch.9 task to 300 s, STEP {step:,}"))
-    table = docs / "study.md"
+    table = docs / f"study{suffix}.md"
     table.write_text(study_markdown(rows) + "\n" + comparisons_markdown(comparisons(rows)))
     paths.append(table)
     return paths
