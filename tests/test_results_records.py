@@ -302,3 +302,15 @@ def test_a_measurement_is_refused_on_a_dirty_tree(monkeypatch, capsys):
     monkeypatch.setattr(results, "provenance", lambda: ({}, None))
     assert main(["results", "freeroll"]) == 1
     assert "measures from a git checkout only" in capsys.readouterr().err
+
+
+def test_a_record_with_int_keys_reads_back_as_sealed(tmp_path):
+    """JSON turns int keys into strings, which sort otherwise (1, 2, 10 against "1", "10",
+    "2"): a record is sealed as it is read back, so a producer's per-seed dict passes."""
+    started = dict(date="2026-12-18 10:00 UTC", git=dict(commit="0" * 40, dirty=False),
+                   machine=dict(cores=2, cpu="CPU", system="Linux"), versions={}, code={})
+    produced = dict(tables=[dict(columns=["seed"], rows=[["1"]])],
+                    figures=dict(generations={1: 5, 2: 7, 10: 9}))
+    path = results.write_record(results.RESULTS["freeroll"], produced, 1.0, root=tmp_path,
+                                started=started)
+    assert results.unsealed_fields(json.loads(path.read_text())) == []

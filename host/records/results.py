@@ -1174,6 +1174,9 @@ def write_record(result, produced, wall_s, root=None, started=None):
                   params=params_hashes(result.depends), versions=started["versions"],
                   code=started.get("code"), tables=produced["tables"],
                   figures=produced.get("figures"))
+    # sealed as it will be read back: JSON turns a dict's int keys into strings, which sort
+    # differently (1, 2, 10 against "1", "10", "2")
+    record = json.loads(json.dumps(record))
     record["seal"] = seal(record)
     return write_json_atomic(results_dir(root) / f"{result.name}.json", record)
 
