@@ -16,7 +16,8 @@ import pytest
 from evohw.params.paths import SOURCE_CHECKOUT
 
 UNITS = (r"ms|s|min|h|MHz|kHz|GHz|clocks/s|cycles/s|MB|GB|KB|kB|%|generations|clocks|"
-         r"cycles|evaluations|bits/s|baud|evaluations/s|generations/s|steps/s|µs|ns")
+         r"cycles|evaluations|bits/s|baud|evaluations/s|generations/s|steps/s|µs|ns|cells|"
+         r"LUT4|FF|logic elements|flip-flops")
 #: A number (1,234 or 1.5), an optional multiplier, a unit. A ratio is "81×", "81 ×" or "15x";
 #: "19 × 10", "10 × (570 + 50)" and "12 x + 2.8 b" are products and formulas, not ratios.
 FIGURE = re.compile(r"(?<![\w.,/-])(\d{1,3}(?:,\d{3})+|\d+(?:\.\d+)?)"
@@ -57,6 +58,7 @@ THESIS_TEXT = {
     "100 s": "ch.7 pendulum: reached within about 40 generations",
     "40 generations": "ch.7 pendulum: generations to 100 s",
     "2 %": "ch.7: the software GA's mutation rate",
+    "1,900 logic elements": "ch.9: the hardware simulation unit on the Cyclone EP1C12",
 }
 
 
@@ -108,6 +110,8 @@ CONSTANTS = {
     "100 KB": "the size of a bad line in the example",
     "40 MB": "the verilator engine's waves cap",
     "25 MHz": "the board's clock",
+    "570 cells": "the table's reachable sensor states",
+    "12 flip-flops": "the two-stage vFPGA's layer 3: four groups of three",
     "9 clocks": "the clocked vFPGA's time to answer before the next step",
     "1.8 s": "make test-gates' target: seed 7 to 1.8 s",
     "5 s": "the comms test's timeout; the gate-level run's target",
@@ -164,7 +168,7 @@ def typed_figures(root):
 
 
 def test_the_scanner_finds_figures_outside_blocks_and_code():
-    text = ("It took 12.5 s and 1,234 generations, 81× faster; 19 × 10 cells, 12 x + 2.8 b, 15x.\n"
+    text = ("It took 12.5 s and 1,234 generations, 81× faster; 19 × 10 bins, 12 x + 2.8 b, 15x.\n"
             "`evohw evolve --target-ms 300` ran 300 s.\n"
             "<!-- results: bench -->\n| 7 MB |\n<!-- /results -->\n"
             "```sh\nsleep 9 s\n```\nat 37.6 MHz, 45 %.\n")
