@@ -159,3 +159,23 @@ def test_a_checkpoint_needs_its_log(tmp_path):
     record.truncate_log(50)
     with pytest.raises(CheckpointError, match=r"expects \d+ log entries.*has 50"):
         run_fast(CH9, 6, record=record, resume=True)
+
+
+@pytest.mark.parametrize("options, takers", [
+    (dict(waves=True), "an option of the rtl and verilator engines"),
+    (dict(simulator="icarus"), "an option of the rtl engine"),
+    (dict(netlist=True), "an option of the board engine"),
+    (dict(colour=1), "no engine takes it"),
+])
+def test_the_library_refuses_an_option_its_engine_does_not_take(options, takers):
+    """make_engine and evohw.evolve refuse, by name, an option the chosen engine does not take
+    (the CLI and the sweeps get this refusal from here), and name the engines that take it."""
+    import evohw
+    from evohw.host.engines.registry import OptionNotTaken, make_engine
+    [name] = options
+    with pytest.raises(OptionNotTaken, match=f"^{name}: {takers}, not of the fast engine$"):
+        make_engine("fast", **options)
+    with pytest.raises(OptionNotTaken, match=f"^{name}: {takers}"):
+        evohw.evolve(seed=1, engine="fast", generations=1, **options)
+    # not given is not refused: None is every option's "not set"
+    assert make_engine("fast", **{name: None}).name == "fast"

@@ -74,7 +74,8 @@ def test_waves_stop_at_the_clock_limit(tmp_path):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--engine", "fast", "--waves"], "--waves applies to --engine rtl and verilator"),
+    (["--engine", "fast", "--waves"], "--waves: applies to --engine rtl and verilator, not to "
+                                      "--engine fast"),
     (["--engine", "verilator", "--waves-window", "1:2"], "give --waves too"),
 ])
 def test_waves_options_checked(tmp_path, capsys, argv, message):

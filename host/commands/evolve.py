@@ -15,14 +15,20 @@ from evohw.host.commands.options import (
     seed,
     spec_from_args,
 )
-from evohw.host.engines.registry import ENGINES, make_engine
+from evohw.host.engines.registry import (
+    CHECKPOINT_EVERY,
+    ENGINES,
+    OptionNotTaken,
+    check_engine_options,
+    make_engine,
+)
 from evohw.host.engines.program_run import WavesWindow
 from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG, REPLAY, WAVES
 from evohw.host.records.terminal import console as terminal_console
-from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
+from evohw.sim.toolchain.simulators import SIMULATORS
 
 __all__ = ["add_arguments", "run"]
 
@@ -45,7 +51,7 @@ def add_arguments(parser):
     add_json(parser, "the summary")
     parser.add_argument("--checkpoint-every", type=positive, metavar="N",
                         help="fast engine: write checkpoint.json every N generations (and on "
-                             "Ctrl-C; default 100,000)")
+                             f"Ctrl-C; default {CHECKPOINT_EVERY:,})")
     parser.add_argument("--resume", type=Path, metavar="DIR",
                         help="fast engine: continue the interrupted run in DIR from its "
                              "checkpoint (its own options are used)")
@@ -84,6 +90,10 @@ _NEW_RUN_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target
                     "waves", "waves_window", "waves_max_clocks")
 
 
+def _and(names):
+    return " and ".join(names) if len(names) < 3 else f"{', '.join(names[:-1])} and {names[-1]}"
+
+
 def check_options(args):
     """Refuse options that do not apply to the chosen system, engine or mode (naming them), and
     fill in the defaults of those that do."""
@@ -102,25 +112,16 @@ def check_options(args):
         raise ValueError(f"--controller {args.controller}: the board's gateware holds the "
                          f"reducing-layer vFPGA only (--engine model, fast, verilator or "
                          f"rtl run the {args.controller} controller)")
-    if args.simulator is not None and args.engine != "rtl":
-        raise ValueError(f"--simulator chooses the simulator of --engine rtl, not of "
-                         f"--engine {args.engine}")
     if (args.waves_window is not None or args.waves_max_clocks is not None) and not args.waves:
         raise ValueError("--waves-window and --waves-max-clocks shape --waves; give --waves too")
-    if args.waves and args.engine not in ("rtl", "verilator"):
-        raise ValueError(f"--waves applies to --engine rtl and verilator (the engines with "
-                         f"signals), not to --engine {args.engine}")
-    if args.checkpoint_every is not None and args.engine != "fast":
-        raise ValueError(f"--checkpoint-every applies to --engine fast, not to --engine "
-                         f"{args.engine}")
+    try:                                 # the engines' own rule: which engine takes which option
+        check_engine_options(args.engine, simulator=args.simulator, waves=args.waves or None,
+                             checkpoint_every=args.checkpoint_every)
+    except OptionNotTaken as exc:
+        raise ValueError(f"{flag(exc.option)}: applies to --engine {_and(exc.takers)}, not to "
+                         f"--engine {exc.engine}") from None
     if args.seed is None:
         raise ValueError("--seed is required (the seed of the GA's LFSR)")
-    args.simulator = args.simulator or "verilator"
-    args.checkpoint_every = args.checkpoint_every or 100_000
-    if args.engine == "rtl" and not have_simulator(args.simulator):
-        raise ValueError(f"--simulator {args.simulator}: not installed here"
-                         + (" (apt-get install iverilog)" if args.simulator == "icarus" else
-                            " (make setup installs Verilator)"))
 
 
 def run(args):

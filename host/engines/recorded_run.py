@@ -4,7 +4,7 @@ and the summary. ``evohw evolve`` is this module behind a command line."""
 import shutil
 from pathlib import Path
 
-from evohw.host.engines.registry import make_engine
+from evohw.host.engines.registry import engine_options_of, make_engine
 from evohw.host.plots.evolution import plot_evolution, plot_replay
 from evohw.host.records.record import EVOLUTION_FIELDS, RunRecord, read_replay
 from evohw.params.systems import SystemSpec
@@ -40,7 +40,7 @@ def open_run(run_dir):
     record = RunRecord.open(run_dir)
     config = record.config["config"]
     engine = make_engine(config.get("engine"),
-                         **{k: v for k, v in config.items() if v is not None})
+                         **engine_options_of(config.get("engine"), config))
     if not engine.resumable:
         raise ValueError(f"{run_dir}: ran on --engine {config.get('engine')}, which cannot load "
                          f"a GA state into the hardware, so it cannot be resumed (runs on the "

@@ -31,10 +31,14 @@ from evohw.params.beam import DEFAULT_CALIBRATION
 from evohw.params.board import BAUD, CLOCK_HZ, DEFAULT_VFPGA, EVALUATIONS, BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.cocotb_runner import run_bench
-from evohw.sim.toolchain.simulators import SIMULATORS
+from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
 
-__all__ = ["Engine", "ENGINES", "make_engine"]
+__all__ = ["Engine", "ENGINES", "make_engine", "check_engine_options", "engine_options_of",
+           "OptionNotTaken", "CHECKPOINT_EVERY"]
+
+#: The fast engine's checkpoint period (generations), unless a run sets its own.
+CHECKPOINT_EVERY = 100_000
 
 
 class Engine(abc.ABC):
@@ -154,6 +158,10 @@ class RtlEngine(Engine):
         if simulator not in SIMULATORS:
             raise ValueError(f"unknown simulator {simulator!r}; expected one of "
                              f"{', '.join(SIMULATORS)}")
+        if not have_simulator(simulator):
+            raise ValueError(f"simulator {simulator}: not installed here"
+                             + (" (apt-get install iverilog)" if simulator == "icarus" else
+                                " (make setup installs Verilator)"))
         self.simulator = simulator
         self.waves = waves
 
@@ -204,7 +212,7 @@ class FastEngine(Engine):
     options = ("checkpoint_every",)
     resumable = True
 
-    def __init__(self, checkpoint_every=100_000):
+    def __init__(self, checkpoint_every=CHECKPOINT_EVERY):
         self.checkpoint_every = checkpoint_every
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
@@ -322,11 +330,49 @@ ENGINES = {cls.name: cls for cls in (ModelEngine, RtlEngine, VerilatorEngine, Fa
                                      BoardEngine)}
 
 
-def make_engine(name, **options):
-    """An engine by name, given the options that apply to it (the others are dropped)."""
+class OptionNotTaken(ValueError):
+    """An option given to an engine that does not take it: ``option``, ``engine`` and
+    ``takers`` (the engines that do take it, in :data:`ENGINES` order)."""
+
+    def __init__(self, option, engine, takers):
+        self.option, self.engine, self.takers = option, engine, takers
+        where = (f"an option of the {_and(takers)} engine{'s' if len(takers) > 1 else ''}"
+                 if takers else "no engine takes it")
+        super().__init__(f"{option}: {where}, not of the {engine} engine")
+
+
+def _and(names):
+    names = list(names)
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
+
+
+def _engine_class(name):
     try:
-        cls = ENGINES[name]
+        return ENGINES[name]
     except KeyError:
         raise ValueError(f"unknown engine {name!r}; expected one of {', '.join(ENGINES)}") \
             from None
-    return cls(**{k: v for k, v in options.items() if k in cls.options})
+
+
+def check_engine_options(name, **options):
+    """The options of ``options`` that engine ``name`` takes; :class:`OptionNotTaken` for the
+    first given one (not None) it does not take. The one place that rule is kept: the CLI,
+    :func:`evohw.evolve` and the sweeps reach it through :func:`make_engine`."""
+    cls = _engine_class(name)
+    for key, value in options.items():
+        if value is not None and key not in cls.options:
+            raise OptionNotTaken(key, name, [e for e, c in ENGINES.items() if key in c.options])
+    return {k: v for k, v in options.items() if v is not None}
+
+
+def engine_options_of(name, values):
+    """The options engine ``name`` takes, picked from ``values`` (a run's recorded
+    configuration, which holds the run's other settings too)."""
+    cls = _engine_class(name)
+    return {k: v for k, v in values.items() if k in cls.options and v is not None}
+
+
+def make_engine(name, **options):
+    """An engine by name, given its options; an option given (not None) that the engine does
+    not take is refused by name (:class:`OptionNotTaken`), the engines that take it named."""
+    return _engine_class(name)(**check_engine_options(name, **options))

@@ -25,7 +25,7 @@ import numpy as np
 from evohw.host.peers.registry import PEERS, sweep_runner
 from evohw.host.studies import random_search
 from evohw.host.swga import chromosome as swga
-from evohw.host.engines.registry import make_engine
+from evohw.host.engines.registry import CHECKPOINT_EVERY, make_engine
 from evohw.host.engines.recorded_run import evolve, resume_or_create
 from evohw.host.records.record import RunRecord
 from evohw.host.sweeps import lifetime
@@ -67,7 +67,7 @@ EVOLVE_OPTIONS = {
                    "default calibration)",
     "generations": "stop after this many generations after generation 0 (counts as failed)",
     "replay": "also replay and record the final controller (default false: slow)",
-    "checkpoint_every": "checkpoint every N generations (default 100,000)",
+    "checkpoint_every": f"checkpoint every N generations (default {CHECKPOINT_EVERY:,})",
     "plots": "draw each run's evolution.png (default true; false: evohw plot DIR draws it later)",
     "control_quality": "also score the best controller on the ch. 7 task (7 starts, 60 s each) "
                        "as lut_7_starts_s (default false; evohw experiment sets it)",
@@ -106,7 +106,7 @@ def run_evolve(options, seed, run_dir, should_stop):
     exactly as :func:`evohw.evolve` records it (the same host functions); a stopped run there
     goes on from its checkpoint, a finished one is returned as it is."""
     run_dir = Path(run_dir)
-    engine = make_engine("fast", checkpoint_every=options.get("checkpoint_every", 100_000))
+    engine = make_engine("fast", checkpoint_every=options.get("checkpoint_every"))
     done, run = resume_or_create(run_dir, evolve_spec(options), seed, engine,
                                  generations=options.get("generations"),
                                  replay=options.get("replay", False))
