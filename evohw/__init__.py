@@ -112,8 +112,10 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     Returns ``(summary dict, run directory Path)``."""
     from evohw.host.engines.recorded_run import create_run, evolve as _evolve
     from evohw.host.engines.registry import make_engine
+    from evohw.host.engines.run_options import check_run_options
     from evohw.params.systems import system_spec
 
+    check_run_options(seed=seed, generations=generations, replay=replay)
     spec = system_spec(system, controller=controller, vfpga=vfpga, pulse_ms=pulse_ms,
                        step=step, target_ms=target_ms, calibration=calibration)
     runner = make_engine(engine, **engine_options)

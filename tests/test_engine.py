@@ -179,3 +179,25 @@ def test_the_library_refuses_an_option_its_engine_does_not_take(options, takers)
         evohw.evolve(seed=1, engine="fast", generations=1, **options)
     # not given is not refused: None is every option's "not set"
     assert make_engine("fast", **{name: None}).name == "fast"
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(seed=-1), "seed: seeds are integers 0..4294967294, got -1"),
+    (dict(seed=2**32), "seed: seeds are integers 0..4294967294, got 4294967296"),
+    (dict(seed=True), "seed: seeds are integers"),
+    (dict(seed=1, generations=0), "generations: expected a positive integer, got 0"),
+    (dict(seed=1, replay="yes"), "replay: expected true or false, got 'yes'"),
+])
+def test_the_api_checks_a_run_as_the_command_line_does(tmp_path, options, message):
+    """evohw.evolve refuses a seed, generation limit or replay flag by the same declaration as
+    the CLI and the sweeps (evohw.host.engines.run_options), before any run directory."""
+    import re
+
+    import evohw
+    from evohw.host.engines.run_options import RUN_OPTIONS
+    with pytest.raises(ValueError, match=re.escape(message)):
+        evohw.evolve(out=tmp_path / "run", **options)
+    assert not (tmp_path / "run").exists()
+    # a sweep file's key is worded as its key, by the same check
+    with pytest.raises(ValueError, match=re.escape("key 'generations': expected a positive")):
+        RUN_OPTIONS["generations"].check(0, "key 'generations'")

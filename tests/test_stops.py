@@ -235,13 +235,16 @@ def test_seeds_have_one_range_in_every_command(argv, needle):
 
 def test_a_missing_simulator_is_named_before_any_run_directory_is_made(tmp_path, monkeypatch,
                                                                       capsys):
-    import evohw.host.commands.evolve as command
-    monkeypatch.setattr(command, "have_simulator", lambda name: False)
+    import evohw.host.engines.registry as registry
+    monkeypatch.setattr(registry, "have_simulator", lambda name: False)
     out = tmp_path / "run"
     assert main(["evolve", "--engine", "rtl", "--simulator", "icarus", "--seed", "1",
                  "--out", str(out)]) == 1
-    assert "--simulator icarus: not installed here" in capsys.readouterr().err
+    assert "simulator icarus: not installed here" in capsys.readouterr().err
     assert not out.exists()
+    # the library says the same (the engine checks it, not the command)
+    with pytest.raises(ValueError, match="simulator icarus: not installed here"):
+        registry.make_engine("rtl", simulator="icarus")
 
 
 def test_the_progress_is_plain_lines_without_a_terminal(tmp_path):

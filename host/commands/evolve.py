@@ -12,11 +12,9 @@ from evohw.host.commands.options import (
     add_system_options,
     flag,
     positive,
-    seed,
     spec_from_args,
 )
 from evohw.host.engines.registry import (
-    CHECKPOINT_EVERY,
     ENGINES,
     OptionNotTaken,
     check_engine_options,
@@ -24,6 +22,7 @@ from evohw.host.engines.registry import (
 )
 from evohw.host.engines.program_run import WavesWindow
 from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
+from evohw.host.engines.run_options import RUN_OPTIONS
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG, REPLAY, WAVES
@@ -38,20 +37,16 @@ def add_arguments(parser):
     parser.add_argument("--engine", choices=tuple(ENGINES),
                         help="; ".join(f"{k}: {v.description}" for k, v in ENGINES.items())
                              + " (default: fast)")
-    parser.add_argument("--seed", type=seed,
-                        help=f"seed of the GA's LFSR, 0..{MAX_SEED} (required)")
-    parser.add_argument("--generations", type=positive, metavar="G",
-                        help="stop after G mutate-and-evaluate generations after generation 0 "
-                             "(G + 1 evaluations) even if the target is not reached")
+    RUN_OPTIONS["seed"].add_to(parser, help=f"seed of the GA's LFSR, 0..{MAX_SEED}",
+                               required=True)
+    RUN_OPTIONS["generations"].add_to(parser)
     parser.add_argument("--simulator", choices=SIMULATORS,
                         help="simulator of --engine rtl (default: verilator)")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the single-step replay of the final controller")
     add_json(parser, "the summary")
-    parser.add_argument("--checkpoint-every", type=positive, metavar="N",
-                        help="fast engine: write checkpoint.json every N generations (and on "
-                             f"Ctrl-C; default {CHECKPOINT_EVERY:,})")
+    RUN_OPTIONS["checkpoint_every"].add_to(parser)
     parser.add_argument("--resume", type=Path, metavar="DIR",
                         help="fast engine: continue the interrupted run in DIR from its "
                              "checkpoint (its own options are used)")

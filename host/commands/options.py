@@ -3,8 +3,8 @@
 import argparse
 from pathlib import Path
 
+from evohw.host.engines.run_options import MAX_RUNS, MAX_SEED, RUN_OPTIONS, check_seed_range
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION, STEPS
-from evohw.params.ga import PERIOD
 from evohw.params.systems import (
     CH8_PULSE_MS,
     CH9_CONTROLLERS,
@@ -17,11 +17,6 @@ from evohw.params.systems import (
 
 __all__ = ["positive", "number_in", "seed", "MAX_SEED", "MAX_RUNS", "check_seeds", "add_run_dir",
            "add_json", "add_system_options", "spec_from_args", "flag"]
-
-#: Seeds are 0..MAX_SEED: the LFSR has PERIOD non-zero states, one per seed, so no two seeds
-#: in the range start the same run (and every command takes the same range).
-MAX_SEED = PERIOD - 1
-
 
 def positive(text):
     """argparse type: an integer >= 1."""
@@ -52,32 +47,10 @@ def number_in(lo, hi=float("inf"), *, lo_open=False, what="a number"):
     return parse
 
 
-def seed(text):
-    """argparse type: a seed, an integer in 0..MAX_SEED."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer seed, got {text!r}") from None
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"seeds are integers 0..{MAX_SEED}, got {value}")
-    return value
-
-
-#: The most runs one command makes (a sweep's variants x seeds, an experiment's, a run set's):
-#: checked before the seeds are listed, so that a typo (``--seeds 1..100000000``) is refused
-#: at once instead of filling the memory.
-MAX_RUNS = 100_000
-
-
-def check_seeds(option, first, count):
-    """Refuse a run of ``count`` consecutive seeds from ``first`` that leaves the range, or is
-    more than :data:`MAX_RUNS` runs."""
-    if count > MAX_RUNS:
-        raise ValueError(f"{option} {first} with {count:,} runs: at most {MAX_RUNS:,} runs "
-                         f"(MAX_RUNS)")
-    if first + count - 1 > MAX_SEED:
-        raise ValueError(f"{option} {first} with {count} runs reaches seed {first + count - 1}; "
-                         f"seeds are integers 0..{MAX_SEED}")
+#: argparse type: a seed, as every run takes it (:data:`RUN_OPTIONS`).
+seed = RUN_OPTIONS["seed"].parse
+#: Refuse consecutive seeds that leave the range or exceed MAX_RUNS (the run options' rule).
+check_seeds = check_seed_range
 
 
 def add_run_dir(parser, default, what="run directory"):

@@ -26,6 +26,7 @@ from evohw.host.board.link import BoardLink
 from evohw.host.board.program import run_on_board
 from evohw.host.records.columns import columns_to_entries, read_columns
 from evohw.host.engines.program_run import run_evolution, run_fast
+from evohw.host.engines.run_options import CHECKPOINT_EVERY
 from evohw.host.records.record import LOG, STOP_FILE, read_replay
 from evohw.params.beam import DEFAULT_CALIBRATION
 from evohw.params.board import BAUD, CLOCK_HZ, DEFAULT_VFPGA, EVALUATIONS, BoardSpec
@@ -35,10 +36,7 @@ from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
 from evohw.sim.toolchain.uart_bridge import build_bridge, start_bridge
 
 __all__ = ["Engine", "ENGINES", "make_engine", "check_engine_options", "engine_options_of",
-           "OptionNotTaken", "CHECKPOINT_EVERY"]
-
-#: The fast engine's checkpoint period (generations), unless a run sets its own.
-CHECKPOINT_EVERY = 100_000
+           "OptionNotTaken"]
 
 
 class Engine(abc.ABC):

@@ -25,7 +25,8 @@ import numpy as np
 from evohw.host.peers.registry import PEERS, sweep_runner
 from evohw.host.studies import random_search
 from evohw.host.swga import chromosome as swga
-from evohw.host.engines.registry import CHECKPOINT_EVERY, make_engine
+from evohw.host.engines.registry import make_engine
+from evohw.host.engines.run_options import CHECKPOINT_EVERY, RUN_OPTIONS
 from evohw.host.engines.recorded_run import evolve, resume_or_create
 from evohw.host.records.record import RunRecord
 from evohw.host.sweeps import lifetime
@@ -74,13 +75,6 @@ EVOLVE_OPTIONS = {
 }
 
 
-def _int_option(options, key, *, positive=True):
-    value = options[key]
-    if isinstance(value, bool) or not isinstance(value, int) or (positive and value < 1):
-        raise ValueError(f"key {key!r}: expected a positive integer, got {value!r}")
-    return value
-
-
 def evolve_spec(options):
     """The :class:`evohw.params.systems.SystemSpec` an "evolve" variant's options describe; a
     ValueError names the key that is wrong."""
@@ -92,10 +86,10 @@ def evolve_spec(options):
         spec = system_spec(**{k: options[k] for k in SPEC_OPTIONS if k in options})
     except SpecOptionError as exc:
         raise ValueError(exc.worded(f"key {exc.option!r}")) from None
-    for key in ("generations", "checkpoint_every"):
+    for key in ("generations", "checkpoint_every", "replay"):     # as every run checks them
         if key in options:
-            _int_option(options, key)
-    for key in ("replay", "plots", "control_quality"):
+            RUN_OPTIONS[key].check(options[key], f"key {key!r}")
+    for key in ("plots", "control_quality"):
         if not isinstance(options.get(key, False), bool):
             raise ValueError(f"key {key!r}: expected true or false, got {options[key]!r}")
     return spec

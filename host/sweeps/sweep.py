@@ -53,7 +53,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from evohw.host.commands.options import MAX_RUNS
+from evohw.host.engines.run_options import MAX_RUNS, MAX_SEED
 from evohw.host.records.files import provenance, write_json_atomic
 from evohw.host.studies.stats import quartiles
 from evohw.host.records.interrupts import stop_requests
@@ -61,7 +61,6 @@ from evohw.host.records.progress import CountProgress
 from evohw.host.records.record import STOP_FILE, check_folder_is_ours
 from evohw.host.records.terminal import console as terminal_console
 from evohw.host.sweeps.runners import RUNNERS, Runner, local_worker_init, register_runner, run_task
-from evohw.params.ga import PERIOD
 
 __all__ = ["RUNNERS", "Runner", "register_runner", "Variant", "Sweep", "SweepInterrupted",
            "SweepError", "parse_seeds", "parse_variant", "parse_options", "load_sweep_file",
@@ -71,8 +70,6 @@ __all__ = ["RUNNERS", "Runner", "register_runner", "Variant", "Sweep", "SweepInt
 MANIFEST = "manifest.json"
 LOCK_FILE = "sweep.lock"
 _FORMAT = "evohw-sweep 1"
-#: Seeds are 0..MAX_SEED (one per non-zero LFSR state), as in every command.
-MAX_SEED = PERIOD - 1
 BACKENDS = ("local", "dask")
 #: The fields every result has (a result file without them is refused as corrupt).
 RESULT_FIELDS = ("variant", "seed", "config_hash", "generations", "evaluations", "success",
