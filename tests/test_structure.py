@@ -105,6 +105,52 @@ def _circles(graph):
     return circles
 
 
+def _folder(name):
+    """The folder a module lives in, as a package name (``evohw.host.sweeps.runners`` ->
+    ``evohw.host.sweeps``; ``evohw.hdl.designs`` -> ``evohw.hdl``)."""
+    parts = name.split(".")
+    if parts[0] != "evohw" or len(parts) < 3:
+        return ".".join(parts[:2])
+    depth = 2
+    while depth < len(parts) and (ROOT.joinpath(*parts[1:depth + 1])).is_dir():
+        depth += 1
+    return ".".join(parts[:depth])
+
+
+def _folder_graph(graph):
+    """The imports between folders: an edge a -> b when a module of folder a imports one of b."""
+    folders = {}
+    for a, deps in graph.items():
+        for b in deps:
+            if _folder(a) != _folder(b):
+                folders.setdefault(_folder(a), set()).add(_folder(b))
+    return folders
+
+
+#: The lab: what uses the run library to study, compare and publish (sweeps, peers, studies,
+#: benchmarks, the software GA's experiments, the published results). The library never
+#: imports it.
+LAB = ("evohw.host.lab",)
+
+
+def _lab_imports(graph):
+    return sorted(f"{a} -> {b}" for a, deps in graph.items() for b in deps
+                  if not a.startswith(LAB) and b.startswith(LAB) and _top(a) != "evohw")
+
+
+def test_there_are_no_import_circles_between_folders():
+    graph, _ = _graph()
+    circles = _circles(_folder_graph(graph))
+    assert not circles, f"import circles between folders: {circles}"
+
+
+def test_the_lab_is_above_the_library():
+    graph, _ = _graph()
+    assert (ROOT / "host" / "lab").is_dir(), "host/lab/ holds the lab"
+    wrong = _lab_imports(graph)
+    assert not wrong, "the run library imports the lab:\n" + "\n".join(wrong)
+
+
 def test_no_module_imports_upward():
     graph, _ = _graph()
     upward = _upward(graph)
@@ -135,6 +181,12 @@ def test_the_checks_find_an_upward_import_and_a_circle():
     assert _upward(graph) == ["evohw.hdl.a -> evohw.sim.b"]
     assert _circles(graph) == [["evohw.hdl.a", "evohw.sim.b"]]
     assert _imports("evohw.host.x", ROOT / "host" / "cli.py") >= {"argparse", "importlib", "sys"}
+    folders = {"evohw.host.sweeps.a": {"evohw.host.records.b"},
+               "evohw.host.records.b": {"evohw.host.sweeps.c"}, "evohw.host.sweeps.c": set()}
+    assert _circles(_folder_graph(folders)) == [["evohw.host.records", "evohw.host.sweeps"]]
+    assert _lab_imports({"evohw.host.records.b": {"evohw.host.lab.sweeps.a"},
+                         "evohw.host.lab.sweeps.a": {"evohw.host.records.b"}}) == [
+        "evohw.host.records.b -> evohw.host.lab.sweeps.a"]
 
 
 def test_the_compiled_models_load_without_amaranth():
