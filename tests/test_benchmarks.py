@@ -2,7 +2,7 @@
 
 import pytest
 
-from evohw.host.benchmarks.board_time import median_seeds, rank, stable_middle
+from evohw.host.lab.benchmarks.board_time import median_seeds, rank, stable_middle
 
 #: seed -> (generations, steps simulated)
 RUNS = {1: (10, 100), 2: (40, 60), 3: (20, 500), 4: (5, 300)}

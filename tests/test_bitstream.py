@@ -34,7 +34,7 @@ def test_make_bitstream_builds_the_default_board_with_its_clocks_margin(tmp_path
     """What `make bitstream` builds on a fresh clone (the ULX3S 85F, the two-stage incremental
     board, placer seed 1) meets its 25 MHz with the margin the records promise for the worst
     of five seeds: a change that eats into the margin fails here before a user's build does."""
-    from evohw.host.records.results import REQUIRED_MARGIN
+    from evohw.host.lab.results import REQUIRED_MARGIN
     from evohw.params.board import CLOCK_HZ
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", "bitstream", "--json"],
                           capture_output=True, text=True, timeout=3600)

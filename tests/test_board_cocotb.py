@@ -10,7 +10,7 @@ import pytest
 from evohw.hdl.designs import DESIGNS
 from evohw.host.access.model import ModelAccess
 from evohw.host.control.program import ControlProgram, comparable
-from evohw.host.engines.program_run import replay_rows
+from evohw.host.records.outcome import replay_rows
 from evohw.params.board import BoardSpec
 from evohw.params.ga import state_from_seed
 from evohw.sim.beam.model import decode_sensor_word

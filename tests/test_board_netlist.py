@@ -14,7 +14,7 @@ import pytest
 
 from evohw.host.access.model import ModelAccess
 from evohw.host.control.program import ControlProgram, comparable
-from evohw.host.engines.program_run import replay_rows
+from evohw.host.records.outcome import replay_rows
 from evohw.params.board import BoardSpec
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.uart_bridge import build_bridge

@@ -16,7 +16,7 @@ import pytest
 
 from evohw.host.access.model import ModelAccess
 from evohw.host.control.program import ControlProgram, comparable
-from evohw.host.engines.program_run import replay_rows
+from evohw.host.records.outcome import replay_rows
 from evohw.host.records.record import RunRecord, read_replay
 from evohw.params.board import BoardSpec
 from evohw.params.systems import with_target

@@ -29,6 +29,15 @@ PINS = {
 }
 
 
+
+def _patch(monkeypatch, name, value):
+    """Set ``name`` in every module of the results package that has it (each module reads its
+    own globals)."""
+    from evohw.host.lab.results import blocks, catalogue, staleness
+    for module in (blocks, catalogue, staleness):
+        if hasattr(module, name):
+            monkeypatch.setattr(module, name, value)
+
 def _lpf(board, device=None):
     target = get_target(board)
     plan = target.platform(device).prepare(BoardTop(target), name=bitstream_name(board))
@@ -327,7 +336,7 @@ def test_every_offered_board_and_device_meets_its_clock_with_margin_in_the_recor
     `evohw bitstream` over placer seeds 1-5, built as the default board, and the worst seed of
     each is at least 10 % over the core's clock: a board or device added without its builds,
     or a build that lost the margin, fails here."""
-    from evohw.host.records.results import MARGIN_SEEDS, REQUIRED_MARGIN, read_record
+    from evohw.host.lab.results import MARGIN_SEEDS, REQUIRED_MARGIN, read_record
     record = read_record("bitstreams")
     assert record is not None, "no docs/results/bitstreams.json: `evohw results bitstreams`"
     builds = {}
@@ -345,8 +354,8 @@ def test_every_offered_board_and_device_meets_its_clock_with_margin_in_the_recor
 
 def test_two_sizes_of_one_die_are_placed_alike_only_when_their_designs_match(tmp_path,
                                                                                monkeypatch):
-    from evohw.host.records import results
-    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    from evohw.host.lab.results import catalogue
+    _patch(monkeypatch, "SOURCE_CHECKOUT", tmp_path)
     assert get_target("ulx3s").same_die == {"12F": "25F"}
     builds = {}
     for device, tile in (("25F", "0101"), ("12F", "0101"), ("45F", "0110")):
@@ -355,9 +364,9 @@ def test_two_sizes_of_one_die_are_placed_alike_only_when_their_designs_match(tmp
             f".device LFE5U-{device}\n.comment Part: LFE5U-{device}-6CABGA381\n"
             f".tile R2C2:PLC2\narc: A0 {tile}\n")
         builds[device] = dict(board="ulx3s", device=device, build_dir=device, met=True)
-    assert results._placed_alike(builds["12F"], builds["25F"])
-    assert not results._placed_alike(builds["45F"], builds["25F"])      # another design
-    assert not results._placed_alike(dict(builds["12F"], met=False), builds["25F"])
+    assert catalogue._placed_alike(builds["12F"], builds["25F"])
+    assert not catalogue._placed_alike(builds["45F"], builds["25F"])      # another design
+    assert not catalogue._placed_alike(dict(builds["12F"], met=False), builds["25F"])
 
 
 def _fake_timing_build(board, device, seed, spec, build_dir, placed_from=None):
@@ -365,7 +374,7 @@ def _fake_timing_build(board, device, seed, spec, build_dir, placed_from=None):
     seed, the design of its die written as its .config, a mark of the call left beside it."""
     from pathlib import Path
 
-    from evohw.host.records import results
+    from evohw.host.lab.results import catalogue
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
     die = get_target(board).same_die.get(device, device)
@@ -374,21 +383,22 @@ def _fake_timing_build(board, device, seed, spec, build_dir, placed_from=None):
     (build_dir.parent.parent / f"called-{board}-{device}-{seed}").write_text("")
     clock = {"25F": 30.0, "12F": 30.0, "85F": 40.0}[device] + seed / 10
     return dict(board=board, device=device, seed=seed, fmax_mhz=clock, target_mhz=25.0,
-                met=True, build_dir=results._in_checkout(build_dir), seconds=1.0,
+                met=True, build_dir=catalogue._in_checkout(build_dir), seconds=1.0,
                 utilisation={"TRELLIS_COMB": [17_000, 24_288]}, critical_path=None,
                 placed_from=None if placed_from is None else placed_from["build_dir"])
 
 
 def test_the_timing_record_builds_each_seed_once_places_a_same_die_size_alike_and_resumes(
         tmp_path, monkeypatch):
-    from evohw.host.records import results
+    from evohw.host.lab import results
+    from evohw.host.lab.results import catalogue
     from evohw.sim.toolchain import bitstream as flow
-    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
-    monkeypatch.setattr(results, "_timing_build", _fake_timing_build)
+    _patch(monkeypatch, "SOURCE_CHECKOUT", tmp_path)
+    _patch(monkeypatch, "_timing_build", _fake_timing_build)
     monkeypatch.setattr(flow, "default_build_dir",
                         lambda board, device, spec: tmp_path / "build" / f"{board}-{device}")
     boards = (("ulx3s", "25F"), ("ulx3s", "12F"), ("ecpix5", "85F"))
-    produce = results._timing_over_seeds("fake-timing", lambda: boards)
+    produce = catalogue._timing_over_seeds("fake-timing", lambda: boards)
     context = results.Context(tmp_path / "work", jobs=2)
     produced = produce(context)
     called = sorted(p.name for p in (tmp_path / "build").glob("called-*"))

@@ -1,10 +1,10 @@
-"""The evidence behind the ch.8 generation-count comparison (evohw.host.studies.ch8_generations):
+"""The evidence behind the ch.8 generation-count comparison (evohw.host.lab.studies.ch8_generations):
 each figure is checked against an independent model or the lockstep-tested fast engine."""
 
 import numpy as np
 import pytest
 
-from evohw.host.studies.ch8_generations import (
+from evohw.host.lab.studies.ch8_generations import (
     RECONSTRUCTIONS,
     THESIS_TRAVEL,
     reconstruct,

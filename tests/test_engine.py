@@ -10,7 +10,8 @@ import pytest
 
 from evohw.host.access.model import ModelAccess
 from evohw.host.control.program import comparable
-from evohw.host.engines.program_run import replay_rows, run_evolution, run_fast
+from evohw.host.engines.program_run import run_evolution, run_fast
+from evohw.host.records.outcome import replay_rows
 from evohw.host.records.record import LOG, CheckpointError, RunRecord
 from evohw.params.ga import ch9_rate
 from evohw.params.systems import get_system

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from evohw.host.cli import main
-from evohw.host.studies.experiment import quartiles, run_experiment
+from evohw.host.lab.studies.experiment import quartiles, run_experiment
 from evohw.host.records.record import LOG, REPLAY, RunRecord
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from evohw.host.artefacts.faults import fault_analysis, system_for
-from evohw.host.studies.robustness import run_study
+from evohw.host.lab.studies.robustness import run_study
 from evohw.host.cli import main
 from evohw.sim.vfpga.codec import write_chromosome
 from evohw.sim.vfpga.faults import analyse_faults

@@ -12,7 +12,7 @@ import pytest
 
 from evohw.host.cli import main
 from evohw.host.commands.options import MAX_RUNS
-from evohw.host.sweeps.sweep import make_sweep, parse_seeds
+from evohw.host.lab.sweeps.sweep import make_sweep, parse_seeds
 
 
 def _evohw(*argv, memory_mb=None):

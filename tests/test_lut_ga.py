@@ -5,7 +5,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from evohw.host.swga.ga import (
+from evohw.host.lab.swga.ga import (
     BEAM_GA,
     PENDULUM_GA,
     GAConfig,

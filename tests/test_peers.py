@@ -8,15 +8,15 @@ import sys
 import numpy as np
 import pytest
 
-from evohw.host.peers.cma_peers import threshold_tables, word_bits
-from evohw.host.peers.common import Scorer
-from evohw.host.peers.gp_export import export_tree
-from evohw.host.peers.gp_peer import INPUT_NAMES, primitive_set, tree_table, verilog
-from evohw.host.peers.neat_peer import CONFIG, bin_inputs, config_text, network_table
-from evohw.host.peers.random_linear import bin_threshold_tables
-from evohw.host.peers.registry import PEERS, check_options, run_peer
+from evohw.host.lab.peers.cma_peers import threshold_tables, word_bits
+from evohw.host.lab.peers.common import Scorer
+from evohw.host.lab.peers.gp_export import export_tree
+from evohw.host.lab.peers.gp_peer import INPUT_NAMES, primitive_set, tree_table, verilog
+from evohw.host.lab.peers.neat_peer import CONFIG, bin_inputs, config_text, network_table
+from evohw.host.lab.peers.random_linear import bin_threshold_tables
+from evohw.host.lab.peers.registry import PEERS, check_options, run_peer
 from evohw.params.paths import SOURCE_CHECKOUT
-from evohw.host.sweeps.sweep import SweepInterrupted, make_sweep, read_results, run_sweep
+from evohw.host.lab.sweeps.sweep import SweepInterrupted, make_sweep, read_results, run_sweep
 from evohw.host.tasks import Ch9Task
 from evohw.params.sensors import flat_index, reachable_words
 
@@ -52,7 +52,7 @@ def test_deaps_operators_give_the_bit_arrays_what_they_give_lists():
 
     from deap import tools
 
-    from evohw.host.peers.deap_peers import _toolbox
+    from evohw.host.lab.peers.deap_peers import _toolbox
 
     _, toolbox = _toolbox(570, 0.05, 3)
     random.seed(5)
@@ -263,7 +263,7 @@ def test_random_linear_policies_read_the_bins_in_table_order():
 
 
 def test_the_comparison_counts_a_run_beyond_the_budget_as_not_within_it(tmp_path):
-    from evohw.host.peers.comparison import peer_rows, table_markdown, write_report
+    from evohw.host.lab.studies.peers_comparison import peer_rows, table_markdown, write_report
     variants = {"ga": dict(runner="deap-ga", **EASY, population=50),
                 "lin": dict(runner="random-linear", **EASY)}
     run_sweep(make_sweep(variants, "1..3"), tmp_path / "s", jobs=1)
@@ -289,15 +289,15 @@ def test_the_comparison_counts_a_run_beyond_the_budget_as_not_within_it(tmp_path
 def test_every_tuned_setting_has_its_questions_in_the_comparison():
     """docs/peers/tuned.toml's variants are curves of their own, each tested against the
     opponent of its library's example (a label that does not match would drop its row)."""
-    from evohw.host.peers.comparison import QUESTIONS, _peer_label
-    from evohw.host.sweeps.sweep import load_sweep_file, make_sweep
+    from evohw.host.lab.studies.peers_comparison import QUESTIONS, _peer_label
+    from evohw.host.lab.sweeps.sweep import load_sweep_file, make_sweep
     data = load_sweep_file(SOURCE_CHECKOUT / "docs" / "peers" / "tuned.toml")
     sweep = make_sweep(data["variants"], "1", data.get("defaults", {}))
     labels = {_peer_label(v.to_dict()) for v in sweep.variants.values()}
     asked = {a for a, _ in QUESTIONS}
     assert len(labels) == 3 and labels <= asked, labels - asked
     # and drawn dashed in its example's colour, each method in a colour of its own
-    from evohw.host.peers.comparison import _styles
+    from evohw.host.lab.studies.peers_comparison import _styles
     styles = _styles(["DEAP GA, table; population 100", "DEAP GA, table", "random tables"])
     tuned, example, other = styles.values()
     assert tuned == dict(example, ls="--") and example["ls"] == "-"

@@ -19,7 +19,8 @@ from evohw.host.cli import main
 from evohw.host.commands.evolve import check_options
 from evohw.host.control.program import comparable
 from evohw.host.engines.registry import RtlEngine
-from evohw.host.engines.program_run import replay_rows, run_evolution, run_fast
+from evohw.host.engines.program_run import run_evolution, run_fast
+from evohw.host.records.outcome import replay_rows
 from evohw.host.records.record import RunRecord, read_replay
 from evohw.host.view.page import load_run
 from evohw.params.systems import get_system

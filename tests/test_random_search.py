@@ -4,8 +4,8 @@ evaluations is exact, and it runs as a sweep runner."""
 import numpy as np
 import pytest
 
-from evohw.host.studies.random_search import BATCH, random_search
-from evohw.host.sweeps.sweep import make_sweep, read_results, run_sweep
+from evohw.host.lab.sweeps.random_search import BATCH, random_search
+from evohw.host.lab.sweeps.sweep import make_sweep, read_results, run_sweep
 from evohw.params.systems import system_spec
 from evohw.sim.engine.chromosome_task import ChromosomeTask
 

@@ -1,6 +1,6 @@
 """The published figures cannot go stale silently: every marked table of README.md and docs/*.md
 is its record's rendering, and its record was measured with the parameters the code has now
-(host/records/results.py; `make results` regenerates them). Fast: nothing is measured here."""
+(host/lab/results/; `make results` regenerates them). Fast: nothing is measured here."""
 
 import dataclasses
 import json
@@ -12,11 +12,21 @@ from pathlib import Path
 import pytest
 
 from evohw.host.cli import main
-from evohw.host.records import results
+from evohw.host.lab import results
+from evohw.host.lab.results import catalogue
 from evohw.params import beam
 
 ROOT = Path(__file__).resolve().parents[1]
 
+
+
+def _patch(monkeypatch, name, value):
+    """Set ``name`` in every module of the results package that has it (each module reads its
+    own globals)."""
+    from evohw.host.lab.results import blocks, catalogue, staleness
+    for module in (blocks, catalogue, staleness):
+        if hasattr(module, name):
+            monkeypatch.setattr(module, name, value)
 
 def _marked():
     """``{result name: [files]}`` of every marked block in the checkout."""
@@ -132,7 +142,7 @@ def test_a_stale_block_is_marked_in_words_and_a_false_mark_is_named(tmp_path, mo
     assert not state["stale"] and state["marked"]
     assert state["why"].startswith("marked stale but current")
     # --check prints every block's state, as JSON a block with --json, and exits 1
-    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    _patch(monkeypatch, "SOURCE_CHECKOUT", tmp_path)
     assert main(["results", "--check", "--json"]) == 1
     [line] = capsys.readouterr().out.splitlines()
     assert json.loads(line) == dict(block="freeroll", doc="docs/page.md", stale=False,
@@ -163,7 +173,7 @@ def test_a_current_record_is_kept_and_stale_after_a_change(tmp_path, monkeypatch
 
 
 def test_the_parameter_hash_is_the_same_in_every_process():
-    code = ("from evohw.host.records.results import GROUPS, group_hash\n"
+    code = ("from evohw.host.lab.results import GROUPS, group_hash\n"
             "print(' '.join(group_hash(g) for g in GROUPS))")
     runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                            check=True).stdout for _ in range(2)}
@@ -208,7 +218,7 @@ def test_a_parameter_without_a_fixed_form_is_refused(monkeypatch):
 
 
 def test_the_make_targets_take_pytests_tally_from_its_last_line():
-    tally = results._PYTEST_TALLY.findall
+    tally = catalogue._PYTEST_TALLY.findall
     assert tally("==== 926 passed, 1 skipped in 682.17s (0:11:22) ====") == \
         ["926 passed, 1 skipped"]
     assert tally("= 2 failed, 501 passed, 3 warnings in 64.70s (0:01:04) =") == \
@@ -223,13 +233,13 @@ def test_the_command_names_the_pages_a_measured_result_rewrote(tmp_path, monkeyp
     page = tmp_path / "docs" / "page.md"
     page.write_text("<!-- results: fake -->\n<!-- /results -->\n")
     (tmp_path / "README.md").write_text("no results here\n")
-    monkeypatch.setattr(results, "SOURCE_CHECKOUT", tmp_path)
+    _patch(monkeypatch, "SOURCE_CHECKOUT", tmp_path)
     monkeypatch.setitem(results.RESULTS, "fake", results.Result(
         "fake", "evohw fake", ("beam",), lambda context: dict(
             tables=[dict(columns=["a"], rows=[["1"]])], figures=None),
         code=("evohw.params.beam",)))
-    monkeypatch.setattr(results, "provenance", lambda: ({}, dict(commit="0" * 40, dirty=False)))
-    monkeypatch.setattr(results, "_code_dirty", lambda dirty: dirty)
+    _patch(monkeypatch, "provenance", lambda: ({}, dict(commit="0" * 40, dirty=False)))
+    _patch(monkeypatch, "_code_dirty", lambda dirty: dirty)
     assert main(["results", "fake", "--work", str(tmp_path / "work")]) == 0
     assert "| a |\n|---|\n| 1 |" in page.read_text()
     assert f"tables rewritten in: {page}" in capsys.readouterr().out.replace("\n", "")
@@ -237,7 +247,7 @@ def test_the_command_names_the_pages_a_measured_result_rewrote(tmp_path, monkeyp
 
 def test_a_record_keeps_the_code_it_measured_and_goes_stale_when_that_code_changes(
         tmp_path, monkeypatch):
-    from evohw.host.records import code
+    from evohw.host.lab.results import code
     root = tmp_path / "checkout"
     shutil.copytree(ROOT / "params", root / "params")
     shutil.copytree(ROOT / "sim" / "beam", root / "sim" / "beam")
@@ -295,11 +305,11 @@ def test_a_record_edited_by_hand_is_named_with_its_fields(tmp_path):
 
 
 def test_a_measurement_is_refused_on_a_dirty_tree(monkeypatch, capsys):
-    monkeypatch.setattr(results, "provenance", lambda: ({}, dict(commit="0" * 40, dirty=True)))
-    monkeypatch.setattr(results, "_code_dirty", lambda dirty: dirty)
+    _patch(monkeypatch, "provenance", lambda: ({}, dict(commit="0" * 40, dirty=True)))
+    _patch(monkeypatch, "_code_dirty", lambda dirty: dirty)
     assert main(["results", "freeroll"]) == 1
     assert "evohw results measures from a clean tree only" in capsys.readouterr().err
-    monkeypatch.setattr(results, "provenance", lambda: ({}, None))
+    _patch(monkeypatch, "provenance", lambda: ({}, None))
     assert main(["results", "freeroll"]) == 1
     assert "measures from a git checkout only" in capsys.readouterr().err
 

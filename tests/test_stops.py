@@ -125,7 +125,7 @@ def test_sigint_after_the_fast_engines_evolution_is_not_swallowed(tmp_path):
 
 def test_the_replay_is_the_clear_models_run_state_by_state():
     from evohw.host.control.lines import Observation
-    from evohw.host.engines.program_run import replay_rows
+    from evohw.host.records.outcome import replay_rows
     from evohw.sim.beam.model import BeamModel
     from evohw.sim.vfpga.fast import equivalent_table
     rng = np.random.default_rng(11)
@@ -290,7 +290,7 @@ def test_sigint_stops_an_experiment_and_the_same_command_keeps_finished_runs(tmp
 
 
 def test_sigint_stops_lut_with_its_best_table_and_the_same_command_resumes_exactly(tmp_path):
-    from evohw.host.swga.lut_runs import make_task, run_one
+    from evohw.host.lab.swga.lut_runs import make_task, run_one
     out = tmp_path / "set"
     argv = [sys.executable, "-m", "evohw.host.cli", "lut", "--plant", "beam", "--seed", "1",
             "--speeds", "5", "--pulse-ms", "8", "--generations", "120", "--no-plots",

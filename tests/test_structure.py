@@ -106,8 +106,8 @@ def _circles(graph):
 
 
 def _folder(name):
-    """The folder a module lives in, as a package name (``evohw.host.sweeps.runners`` ->
-    ``evohw.host.sweeps``; ``evohw.hdl.designs`` -> ``evohw.hdl``)."""
+    """The folder a module lives in, as a package name (``evohw.host.lab.sweeps.runners`` ->
+    ``evohw.host.lab.sweeps``; ``evohw.hdl.designs`` -> ``evohw.hdl``)."""
     parts = name.split(".")
     if parts[0] != "evohw" or len(parts) < 3:
         return ".".join(parts[:2])
@@ -128,14 +128,16 @@ def _folder_graph(graph):
 
 
 #: The lab: what uses the run library to study, compare and publish (sweeps, peers, studies,
-#: benchmarks, the software GA's experiments, the published results). The library never
-#: imports it.
+#: benchmarks, the software GA and its experiments, the published results). The library never
+#: imports it; the command line and the Python API, the front doors, stand above both.
 LAB = ("evohw.host.lab",)
+FRONT_DOORS = ("evohw.host.commands", "evohw.host.cli")
 
 
 def _lab_imports(graph):
     return sorted(f"{a} -> {b}" for a, deps in graph.items() for b in deps
-                  if not a.startswith(LAB) and b.startswith(LAB) and _top(a) != "evohw")
+                  if not a.startswith(LAB + FRONT_DOORS) and b.startswith(LAB)
+                  and _top(a) != "evohw")
 
 
 def test_there_are_no_import_circles_between_folders():
@@ -181,9 +183,9 @@ def test_the_checks_find_an_upward_import_and_a_circle():
     assert _upward(graph) == ["evohw.hdl.a -> evohw.sim.b"]
     assert _circles(graph) == [["evohw.hdl.a", "evohw.sim.b"]]
     assert _imports("evohw.host.x", ROOT / "host" / "cli.py") >= {"argparse", "importlib", "sys"}
-    folders = {"evohw.host.sweeps.a": {"evohw.host.records.b"},
-               "evohw.host.records.b": {"evohw.host.sweeps.c"}, "evohw.host.sweeps.c": set()}
-    assert _circles(_folder_graph(folders)) == [["evohw.host.records", "evohw.host.sweeps"]]
+    folders = {"evohw.host.lab.sweeps.a": {"evohw.host.records.b"},
+               "evohw.host.records.b": {"evohw.host.lab.sweeps.c"}, "evohw.host.lab.sweeps.c": set()}
+    assert _circles(_folder_graph(folders)) == [["evohw.host.lab.sweeps", "evohw.host.records"]]
     assert _lab_imports({"evohw.host.records.b": {"evohw.host.lab.sweeps.a"},
                          "evohw.host.lab.sweeps.a": {"evohw.host.records.b"}}) == [
         "evohw.host.records.b -> evohw.host.lab.sweeps.a"]

@@ -1,11 +1,11 @@
-"""The study's report (evohw.host.studies.open_questions): its table and plots are made from the
+"""The study's report (evohw.host.lab.studies.open_questions): its table and plots are made from the
 sweep's results."""
 
 import json
 import statistics
 
-from evohw.host.studies.open_questions import study_rows, write_report
-from evohw.host.sweeps.sweep import make_sweep, run_sweep
+from evohw.host.lab.studies.open_questions import study_rows, write_report
+from evohw.host.lab.sweeps.sweep import make_sweep, run_sweep
 
 
 def test_report_of_a_small_study(tmp_path):

@@ -16,7 +16,7 @@ import pytest
 
 from evohw.host.cli import main
 from evohw.host.records.record import RunRecord
-from evohw.host.sweeps.sweep import (
+from evohw.host.lab.sweeps.sweep import (
     SweepInterrupted,
     load_sweep_file,
     make_sweep,
@@ -25,7 +25,7 @@ from evohw.host.sweeps.sweep import (
     result_path,
     run_sweep,
 )
-from evohw.host.sweeps.runners import run_evolve
+from evohw.host.lab.sweeps.runners import run_evolve
 
 ROOT = Path(__file__).resolve().parent.parent
 SEEDS = "1..3"
@@ -244,7 +244,7 @@ def test_ctrl_c_stops_a_dask_sweep_and_a_real_scheduler_finishes_it(reference, t
 
 def test_dask_missing_says_how_to_install_it(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
-    monkeypatch.delitem(sys.modules, "evohw.host.sweeps.dask_backend", raising=False)
+    monkeypatch.delitem(sys.modules, "evohw.host.lab.sweeps.dask_backend", raising=False)
     with pytest.raises(ValueError, match=r"pip install -e '\.\[cluster\]'"):
         run_sweep(_sweep(seeds="1"), tmp_path / "sweep", backend="dask", jobs=1)
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from evohw.host.cli import main
-from evohw.host.swga.ga import GAConfig, mutate_children
-from evohw.host.swga.chromosome import run_software_ga, software_ga
+from evohw.host.lab.swga.ga import GAConfig, mutate_children
+from evohw.host.lab.swga.chromosome import run_software_ga, software_ga
 from evohw.params.systems import system_spec
 from evohw.sim.engine.chromosome_task import ChromosomeTask
 from evohw.sim.engine.compiled import CompiledEvolution
@@ -86,7 +86,7 @@ def test_command_json_and_errors(tmp_path, capsys):
 
 
 def test_sweep_runner_gives_the_runs_result(tmp_path):
-    from evohw.host.sweeps.sweep import make_sweep, read_results, run_sweep
+    from evohw.host.lab.sweeps.sweep import make_sweep, read_results, run_sweep
     sweep = make_sweep({"sw": dict(runner="software-ga", controller="ram-table",
                                    generations=4)}, [3, 4])
     run_sweep(sweep, tmp_path / "sweep", jobs=1)

@@ -1,8 +1,8 @@
-"""evohw.host.studies.thesis_figures: the thesis' stop rule read from a run's log, and the same figures from
+"""evohw.host.lab.studies.thesis_figures: the thesis' stop rule read from a run's log, and the same figures from
 the library and from `evohw lut` run directories."""
 
 from evohw.host.cli import main
-from evohw.host.studies.thesis_figures import (
+from evohw.host.lab.studies.thesis_figures import (
     ch9_generations,
     lut_cell,
     lut_cell_from_runs,

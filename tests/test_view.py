@@ -28,7 +28,7 @@ from rich.console import Console
 from evohw.host.cli import main
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
-from evohw.host.studies.experiment import run_experiment
+from evohw.host.lab.studies.experiment import run_experiment
 from evohw.host.records.record import LOG, REPLAY, RunRecord, read_replay
 from evohw.host.view.browser import find_chromium
 from evohw.host.view.curve import bucket_starts, fitness_curve, step_indices

@@ -14,7 +14,7 @@ import zlib
 import numpy as np
 
 from evohw.host.board.link import BoardTimeout
-from evohw.host.engines.program_run import replay_rows, summarize, write_results
+from evohw.host.records.outcome import replay_rows, summarize, write_results
 from evohw.params.board import (
     EVALUATIONS,
     FEATURE_INCREMENTAL,

@@ -2,7 +2,7 @@
 
 from rich.console import Console
 
-from evohw.host.benchmarks.suite import BENCHMARKS, figure_table, run_benchmark
+from evohw.host.lab.benchmarks.suite import BENCHMARKS, figure_table, run_benchmark
 
 __all__ = ["add_arguments", "run"]
 

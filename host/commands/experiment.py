@@ -10,7 +10,7 @@ from evohw.host.commands.options import (
     check_seeds,
     seed,
 )
-from evohw.host.studies.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
+from evohw.host.lab.studies.experiment import EXPERIMENTS, ExperimentInterrupted, run_experiment
 from evohw.host.records.interrupts import INTERRUPTED_EXIT
 from evohw.host.records.terminal import console as terminal_console
 

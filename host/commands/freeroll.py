@@ -3,7 +3,7 @@
 import json
 from pathlib import Path
 
-from evohw.host.studies.freeroll import (
+from evohw.host.lab.studies.freeroll import (
     compare_rows,
     model_trace,
     plot_against_continuous,

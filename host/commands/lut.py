@@ -3,7 +3,7 @@
 ``--plant pendulum`` evolves the 13 x 13 table (:class:`evohw.sim.lut.pendulum.PendulumTask`),
 ``--plant beam`` the 19 x 10 x 3 table (:class:`evohw.sim.lut.beam.BeamTask`) on the ch. 7
 fitness or, with ``--start hardware``, on the virtual FPGAs' ch. 9 fitness (for the
-comparison). Each invocation writes a run set directory (:mod:`evohw.host.swga.lut_runs`).
+comparison). Each invocation writes a run set directory (:mod:`evohw.host.lab.swga.lut_runs`).
 """
 
 import json
@@ -12,7 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
-from evohw.host.swga.lut_runs import default_set_dir, make_task, run_set
+from evohw.host.lab.swga.lut_runs import default_set_dir, make_task, run_set
 from evohw.host.records.terminal import console as terminal_console
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.sim.lut.beam import START_DEGREES

@@ -4,7 +4,7 @@ under docs/results/ and regenerate every marked table of README.md and docs/*.md
 import json
 import time
 
-from evohw.host.records.results import (
+from evohw.host.lab.results import (
     QUICK,
     duration,
     RESULTS,

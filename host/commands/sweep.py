@@ -8,7 +8,7 @@ from pathlib import Path
 
 
 from evohw.host.records.interrupts import INTERRUPTED_EXIT
-from evohw.host.sweeps.sweep import (
+from evohw.host.lab.sweeps.sweep import (
     BACKENDS,
     MANIFEST,
     SweepError,
@@ -21,7 +21,7 @@ from evohw.host.sweeps.sweep import (
     sweep_from_manifest,
     write_summary,
 )
-from evohw.host.sweeps.runners import EVOLVE_OPTIONS, RUNNERS
+from evohw.host.lab.sweeps.runners import EVOLVE_OPTIONS, RUNNERS
 from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]

@@ -1,6 +1,6 @@
 """`evohw swga`: the software GA of thesis ch. 7 (population 100, tournament, two-point
 crossover, bit-flip mutation) on a ch.9 controller chromosome, against which the hardware's
-mutation-only GA (`evohw evolve`) is compared by evaluations (:mod:`evohw.host.swga.chromosome`)."""
+mutation-only GA (`evohw evolve`) is compared by evaluations (:mod:`evohw.host.lab.swga.chromosome`)."""
 
 import datetime as _dt
 import json
@@ -19,7 +19,7 @@ from evohw.host.commands.options import (
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import DEFAULT_RUNS_DIR
-from evohw.host.swga.chromosome import POPULATION, run_software_ga
+from evohw.host.lab.swga.chromosome import POPULATION, run_software_ga
 from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]

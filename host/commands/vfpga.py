@@ -159,7 +159,7 @@ def _faults(args):
 
 def _study(args):
     # The study evolves, exports and plots: its libraries load only for this action.
-    from evohw.host.studies.robustness import run_study
+    from evohw.host.lab.studies.robustness import run_study
     out, summary = run_study(args.out, runs=args.runs, seed_base=args.seed_base,
                              max_seeds=args.max_seeds, max_generations=args.max_generations,
                              jobs=args.jobs, sizes=not args.no_sizes,

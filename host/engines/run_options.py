@@ -1,6 +1,6 @@
 """The options of a run, declared once: each one's type, range, default and the words of its
 error. The command line (:mod:`evohw.host.commands`), the Python API (:func:`evohw.evolve`) and
-the sweep files (:mod:`evohw.host.sweeps.runners`) all check a value here, so a seed, a
+the sweep files (:mod:`evohw.host.lab.sweeps.runners`) all check a value here, so a seed, a
 generation limit or a checkpoint period is refused with the same reason wherever it is given.
 Which engine takes which engine option is the engines' own rule
 (:func:`evohw.host.engines.registry.check_engine_options`); what a system takes is

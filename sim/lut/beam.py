@@ -213,7 +213,7 @@ def max_recoverable_x(step, params=None):
 
 
 class BeamTask:
-    """A beam experiment as a GA task (protocol of :func:`evohw.host.swga.ga.evolve`).
+    """A beam experiment as a GA task (protocol of :func:`evohw.host.lab.swga.ga.evolve`).
 
     Parameters
     ----------

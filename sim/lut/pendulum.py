@@ -114,7 +114,7 @@ def trace(table, start_deg, params=None, *, t_end=RUN_S):
 
 
 class PendulumTask:
-    """The ch. 7 pendulum experiment as a GA task (protocol of :func:`evohw.host.swga.ga.evolve`).
+    """The ch. 7 pendulum experiment as a GA task (protocol of :func:`evohw.host.lab.swga.ga.evolve`).
 
     Members
     -------
