@@ -33,8 +33,8 @@ PINS = {
 def _patch(monkeypatch, name, value):
     """Set ``name`` in every module of the results package that has it (each module reads its
     own globals)."""
-    from evohw.host.lab.results import blocks, catalogue, staleness
-    for module in (blocks, catalogue, staleness):
+    from evohw.host.lab.results import catalogue, freshness, markdown
+    for module in (catalogue, freshness, markdown):
         if hasattr(module, name):
             monkeypatch.setattr(module, name, value)
 

@@ -13,6 +13,7 @@ import pytest
 
 from evohw.host.cli import main
 from evohw.host.lab import results
+from evohw.host.records.files import write_json_atomic
 from evohw.host.lab.results import catalogue
 from evohw.params import beam
 
@@ -23,8 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def _patch(monkeypatch, name, value):
     """Set ``name`` in every module of the results package that has it (each module reads its
     own globals)."""
-    from evohw.host.lab.results import blocks, catalogue, staleness
-    for module in (blocks, catalogue, staleness):
+    from evohw.host.lab.results import catalogue, freshness, markdown
+    for module in (catalogue, freshness, markdown):
         if hasattr(module, name):
             monkeypatch.setattr(module, name, value)
 
@@ -83,7 +84,7 @@ def _fake_record(root, name="freeroll"):
                   code=results.RESULTS[name].code_digests(),
                   tables=[dict(columns=["a", "b|c"], rows=[["1", "2"]])], figures=None)
     record["seal"] = results.seal(record)
-    results.write_json_atomic(results.results_dir(root) / f"{name}.json", record)
+    write_json_atomic(results.results_dir(root) / f"{name}.json", record)
     return record
 
 
@@ -297,7 +298,7 @@ def test_a_record_edited_by_hand_is_named_with_its_fields(tmp_path):
     assert results.unsealed_fields(record) == []
     edited = dict(record, tables=[dict(columns=["a", "b|c"], rows=[["1", "3"]])])
     edited["code"] = dict(edited["code"], **{"sim/beam/model.py": "0" * 16})
-    results.write_json_atomic(results.results_dir(tmp_path) / "freeroll.json", edited)
+    write_json_atomic(results.results_dir(tmp_path) / "freeroll.json", edited)
     [problem] = results.check_blocks(tmp_path)
     assert problem.name == "freeroll" and problem.why.startswith(
         "docs/results/freeroll.json is not as the tool wrote it: its code, tables differ from "

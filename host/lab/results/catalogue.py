@@ -13,7 +13,7 @@ from pathlib import Path
 
 from evohw.host.records.files import write_json_atomic
 from evohw.params.paths import SOURCE_CHECKOUT
-from evohw.host.lab.results.staleness import (
+from evohw.host.lab.results.freshness import (
     EVOLUTION,
     Result,
     default_calibration,

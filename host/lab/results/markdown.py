@@ -9,7 +9,7 @@ from pathlib import Path
 
 from evohw.params.paths import SOURCE_CHECKOUT
 from evohw.host.lab.results.catalogue import RESULTS, duration
-from evohw.host.lab.results.staleness import read_record, staleness, unsealed_fields
+from evohw.host.lab.results.freshness import read_record, staleness, unsealed_fields
 
 __all__ = ["render", "STALE_MARK", "TOOLCHAIN_RESULTS", "markdown_files", "blocks",
            "rewrite_blocks", "Problem", "block_states", "check_blocks"]

@@ -2,7 +2,7 @@
 depends on (their digests), the record on disk (``docs/results/<name>.json``: written from a
 clean tree only, with a seal of its fields) and whether it is stale. The producers are
 :mod:`evohw.host.lab.results.catalogue`'s; rendering the blocks is
-:mod:`evohw.host.lab.results.blocks`'."""
+:mod:`evohw.host.lab.results.markdown`'."""
 
 import dataclasses
 import hashlib
