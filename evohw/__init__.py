@@ -24,7 +24,9 @@ import sys
 from pathlib import Path
 
 # In the repository the four layers are top-level folders beside this one (an installed wheel
-# has them inside this package): a source checkout on sys.path then imports as a wheel does.
+# has them inside this package). This folder links to them (evohw/hdl -> ../hdl, ...), so that a
+# contributor's static tools (an IDE, pyright, jedi) find evohw.hdl in evohw/hdl/ as a wheel has
+# it; a checkout made without symbolic links still imports as a wheel does by this path.
 _CHECKOUT = Path(__file__).resolve().parent.parent
 if (_CHECKOUT / "pyproject.toml").is_file() and (_CHECKOUT / "params" / "paths.py").is_file():
     __path__.append(str(_CHECKOUT))

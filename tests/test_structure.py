@@ -247,3 +247,26 @@ def test_test_only_tools_are_not_runtime_dependencies():
     assert not runtime & {"pytest", "pytest-xdist", "cocotbext-uart"}
     assert {"pytest", "pytest-xdist"} <= {d.split(">")[0] for d in
                                           project["optional-dependencies"]["test"]}
+
+
+def test_static_tools_resolve_every_evohw_import():
+    """An IDE's static analysis (jedi, as editors use it) resolves the evohw.* imports of the
+    code to the files they are, without running the package's import machinery: evohw/ links
+    to the four layers (evohw/hdl -> ../hdl, ...)."""
+    import jedi
+    project = jedi.Project(ROOT, sys_path=[str(ROOT)], added_sys_path=[], smart_sys_path=False)
+    modules = _modules()
+    probes = sorted({m for m in modules if m.startswith("evohw.")
+                     and _top(m) in LAYERS})[::7]              # a spread of every layer's modules
+    source = "".join(f"import {m}\n" for m in probes)
+    script = jedi.Script(source, path=str(ROOT / "probe.py"), project=project)
+    unresolved = []
+    for line, name in enumerate(probes, 1):
+        found = script.goto(line, len(f"import {name}"), follow_imports=True)
+        paths = {d.module_path.resolve() for d in found if d.module_path}
+        if modules[name].resolve() not in paths:
+            unresolved.append(f"{name}: {sorted(map(str, paths)) or 'not found'}")
+    assert len(probes) > 20 and not unresolved, "\n".join(unresolved)
+    for layer in LAYERS:
+        link = ROOT / "evohw" / layer
+        assert link.is_symlink() and link.resolve() == (ROOT / layer).resolve(), link
