@@ -34,14 +34,11 @@ test-gates: $(STAMP)
 test-bitstream: $(STAMP)
 	$(PY) -m pytest -m bitstream $(PYTEST_ARGS)
 
-# The edit loop's tier (about a minute on two cores): the bit-exact models against each other, the gateware
-# under amaranth.sim, the packet codec and the house's structure; no Verilator build.
-CHECK_TESTS := structure beam_model beam_amaranth vfpga_model vfpga_amaranth vfpga_analysis \
-	ga chromosome board_packets board_amaranth faults_model faults_amaranth lut_tables lut_ga \
-	pendulum continuous ram_table incremental_amaranth verilator_runtime
+# The edit loop's tier: the tests marked `check` (a test module's `pytestmark`): the bit-exact
+# models against each other, the gateware under amaranth.sim, the packet codec and the house's
+# structure; no Verilator build (its time: the make-targets record, docs/results.md).
 check: $(STAMP)
-	$(PY) -m pytest -n auto -m 'not slow and not cocotb' $(CHECK_TESTS:%=tests/test_%.py) \
-		$(PYTEST_ARGS)
+	$(PY) -m pytest -n auto -m 'check and not slow and not cocotb' $(PYTEST_ARGS)
 
 # The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
 # clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads

@@ -17,6 +17,9 @@ from evohw.params.beam import STEPS, BeamParams
 from evohw.sim.beam.model import BeamState, next_state, sensor_word
 from evohw.sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 
 def _simulate(dut, bench):
     sim = Simulator(dut)

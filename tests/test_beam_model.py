@@ -22,6 +22,9 @@ from evohw.sim.beam.model import (
 )
 from evohw.sim.beam.vectors import balancing_motor, beam_vectors
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 WIDE = dict(stop_left=-1_000_000, stop_right=1_000_000)   # no end-stop in the way
 
 

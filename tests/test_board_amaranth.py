@@ -18,6 +18,9 @@ from evohw.hdl.board.uart_tx import UARTTransmitter
 from evohw.params.board import HEADER, REPORTS, command, report
 from evohw.sim.board.packets import command_parser, encode
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 
 def _run(dut, bench, timeout_cycles=200_000):
     sim = Simulator(dut)

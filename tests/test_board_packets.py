@@ -24,6 +24,9 @@ from evohw.sim.board.packets import (
     report_parser,
 )
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 #: Example values for every field of every layout.
 VALUES = dict(seed=0xDEADBEEF, target_ms=300_000, max_generations=7, report_every=1, flags=1,
               period=3, max_ms=1234, generation=20_370, fitness=299_999, best=300_000,

@@ -21,6 +21,9 @@ from evohw.sim.vfpga.codec import (
     write_chromosome,
 )
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 ARCHS = [pytest.param(FIXED, id="fixed"), pytest.param(REDUCING, id="reducing")]
 
 

@@ -1,11 +1,14 @@
 """The continuous float reference against the small-angle form and the integer model."""
 
 import numpy as np
+import pytest
 
 from evohw.params.beam import BeamParams
 from evohw.sim.beam.continuous import K_B, K_X, A, accel, free_roll
 from evohw.sim.beam.model import BeamModel
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
 
 def test_small_angle_form_is_the_sensor_unit_equation():
     # a = 12 x + 2.8 b (docs/beam.md, Continuous model)

@@ -21,6 +21,9 @@ from evohw.sim.vfpga.model import random_vectors
 from evohw.sim.vfpga.sites import fault_sites
 from tests.support import evolved_chromosome
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 SEEDS = range(2000, 2006)       # 6 chromosomes x random masks x (570 + 40 words) per design
 N_RANDOM = 40
 # The masks-cleared pass (the faulty design = the plain vFPGA) on the first two chromosomes: it

@@ -26,6 +26,9 @@ from evohw.sim.vfpga.model import evaluate, evaluate_words, layer_values
 from evohw.sim.vfpga.sites import as_mask, fault_sites, mask_of, site_le, site_name
 from tests.support import BEAM0, HAND_BUILT, evolved_chromosome
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 ARCHS = [FIXED, REDUCING]
 SEEDS = range(300, 340)
 

@@ -13,6 +13,9 @@ from evohw.params.ga import MASK, PERIOD, mutation_probability, rate_from_bits, 
 from evohw.sim.ga.lfsr import LFSRModel, step
 from evohw.sim.ga.unit import GAUnitModel
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 # --- LFSR -------------------------------------------------------------------------------------
 
 def _transition_matrix():

@@ -13,9 +13,17 @@ from amaranth.sim import Simulator
 from evohw.hdl.systems.incremental import IncrementalEvaluation
 from evohw.hdl.systems.incremental_rig import IncrementalRig
 from evohw.sim.beam.run_record import evaluate_offspring, record_run
-from evohw.sim.testbenches.incremental import (PARAMS, AmaranthPorts, IncrementalDriver,
-                                               check_evaluation, edge_cases,
-                                               run_scenario)
+from evohw.sim.testbenches.incremental import (
+    PARAMS,
+    AmaranthPorts,
+    IncrementalDriver,
+    check_evaluation,
+    edge_cases,
+    run_scenario,
+)
+
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
 
 
 def _run(script, params=PARAMS, latency=0):

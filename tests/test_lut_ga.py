@@ -21,6 +21,9 @@ from evohw.host.lab.swga.ga import (
 from evohw.sim.lut.beam import BeamTask
 from evohw.sim.lut.pendulum import PendulumTask
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 SEED = 11
 
 

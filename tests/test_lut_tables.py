@@ -14,6 +14,9 @@ from evohw.sim.lut.tables import (
     pendulum_cell,
 )
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 # Beam move per ms of levels 0 ... 10, in tenths of full speed (the module docstring's table).
 EXPECTED_TENTHS = {
     2: [-10, -10, -10, -10, -10, 10, 10, 10, 10, 10, 10],

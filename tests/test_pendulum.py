@@ -15,6 +15,9 @@ from evohw.sim.pendulum import (
     run_state_feedback,
 )
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 P = PendulumParams()
 FREE = dataclasses.replace(P, stall_torque=0.0)          # free wheels: no torque at all
 

@@ -34,6 +34,9 @@ from evohw.sim.vfpga.ram_table import (
     table_of,
 )
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 SEEDS = range(3000, 3010)      # 10 tables x (570 reachable + 300 unreachable words)
 N_UNREACHABLE = 300
 RAM_CH9 = get_system("ram-ch9")

@@ -10,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 ROOT = Path(__file__).resolve().parent.parent
 #: The folders of the repository that install as subpackages of evohw (folder -> package).
 LAYERS = {"params": "evohw.params", "hdl": "evohw.hdl", "sim": "evohw.sim",

@@ -9,6 +9,9 @@ import pytest
 from evohw.sim.toolchain import verilator_runtime as runtime
 from evohw.sim.toolchain.simulators import setup_verilator
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 CLASSES = """\
 VM_TRACE = {trace}
 VM_PARALLEL_BUILDS = {parallel}

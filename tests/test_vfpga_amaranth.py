@@ -16,6 +16,9 @@ from evohw.sim.vfpga.fast import outputs
 from evohw.sim.vfpga.model import random_vectors
 from tests.support import HAND_BUILT, function_code_chromosome
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 SEEDS = range(1000, 1010)      # 10 chromosomes x (570 reachable + 100 random words) per design
 N_RANDOM = 100
 

@@ -12,6 +12,9 @@ from evohw.sim.vfpga.codec import random_chromosome, read_chromosome, write_chro
 from evohw.sim.vfpga.fast import equivalent_table, motors, outputs
 from tests.support import HAND_BUILT, function_code_chromosome
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 HAND = {name: (arch, bits) for name, arch, bits, _, _ in HAND_BUILT}
 ARCHS = [pytest.param(FIXED, id="fixed"), pytest.param(REDUCING, id="reducing")]
 

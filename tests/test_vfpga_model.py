@@ -20,6 +20,9 @@ from tests.support import (
     function_code_chromosome,
 )
 
+#: The edit loop's tier (make check): no Verilator build.
+pytestmark = pytest.mark.check
+
 # Textbook definitions of the function codes (docs/vfpga.md), independent of the model's tables.
 FIXED_SPEC = {0b000: lambda a, b: a, 0b001: lambda a, b: 1 - a, 0b010: lambda a, b: b,
               0b011: lambda a, b: 1 - b, 0b100: lambda a, b: a & b, 0b101: lambda a, b: a | b,
