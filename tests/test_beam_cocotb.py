@@ -33,7 +33,7 @@ def test_beam_simulator_matches_model(simulator, step):
 
 
 # Slow-marked: the default suite runs the other calibration's gateware in lockstep with its model
-# in a whole ch.9 system on Verilator (tests/test_calibrations.py).
+# in a whole ch.9 system on Verilator (tests/test_calibration.py).
 @pytest.mark.slow
 @pytest.mark.parametrize("simulator", simulator_params())
 @pytest.mark.parametrize("calibration", [c for c in CALIBRATIONS if c != DEFAULT_CALIBRATION])
