@@ -81,10 +81,14 @@ def test_generations_mean_mutate_and_evaluate_generations_after_generation_0(
 
 @pytest.mark.parametrize("argv,needle", [
     (["evolve", "--engine", "fast"], "--seed is required"),
-    (["evolve", "--seed", "1", "--generations", "0"], "invalid positive integer value: '0'"),
+    (["evolve", "--seed", "1", "--generations", "0"],
+     "argument --generations: expected a positive integer, got 0"),
     (["evolve", "--seed", "1", "--target-ms", "400000"], "--target-ms: at most 300000 ms for ch9"),
     (["experiment", "nope"], "invalid choice: 'nope'"),
-    (["experiment", "ch9", "--runs", "0"], "--runs must be at least 1"),
+    (["experiment", "ch9", "--runs", "0"],
+     "argument --runs: expected 1 to 100,000 runs (MAX_RUNS), got 0"),
+    (["experiment", "ch9", "--jobs", "0"], "argument --jobs: expected a positive integer, got 0"),
+    (["experiment", "ch9", "--generations", "x"], "argument --generations: expected an integer"),
 ])
 def test_bad_options_are_named(argv, needle):
     proc = subprocess.run([sys.executable, "-m", "evohw.host.cli", *argv], capture_output=True,

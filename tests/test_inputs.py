@@ -30,14 +30,14 @@ def _evohw(*argv, memory_mb=None):
      "seeds '1..100000000': 100,000,000 seeds; a sweep has at most 100,000 runs (MAX_RUNS)"),
     (["sweep", "--seeds", "0..4294967294", "--variant", "base"], "4,294,967,295 seeds"),
     (["experiment", "ch9", "--runs", "100000000"],
-     "--seed-base 1 with 100,000,000 runs: at most 100,000 runs (MAX_RUNS)"),
+     "argument --runs: expected 1 to 100,000 runs (MAX_RUNS), got 100000000"),
     (["lut", "--plant", "beam", "--seed", "1", "--runs", "100000000"],
      "--seed 1 with 100,000,000 runs: at most 100,000 runs"),
 ])
 def test_seed_ranges_are_bounded_before_anything_is_allocated(tmp_path, argv, needle):
     """`--seeds 1..100000000` used to list every seed first (6.8 GB)."""
     proc = _evohw(*argv, "--out", str(tmp_path / "out"), memory_mb=2048)
-    assert proc.returncode == 1 and needle in proc.stderr, proc.stderr[-2000:]
+    assert proc.returncode in (1, 2) and needle in proc.stderr, proc.stderr[-2000:]
     assert not (tmp_path / "out").exists()
 
 

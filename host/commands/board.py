@@ -3,6 +3,8 @@ gateware; the host talks the thesis' packet protocol and records the run like `e
 
 import json
 
+from evohw.host.board.link import check_port
+from evohw.host.board.program import BoardError
 from evohw.host.commands.options import (
     MAX_SEED,
     add_json,
@@ -12,10 +14,8 @@ from evohw.host.commands.options import (
     seed,
     spec_from_args,
 )
-from evohw.host.board.link import check_port
-from evohw.host.board.program import BoardError
-from evohw.host.engines.registry import make_engine
 from evohw.host.engines.recorded_run import create_run, evolve
+from evohw.host.engines.registry import make_engine
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG

@@ -4,7 +4,6 @@ import argparse
 import json
 from pathlib import Path
 
-
 from evohw.host.commands.options import (
     MAX_SEED,
     add_json,
@@ -14,14 +13,14 @@ from evohw.host.commands.options import (
     positive,
     spec_from_args,
 )
+from evohw.host.engines.program_run import WavesWindow
+from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
 from evohw.host.engines.registry import (
     ENGINES,
     OptionNotTaken,
     check_engine_options,
     make_engine,
 )
-from evohw.host.engines.program_run import WavesWindow
-from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
 from evohw.host.engines.run_options import RUN_OPTIONS
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress

@@ -11,8 +11,8 @@ import json
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from evohw.host.commands.options import add_json, add_run_dir, check_seeds, seed
-from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.lab.swga.lut_runs import default_set_dir, make_task, run_set
+from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.terminal import console as terminal_console
 from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.sim.lut.beam import START_DEGREES

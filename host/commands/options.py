@@ -88,7 +88,7 @@ _SYSTEM_HELP = {
                  help="beam movement per ms at full motor speed, instead of the system's "
                       "(ch9: 1250; ch8: set by --pulse-ms)"),
     "calibration": dict(choices=tuple(CALIBRATIONS),
-                        help=f"the named beam constants: "
+                        help="the named beam constants: "
                              + "; ".join(f"{c.name}: fitted to {c.fitted_to}"
                                          for c in CALIBRATIONS.values())
                              + f" (docs/beam.md, Calibration; default: {DEFAULT_CALIBRATION})"),

@@ -4,12 +4,13 @@ under docs/results/ and regenerate every marked table of README.md and docs/*.md
 import json
 import time
 
+from evohw.host.engines.run_options import RUN_OPTIONS
 from evohw.host.lab.results import (
     QUICK,
-    duration,
     RESULTS,
     Context,
     block_states,
+    duration,
     is_fresh,
     read_record,
     refuse_a_dirty_tree,
@@ -46,8 +47,8 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true",
                         help="with --check: one JSON object a block, {block, doc, stale, "
                              "marked, why}")
-    parser.add_argument("--jobs", type=int, default=1,
-                        help="processes for the experiments and studies")
+    RUN_OPTIONS["jobs"].add_to(parser, help="processes for the experiments and studies",
+                               default=1)
     parser.add_argument("--backend", choices=("local", "dask"), default="local",
                         help="the sweep backend of the experiments (docs/sweeps.md)")
     parser.add_argument("--address", help="the dask scheduler for --backend dask")
@@ -62,8 +63,6 @@ def run(args):
     if unknown:
         raise ValueError(f"unknown result(s): {', '.join(unknown)}; known: "
                          f"{', '.join(RESULTS)}")
-    if args.jobs < 1:
-        raise ValueError("--jobs must be at least 1")
     if args.json and not args.check:
         raise ValueError("--json goes with --check")
     if args.check:

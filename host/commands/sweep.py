@@ -2,12 +2,11 @@
 or a dask cluster (docs/sweeps.md)."""
 
 import json
-import os
 import time
 from pathlib import Path
 
-
-from evohw.host.records.interrupts import INTERRUPTED_EXIT
+from evohw.host.engines.run_options import RUN_OPTIONS
+from evohw.host.lab.sweeps.runners import EVOLVE_OPTIONS, RUNNERS
 from evohw.host.lab.sweeps.sweep import (
     BACKENDS,
     MANIFEST,
@@ -21,7 +20,7 @@ from evohw.host.lab.sweeps.sweep import (
     sweep_from_manifest,
     write_summary,
 )
-from evohw.host.lab.sweeps.runners import EVOLVE_OPTIONS, RUNNERS
+from evohw.host.records.interrupts import INTERRUPTED_EXIT
 from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]
@@ -47,8 +46,7 @@ def add_arguments(parser):
     parser.add_argument("--backend", choices=BACKENDS, default="local",
                         help="local: worker processes here; dask: a dask.distributed cluster "
                              "(a LocalCluster, or --address)")
-    parser.add_argument("--jobs", type=int, metavar="N",
-                        help=f"worker processes (default: the cores, {os.cpu_count()})")
+    RUN_OPTIONS["jobs"].add_to(parser, help="worker processes", default=1)
     parser.add_argument("--address", metavar="URL",
                         help="--backend dask: join the scheduler at URL (tcp://host:8786) "
                              "instead of starting a LocalCluster")
@@ -102,8 +100,6 @@ def run(args):
         return 0
     if args.address is not None and args.backend != "dask":
         raise ValueError("--address joins a dask scheduler: use it with --backend dask")
-    if args.jobs is not None and args.jobs < 1:
-        raise ValueError("--jobs must be at least 1")
     sweep, out = _sweep(args)
     console.print(f"sweep directory: {out} ({len(sweep.variants)} variants x "
                   f"{len(sweep.seeds)} seeds, backend {args.backend})", highlight=False)

@@ -6,7 +6,6 @@ import datetime as _dt
 import json
 from types import SimpleNamespace
 
-
 from evohw.host.commands.options import (
     add_json,
     add_run_dir,
@@ -16,10 +15,10 @@ from evohw.host.commands.options import (
     seed,
     spec_from_args,
 )
+from evohw.host.lab.swga.chromosome import POPULATION, run_software_ga
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import DEFAULT_RUNS_DIR
-from evohw.host.lab.swga.chromosome import POPULATION, run_software_ga
 from evohw.host.records.terminal import console as terminal_console
 
 __all__ = ["add_arguments", "run"]

@@ -4,8 +4,8 @@ and optionally nextpnr-ecp5 place-and-route with Fmax."""
 import json
 import sys
 
-from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.hdl.designs import DESIGNS
+from evohw.params.beam import CALIBRATIONS, DEFAULT_CALIBRATION
 from evohw.sim.toolchain.synth import CELL_GROUPS, THESIS_FIGURES, place_and_route, synthesize
 
 __all__ = ["add_arguments", "run"]

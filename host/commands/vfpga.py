@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from evohw.host.commands.options import MAX_SEED, add_json, add_run_dir, positive, seed
+from evohw.host.engines.run_options import RUN_OPTIONS
 from evohw.params.systems import SYSTEMS
 from evohw.params.vfpga import ARCHITECTURES
 from evohw.sim.vfpga.analysis import describe, format_table
@@ -72,11 +73,9 @@ def add_arguments(parser):
     p.add_argument("--seed-base", type=int, default=1, help="first seed (default: 1)")
     p.add_argument("--max-seeds", type=positive,
                    help="seeds tried per variant at most (default: 3 x runs)")
-    p.add_argument("--max-generations", type=positive, default=2_000_000,
-                   help="a run that has not reached 300 s by then is skipped (default: "
-                        "2,000,000)")
-    p.add_argument("--jobs", type=positive, default=1,
-                   help="evolutions in parallel (processes; default: 1)")
+    RUN_OPTIONS["generations"].add_to(p, help="a run that has not reached 300 s after G "
+                                         "generations is skipped", default=2_000_000)
+    RUN_OPTIONS["jobs"].add_to(p, help="evolutions in parallel (processes)", default=1)
     p.add_argument("--faults-per-evaluation", type=positive, default=1, metavar="K",
                    help="random single faults per evaluation of the +faults variants (the "
                         "score is the smallest of the fault-free and the K faulty fitnesses; "
@@ -161,7 +160,7 @@ def _study(args):
     # The study evolves, exports and plots: its libraries load only for this action.
     from evohw.host.lab.studies.robustness import run_study
     out, summary = run_study(args.out, runs=args.runs, seed_base=args.seed_base,
-                             max_seeds=args.max_seeds, max_generations=args.max_generations,
+                             max_seeds=args.max_seeds, max_generations=args.generations,
                              jobs=args.jobs, sizes=not args.no_sizes,
                              faults_per_evaluation=args.faults_per_evaluation)
     if args.json:

@@ -86,16 +86,21 @@ class RunOption:
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[1]) from None
 
-    def add_to(self, parser, help=None, required=False):
-        """Add ``--flag`` to an argparse parser, its help ending with its default (once)."""
-        default = "required" if required else (
-            None if self.default is None else f"default: {self.default:,}"
-            if self.kind is int else f"default: {self.default}")
-        text = (help or self.help) + (f" ({default})" if default else "")
+    def add_to(self, parser, help=None, required=False, default=None):
+        """Add ``--flag`` to an argparse parser, its help ending with its default once:
+        ``default`` is the command's own (argparse fills it in), else the option's declared
+        one is named and the value stays None when the flag is not given (the library then
+        applies it)."""
         if self.kind is bool:
             raise TypeError(f"{self.name}: a bool option is a flag of its command's own wording")
+        shown = default if default is not None else self.default
+        note = "required" if required else (
+            None if shown is None else f"default: {shown:,}" if self.kind is int
+            else f"default: {shown}")
+        text = (help or self.help) + (f" ({note})" if note else "")
         kwargs = dict(choices=self.choices) if self.choices else dict(type=self.parse)
-        parser.add_argument(self.flag, metavar=self.metavar, help=text, **kwargs)
+        parser.add_argument(self.flag, metavar=self.metavar, help=text, default=default,
+                            **kwargs)
 
 
 RUN_OPTIONS = {o.name: o for o in (
@@ -110,7 +115,8 @@ RUN_OPTIONS = {o.name: o for o in (
     RunOption("replay", "also replay and record the final controller", kind=bool,
               default=True),
     RunOption("runs", "runs (seeds) to make", minimum=1, maximum=MAX_RUNS,
-              refusal=f"at most {MAX_RUNS:,} runs (MAX_RUNS), got {{value}}"),
+              refusal=f"expected 1 to {MAX_RUNS:,} runs (MAX_RUNS), got {{value}}"),
+    RunOption("jobs", "processes in parallel", minimum=1, default=1, metavar="N"),
 )}
 
 
