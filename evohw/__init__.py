@@ -112,7 +112,7 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     ``sim``/``port`` for board).
 
     Returns ``(summary dict, run directory Path)``."""
-    from evohw.host.engines.recorded_run import create_run, evolve as _evolve
+    from evohw.host.engines.recorded_run import create_run, run_recorded
     from evohw.host.engines.registry import make_engine
     from evohw.host.engines.run_options import check_run_options
     from evohw.params.systems import system_spec
@@ -122,7 +122,7 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
                        step=step, target_ms=target_ms, calibration=calibration)
     runner = make_engine(engine, **engine_options)
     record = create_run(spec, seed, runner, generations=generations, replay=replay, out=out)
-    summary, _ = _evolve(record, spec, seed, runner, generations=generations, replay=replay,
+    summary, _ = run_recorded(record, spec, seed, runner, generations=generations, replay=replay,
                          on_generation=on_generation, should_stop=should_stop)
     return summary, record.dir
 
@@ -130,13 +130,13 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
 def resume(run_dir, *, on_generation=None, should_stop=None):
     """Continue an interrupted run (model or fast engine) to its end; a finished run's summary
     is returned as it is. Returns ``(summary, run directory Path)``."""
-    from evohw.host.engines.recorded_run import evolve as _evolve, finished_summary, open_run
+    from evohw.host.engines.recorded_run import finished_summary, open_run, run_recorded
 
     done = finished_summary(run_dir)
     if done is not None:
         return done, Path(run_dir).resolve()
     record, spec, seed, runner, generations, replay = open_run(run_dir)
-    summary, _ = _evolve(record, spec, seed, runner, generations=generations, replay=replay,
+    summary, _ = run_recorded(record, spec, seed, runner, generations=generations, replay=replay,
                          on_generation=on_generation, should_stop=should_stop, resume=True)
     return summary, record.dir
 

@@ -132,7 +132,7 @@ FLAG_LOG = 4
 LOG_FORCE_EVERY = 1 << 23
 #: "comms test" features: the gateware has the incremental evaluation unit.
 FEATURE_INCREMENTAL = 1
-#: How a board evaluates offspring: ``incremental`` (walk the parent's run record, simulate
+#: How a board evaluates offspring: ``incremental`` (walk the parent's visit log, simulate
 #: from the divergence; docs/incremental.md) or ``plain`` (every offspring from reset).
 EVALUATIONS = ("incremental", "plain")
 #: "finished" flags: the target was reached; the vFPGA holds the best chromosome (a replay

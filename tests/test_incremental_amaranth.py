@@ -1,6 +1,6 @@
 # amaranth: UnusedElaboratable=no
 """amaranth.sim tier: the incremental evaluation unit on its rig (a loadable beam simulator and
-the RAM-table controller), against the clear model (:mod:`evohw.sim.beam.run_record`): the
+the RAM-table controller), against the clear model (:mod:`evohw.sim.beam.visit_log`): the
 record it keeps, the divergence it finds, the state it resumes from, the result and its
 latency, over random offspring and the edge cases. The scenarios are shared with the cocotb
 tier (:mod:`evohw.sim.testbenches.incremental`)."""
@@ -12,7 +12,7 @@ from amaranth.sim import Simulator
 
 from evohw.hdl.systems.incremental import IncrementalEvaluation
 from evohw.hdl.systems.incremental_rig import IncrementalRig
-from evohw.sim.beam.run_record import evaluate_offspring, record_run
+from evohw.sim.beam.visit_log import evaluate_offspring, record_run
 from evohw.sim.testbenches.incremental import (
     PARAMS,
     AmaranthPorts,

@@ -27,7 +27,7 @@ from rich.console import Console
 
 from evohw.host.cli import main
 from evohw.host.engines.registry import make_engine
-from evohw.host.engines.recorded_run import create_run, evolve
+from evohw.host.engines.recorded_run import create_run, run_recorded
 from evohw.host.lab.studies.experiment import run_experiment
 from evohw.host.records.record import LOG, REPLAY, RunRecord, read_replay
 from evohw.host.view.browser import find_chromium
@@ -689,7 +689,7 @@ def test_a_live_run_updates_its_page(tmp_path, page):
         _open(page, url)
         assert _probe(page)["chart"]["vertices"] == []          # nothing logged yet
         assert "running" in page.text_content("#status")
-        run = threading.Thread(target=evolve, args=(record, spec, 3, engine), daemon=True)
+        run = threading.Thread(target=run_recorded, args=(record, spec, 3, engine), daemon=True)
         run.start()
         seen = set()
         while run.is_alive():

@@ -314,7 +314,7 @@ class ControlUnit(wiring.Component):
                 with m.If((wait == 0) & ~sys_.ga_busy):
                     m.next = "EVALUATE"
             with m.State("EVALUATE"):
-                # generation 0 from reset; later offspring against the parent's run record
+                # generation 0 from reset; later offspring against the parent's visit log
                 if self._incremental:
                     with m.If(incremental & (generation != 0)):
                         m.d.comb += sys_.sim_resume.eq(1)

@@ -2,7 +2,7 @@
 
 An offspring's run is its parent's run until the first step at which the parent's run entered a
 cell (one of the 570 reachable sensor states) that the offspring answers differently; if there
-is no such cell it *is* the parent's run. The unit keeps the parent's **run record** (each cell
+is no such cell it *is* the parent's run. The unit keeps the parent's **visit log** (each cell
 in the order of its first visit, with the step, the beam state and the motor bit then), walks
 an offspring along it, and either hands the parent's result back at once or restarts the beam
 simulator at the divergence (docs/incremental.md).

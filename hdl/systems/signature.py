@@ -22,7 +22,7 @@ def hardware_simulation_signature(incremental=False):
     """ch.9 (thesis Fig. 9-3): the GA lines, the rate, the simulation's control and status lines
     and the observation ports. With ``incremental``, also the lines of the incremental
     evaluation unit (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`):
-    ``sim_resume`` evaluates the offspring against the parent's run record, ``accept`` makes
+    ``sim_resume`` evaluates the offspring against the parent's visit log, ``accept`` makes
     the run just evaluated the parent's, and ``stepped``, ``neutral``, ``resumed`` pulse for
     each step simulated and each offspring whose run was the parent's or resumed."""
     extra = {"sim_resume": In(1), "accept": In(1), "stepped": Out(1), "neutral": Out(1),

@@ -134,7 +134,7 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     clock_hz : float or None
         The board's clock, for the time the run takes on the board itself.
     evaluation : str
-        ``"incremental"`` (the parent's run record, simulate from the divergence; refused by
+        ``"incremental"`` (the parent's visit log, simulate from the divergence; refused by
         a board built without it) or ``"plain"`` (every offspring from reset): the same log.
 
     Returns ``(summary, replay rows or None)``; with a record, the log, the chromosome, the

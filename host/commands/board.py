@@ -14,7 +14,7 @@ from evohw.host.commands.options import (
     seed,
     spec_from_args,
 )
-from evohw.host.engines.recorded_run import create_run, evolve
+from evohw.host.engines.recorded_run import create_run, run_recorded
 from evohw.host.engines.registry import make_engine
 from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
@@ -61,7 +61,7 @@ def add_arguments(parser):
                              "(default: 1000)")
     parser.add_argument("--baud", type=positive, default=BAUD, help="serial speed")
     parser.add_argument("--evaluation", choices=EVALUATIONS, default="incremental",
-                        help="incremental: each offspring walks the parent's run record and is "
+                        help="incremental: each offspring walks the parent's visit log and is "
                              "simulated from where it differs (a board built without the unit "
                              "refuses it); plain: every offspring from reset, as the thesis' "
                              "board; the same log (default: incremental)")
@@ -101,7 +101,7 @@ def run(args):
     with stop_requests() as stop:
         try:
             with EvolutionProgress(console, spec, engine, args.generations) as view:
-                summary, _ = evolve(record, spec, args.seed, engine,
+                summary, _ = run_recorded(record, spec, args.seed, engine,
                                     generations=args.generations, replay=replay,
                                     on_generation=view.update, should_stop=stop.is_set)
         except KeyboardInterrupt:

@@ -14,7 +14,7 @@ from evohw.host.commands.options import (
     spec_from_args,
 )
 from evohw.host.engines.program_run import WavesWindow
-from evohw.host.engines.recorded_run import create_run, evolve, finished_summary, open_run
+from evohw.host.engines.recorded_run import create_run, finished_summary, open_run, run_recorded
 from evohw.host.engines.registry import (
     ENGINES,
     OptionNotTaken,
@@ -171,7 +171,7 @@ def _wait_for_interrupt(flag):
 def _evolve(args, console, record, spec, seed, engine, generations, replay, should_stop):
     """Run the evolution with a progress bar and report it; the command's exit code."""
     with EvolutionProgress(console, spec, engine, generations) as view:
-        summary, rows = evolve(record, spec, seed, engine, generations=generations,
+        summary, rows = run_recorded(record, spec, seed, engine, generations=generations,
                                replay=replay, on_generation=view.update,
                                should_stop=should_stop, resume=args.resume is not None)
         view.update(record.last_log_entry(), force=True)

@@ -9,7 +9,7 @@ from evohw.host.plots.evolution import plot_evolution, plot_replay
 from evohw.host.records.record import EVOLUTION_FIELDS, RunRecord, read_replay
 from evohw.params.systems import SystemSpec
 
-__all__ = ["create_run", "open_run", "finished_summary", "resume_or_create", "evolve",
+__all__ = ["create_run", "open_run", "finished_summary", "resume_or_create", "run_recorded",
            "plot_run"]
 
 
@@ -21,7 +21,7 @@ def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
                   **{k: getattr(engine, k) for k in engine.options},
                   generations=generations, replay=replay, spec=spec.to_dict())
     config["calibration"] = spec.beam.calibration
-    return RunRecord.create("evolve", config, seed=seed, out=out)
+    return RunRecord.create("run_recorded", config, seed=seed, out=out)
 
 
 def finished_summary(run_dir):
@@ -55,7 +55,7 @@ def open_run(run_dir):
 def resume_or_create(out, spec, seed, engine, *, generations=None, replay=True):
     """Where a run of ``spec`` from ``seed`` goes on in ``out``: ``(finished summary, None)``
     when ``out`` holds it finished; else ``(None, (record, spec, seed, engine, generations,
-    replay, resume))`` to pass to :func:`evolve`: the stopped run there with its own options
+    replay, resume))`` to pass to :func:`run_recorded`: the stopped run there with its own options
     (``resume`` True) when it has a checkpoint, or a new run (one stopped before its first
     checkpoint is started again). A run of another seed in ``out`` is refused."""
     out = Path(out)
@@ -88,7 +88,7 @@ def _spec_difference(before, now):
     return ", ".join(f"{k} {a[k]!r} there, {b[k]!r} now" for k in keys)
 
 
-def evolve(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,
+def run_recorded(record, spec, seed, engine, *, generations=None, replay=True, on_generation=None,
            should_stop=None, resume=False, plots=True):
     """Run the evolution into ``record`` and draw its plots (``evolution.png`` and, when the
     final controller was replayed, ``replay.png``; ``plots=False`` leaves them to ``evohw

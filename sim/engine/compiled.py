@@ -12,7 +12,7 @@ produces the same per-generation log as the clear model and the RTL for the same
   parent did, its run *is* the parent's run: same fitness, nothing simulated.
 * **Resume at the divergence.** Otherwise the offspring's run equals the parent's up to the
   first step at which the parent's run entered a state the offspring answers differently. The
-  parent's run records, for each state (cell) it visited, the step of the first visit and the
+  parent's visit logs, for each state (cell) it visited, the step of the first visit and the
   beam state then, so the offspring starts simulating at that step, not at reset.
 * Every intermediate is int64 (no product can wrap, :func:`evohw.params.beam.reachable_bounds`).
 
@@ -103,7 +103,7 @@ def _fault_seed(seed):
 
 # --- one run of the beam --------------------------------------------------------------------------
 #
-# A run record (one for the parent's run, one for the offspring's, selected by index r; a third,
+# A visit log (one for the parent's run, one for the offspring's, selected by index r; a third,
 # record 2, is the scratch record of the faulty runs when evolving under faults):
 #   motor[r]    uint64[LANES]  the controller's motor plane (bit c: motor bit of cell c)
 #   count[r]                   number of cells the run visited
@@ -134,7 +134,7 @@ def _cell(x, v, b, ball, speed, beam, ball_edges, speed_edges, beam_edges):
 
 @njit(cache=True)
 def _visit(cell, step, x, v, b, count, cells, steps, states, order):
-    """Record the first visit of ``cell`` in one run record (1-d views; ``count`` a 1-element
+    """Record the first visit of ``cell`` in one visit log (1-d views; ``count`` a 1-element
     view). Callers test ``order[cell] < 0`` first: passing the arrays costs more than the test,
     and the stepping loop ran six times slower when every cell change made the call."""
     n = count[0]
@@ -149,7 +149,7 @@ def _visit(cell, step, x, v, b, count, cells, steps, states, order):
 
 @njit(cache=True)
 def _clear(r, count, cells, order):
-    """Forget the visits of run record ``r``."""
+    """Forget the visits of visit log ``r``."""
     for n in range(count[r]):
         order[r, cells[r, n]] = -1
     count[r] = 0
@@ -272,7 +272,7 @@ def _faulty_run(base, free, config, vfpga, beam_args, runs, faults, use_neutral,
 @njit(cache=True)
 def _start(lfsr, parent, offspring, pos_width, config_bits, config, vfpga, beam_args, runs,
            stats, faults, use_neutral, use_resume, state):
-    """GA reset, then generation 0: the random parent evaluated into run record 0 (and, under
+    """GA reset, then generation 0: the random parent evaluated into visit log 0 (and, under
     faults, with a random fault). Sets ``state``'s best, parent record (0) and parent
     fault-free fitness."""
     _ga_reset(lfsr, parent, offspring, pos_width)
@@ -339,7 +339,7 @@ def _generations(state, parent, offspring, pos_width, rate_from_chromosome, conf
                  out_fitness, out_accepted, out_best, out_rate, stats, faults):
     """Run up to ``n_max`` generations (stopping at the target); returns how many ran.
 
-    ``state`` = [LFSR state, best fitness, index of the parent's run record, the parent's
+    ``state`` = [LFSR state, best fitness, index of the parent's visit log, the parent's
     fault-free fitness (= best without faults)]. ``stats``: [steps simulated, steps skipped by
     resuming, neutral offspring]. ``use_neutral`` and ``use_resume`` switch the two shortcuts
     (both exact) off for measurements and tests. ``faults``: see :func:`_faulty_run`; an empty
@@ -383,7 +383,7 @@ def _generations(state, parent, offspring, pos_width, rate_from_chromosome, conf
                 stats[1] += t0
             fitness = _simulate(o, x, v, b, t0, beam_args, motor, count, cells, steps, states,
                                 order, stats)
-            first = 0                         # the offspring has a run record of its own
+            first = 0                         # the offspring has a visit log of its own
         free = fitness
         if faulty:
             # The config buffer may hold an earlier (rejected) offspring: the neutral path
@@ -537,7 +537,7 @@ class CompiledEvolution:
                       np.zeros((3, TABLE_SIZE), np.int64), np.zeros((3, TABLE_SIZE), np.int64),
                       np.zeros((3, TABLE_SIZE, 3), np.int64),
                       np.full((3, TABLE_SIZE), -1, np.int64))
-        # [LFSR state, best fitness, parent's run record, parent's fault-free fitness]
+        # [LFSR state, best fitness, parent's visit log, parent's fault-free fitness]
         self._state = np.array([state_from_seed(seed), 0, 0, 0], np.int64)
         self._stats = np.zeros(3, np.int64)
         codes = (fault_codes(arch, faults.classes) if faults is not None

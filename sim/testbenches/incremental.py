@@ -1,6 +1,6 @@
 """The incremental evaluation unit's testbench, for any simulator: a driver that works the
 ``incremental_rig`` design (:class:`evohw.hdl.systems.incremental_rig.IncrementalRig`) as the
-control unit does, the checks against the clear model (:mod:`evohw.sim.beam.run_record`), and
+control unit does, the checks against the clear model (:mod:`evohw.sim.beam.visit_log`), and
 the scenarios both tiers run: random offspring and the edge cases.
 
 The driver talks to the rig through a small port adapter (``set``, ``get``, ``settle``,
@@ -15,7 +15,7 @@ from evohw.hdl.systems.incremental import BANK_DEPTH, RecordEntry
 from evohw.params.beam import BeamParams
 from evohw.params.sensors import TABLE_SIZE, flat_index
 from evohw.sim.beam.model import sensor_fields
-from evohw.sim.beam.run_record import evaluate_offspring, record_run
+from evohw.sim.beam.visit_log import evaluate_offspring, record_run
 
 __all__ = ["PARAMS", "SCENARIOS", "AmaranthPorts", "IncrementalDriver", "check_evaluation",
            "run_scenario"]

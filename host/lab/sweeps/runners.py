@@ -27,7 +27,7 @@ from evohw.host.lab.sweeps import random_search
 from evohw.host.lab.swga import chromosome as swga
 from evohw.host.engines.registry import make_engine
 from evohw.host.engines.run_options import CHECKPOINT_EVERY, RUN_OPTIONS
-from evohw.host.engines.recorded_run import evolve, resume_or_create
+from evohw.host.engines.recorded_run import resume_or_create, run_recorded
 from evohw.host.records.record import RunRecord
 from evohw.host.lab.sweeps import lifetime
 from evohw.params.beam import STEPS
@@ -107,7 +107,7 @@ def run_evolve(options, seed, run_dir, should_stop):
     if done is not None:
         return _with_quality(done, options, run_dir)
     record, spec, seed, engine, generations, replay, resume = run
-    summary, _ = evolve(record, spec, seed, engine, generations=generations, replay=replay,
+    summary, _ = run_recorded(record, spec, seed, engine, generations=generations, replay=replay,
                         should_stop=should_stop, resume=resume,
                         plots=options.get("plots", True))
     return _with_quality(summary, options, run_dir)

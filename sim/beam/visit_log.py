@@ -1,4 +1,4 @@
-"""The clear model of a run record and of incremental evaluation (docs/incremental.md): the
+"""The clear model of a visit log and of incremental evaluation (docs/incremental.md): the
 golden reference of :class:`evohw.hdl.systems.incremental.IncrementalEvaluation`, written for
 reading, not speed (the fast engine does the same in compiled loops).
 
