@@ -21,7 +21,7 @@ def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
                   **{k: getattr(engine, k) for k in engine.options},
                   generations=generations, replay=replay, spec=spec.to_dict())
     config["calibration"] = spec.beam.calibration
-    return RunRecord.create("run_recorded", config, seed=seed, out=out)
+    return RunRecord.create("evolve", config, seed=seed, out=out)
 
 
 def finished_summary(run_dir):
