@@ -9,9 +9,7 @@ it may find there is the thesis' own figures and the design's constants: the fir
 list below, each with the reason it is not a measurement."""
 
 import re
-from pathlib import Path
 
-import pytest
 
 from evohw.params.paths import SOURCE_CHECKOUT
 
