@@ -314,3 +314,24 @@ def test_a_record_with_int_keys_reads_back_as_sealed(tmp_path):
     path = results.write_record(results.RESULTS["freeroll"], produced, 1.0, root=tmp_path,
                                 started=started)
     assert results.unsealed_fields(json.loads(path.read_text())) == []
+
+
+def test_the_table_9_4_record_names_each_event_as_the_thesis_does():
+    """The trace calibration shows every Table 9-4 event at the thesis' ms; the evolution one
+    turns the beam bin a ms late and sees the ball leave the slow bin far later (its symmetric
+    speed edges), each event found by the bins that change in it."""
+    produced = results._table_9_4(None)
+    [table] = produced["tables"]
+    rows = {(r[0], r[1]): r[2:] for r in table["rows"]}
+    assert table["columns"][-2:] == ["evohw ms, `evolution`", "evohw ms, `trace`"]
+    assert all(trace == thesis for (thesis, evolution, trace) in rows.values())
+    assert rows["0", "beam 9→8"] == ["16", "17 (+1)", "16"]
+    assert rows["0", "speed 1→0"] == ["157", "240 (+83)", "157"]
+    assert rows["1", "right end-stop"] == ["1,096", "1,086 (-10)", "1,096"]
+    assert produced["figures"]["worst_difference_ms"] == {"evolution": 83, "trace": 0}
+
+
+def test_a_studys_markdown_table_becomes_a_records_table():
+    text = "| a | b |\n|---|---|\n| 1 | x y |\n| 2 | – |\n"
+    assert results._markdown_table(text) == dict(columns=["a", "b"],
+                                                 rows=[["1", "x y"], ["2", "–"]])
