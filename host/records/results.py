@@ -290,6 +290,15 @@ def _make_targets(context):
                 figures=dict(targets=raw, tools=simulators, note=present))
 
 
+def _beside_thesis(got, thesis_ms, worst, calibration):
+    """evohw's ms as a cell beside the thesis' (its difference where there is one; "not
+    reached" for None), keeping the largest difference of each calibration in ``worst``."""
+    if got is None:
+        return "not reached"
+    worst[calibration] = max(worst[calibration], abs(got - thesis_ms))
+    return _fmt(got, ",") + ("" if got == thesis_ms else f" ({got - thesis_ms:+d})")
+
+
 def _freeroll(context):
     """Thesis Table 9-3 beside the model's free roll under each calibration."""
     from evohw.params.beam import CALIBRATIONS, BeamParams
@@ -304,11 +313,7 @@ def _freeroll(context):
         row = [str(ball), str(speed), str(beam), _fmt(ms, ",")]
         for cal in CALIBRATIONS:
             got = evohw[cal].get((ball, speed, beam))
-            if got is None:
-                row.append("not reached")
-                continue
-            worst[cal] = max(worst[cal], abs(got - ms))
-            row.append(_fmt(got, ",") + ("" if got == ms else f" ({got - ms:+d})"))
+            row.append(_beside_thesis(got, ms, worst, cal))
         rows.append(row)
     columns = ["ball", "speed", "beam", "thesis ms",
                *(f"evohw ms, `{cal}`" for cal in CALIBRATIONS)]
@@ -353,11 +358,7 @@ def _table_9_4(context):
         row = [str(motor), _table_9_4_event(motor, bins, before), _fmt(thesis_ms, ",")]
         for cal in CALIBRATIONS:
             got = _table_9_4_ms(traces[cal, motor], bins, before)
-            if got is None:
-                row.append("not reached")
-                continue
-            worst[cal] = max(worst[cal], abs(got - thesis_ms))
-            row.append(_fmt(got, ",") + ("" if got == thesis_ms else f" ({got - thesis_ms:+d})"))
+            row.append(_beside_thesis(got, thesis_ms, worst, cal))
         rows.append(row)
     columns = ["motor", "event", "thesis ms", *(f"evohw ms, `{cal}`" for cal in CALIBRATIONS)]
     return dict(tables=[dict(columns=columns, rows=rows)],
