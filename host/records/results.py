@@ -394,8 +394,7 @@ def _ch9_generations(context):
     """The ch.9 evolution's generations to 300 s over seeds 1-30 under each calibration, beside
     the thesis' mean of about 100,000: its mean is set against evohw's mean (over the runs
     that got there) and evohw's median (a run that did not counted as beyond the cap)."""
-    import statistics
-
+    from evohw.host.studies.stats import quartiles
     from evohw.host.studies.thesis_figures import ch9_generations
     from evohw.params.beam import CALIBRATIONS
     from evohw.params.thesis import CH9_GENERATIONS
@@ -408,10 +407,8 @@ def _ch9_generations(context):
         return sorted(g if g is not None else float("inf")
                       for g in stats[cal]["generations"].values())
 
-    def quartiles(cal):
-        runs = every(cal)
-        q = [runs[(len(runs) - 1) // 4], statistics.median(runs), runs[3 * (len(runs) - 1) // 4]]
-        return " / ".join(_fmt(v) for v in q)
+    def quartile_cell(cal):
+        return " / ".join(_fmt(v) for v in quartiles(every(cal)))
 
     def fastest(cal):
         gens = {s: g for s, g in stats[cal]["generations"].items() if g is not None}
@@ -429,7 +426,7 @@ def _ch9_generations(context):
         ["generations to 300 s, mean (of the runs that got there)",
          f"about {CH9_GENERATIONS:,}", *(_fmt(stats[c]["mean"]) for c in CALIBRATIONS)],
         ["q1 / median / q3 (every run; one that did not get there counts beyond the cap)", "",
-         *(quartiles(c) for c in CALIBRATIONS)],
+         *(quartile_cell(c) for c in CALIBRATIONS)],
         ["fastest", "", *(fastest(c) for c in CALIBRATIONS)],
         ["slowest that got there", "", *(_fmt(stats[c]["max"]) for c in CALIBRATIONS)],
         ["seed 1", "", *(_fmt(stats[c]["generations"][1]) for c in CALIBRATIONS)],
@@ -438,7 +435,7 @@ def _ch9_generations(context):
                                      for c in CALIBRATIONS)]
     return dict(tables=[dict(columns=columns, rows=rows)],
                 figures={c: dict(generations=stats[c]["generations"], mean=stats[c]["mean"],
-                                 median_all=statistics.median(every(c)),
+                                 median_all=quartiles(every(c))[1],
                                  successes=stats[c]["successes"]) for c in CALIBRATIONS})
 
 
