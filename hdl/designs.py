@@ -24,6 +24,7 @@ from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
 from evohw.params.beam import BeamParams
 from evohw.params.board import BoardSpec
 from evohw.params.systems import SystemSpec, get_system
+from evohw.params.vfpga import VfpgaVariant
 
 __all__ = ["Design", "DESIGNS", "get_design", "system_design", "ExternalModule",
            "EXTERNAL_CONTROLLER", "sources_digest"]
@@ -117,9 +118,9 @@ DESIGNS = {d.name: d for d in (
     Design("vfpga_fixed", "fixed-layer vFPGA, 704 config bits, combinational",
            lambda _: FixedLayerVFPGA()),
     Design("vfpga_reducing", "reducing-layer vFPGA, 383 config bits, combinational",
-           lambda _: ReducingLayerVFPGA(pipelined=False)),
+           lambda _: ReducingLayerVFPGA(VfpgaVariant.COMBINATIONAL)),
     Design("vfpga_reducing_pipelined", "reducing-layer vFPGA, every layer registered",
-           lambda _: ReducingLayerVFPGA(pipelined=True)),
+           lambda _: ReducingLayerVFPGA(VfpgaVariant.PIPELINED)),
     Design("ram_table", "RAM-table controller: 570 config bits, one per reachable sensor state, "
                         "combinational", lambda _: RamTable()),
     Design("vfpga_fixed_faults", "fixed-layer vFPGA with stuck-at fault masks on its 64 LE "
@@ -135,7 +136,7 @@ DESIGNS = {d.name: d for d in (
     Design("system_ch9", "ch.9 system: GA unit + clocked reducing-layer vFPGA + beam simulator "
                          "(a step every 10 clocks)", HardwareSimulationSystem, get_system("ch9")),
     Design("system_ch9_comb", "ch.9 system with the combinational vFPGA (a step per clock)",
-           HardwareSimulationSystem, get_system("ch9").with_(pipelined=False)),
+           HardwareSimulationSystem, get_system("ch9").with_(vfpga=VfpgaVariant.COMBINATIONAL)),
     Design("system_fixed_ch9", "fixed-layer vFPGA on the ch.9 system: GA unit (704 bits) + "
                                "combinational fixed-layer vFPGA + beam simulator (a step per "
                                "clock)", HardwareSimulationSystem, get_system("fixed-ch9")),
@@ -184,7 +185,8 @@ def system_design(spec):
     if not isinstance(spec, SystemSpec):
         raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
     if spec.hardware_simulation and spec.controller == "reducing":
-        return DESIGNS["system_ch9" if spec.pipelined else "system_ch9_comb"]
+        return DESIGNS["system_ch9" if spec.vfpga is VfpgaVariant.PIPELINED
+                       else "system_ch9_comb"]
     if spec.hardware_simulation and spec.units == 1 and spec.controller == "fixed":
         return DESIGNS["system_fixed_ch9"]
     if spec.hardware_simulation and spec.controller == "ram-table":

@@ -11,12 +11,13 @@ from dataclasses import dataclass, replace
 
 from evohw.params.beam import DEFAULT_CALIBRATION, get_calibration
 from evohw.params.systems import get_system
+from evohw.params.vfpga import VFPGA_VARIANTS, VfpgaVariant
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
            "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
            "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FLAG_LOG", "REPLAY_STATE", "LOG_ENTRY_BYTES",
            "LOG_ENTRIES", "LOG_FORCE_EVERY", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD",
-           "board_divisor", "SIM_DIVISOR", "BOARD_VFPGAS", "DEFAULT_VFPGA", "BoardSpec",
+           "board_divisor", "SIM_DIVISOR", "DEFAULT_VFPGA", "BoardSpec",
            "real_board"]
 
 HEADER = 0xC4
@@ -169,13 +170,10 @@ BAUD = 1_000_000
 SIM_DIVISOR = 4
 
 
-#: The board's vFPGA variants: the system's (:data:`evohw.params.systems.VFPGA_VARIANTS`) and the
-#: two-stage reducing layer, which is a board build only.
-BOARD_VFPGAS = ("two-stage", "combinational", "pipelined")
 #: The board's vFPGA unless one is asked for: the two-stage reducing layer, the incremental
 #: board that meets its clock with margin on every board, device and placer seed (the
 #: combinational one evolves in fewer clocks but has none; docs/board.md, Timing).
-DEFAULT_VFPGA = "two-stage"
+DEFAULT_VFPGA = VfpgaVariant.TWO_STAGE
 
 
 def board_divisor(baud=BAUD, clock_hz=CLOCK_HZ):
@@ -205,8 +203,8 @@ class BoardSpec:
         ``"incremental"``: built with the incremental evaluation unit, which evaluates either
         way (the "start" flag :data:`FLAG_PLAIN` picks plain); ``"plain"``: without it, every
         offspring from reset (:data:`EVALUATIONS`).
-    vfpga : str
-        ``"two-stage"`` (:data:`DEFAULT_VFPGA`): layer 3 registered, a step every 2 clocks, the
+    vfpga : evohw.params.vfpga.VfpgaVariant
+        (or its word) ``"two-stage"`` (:data:`DEFAULT_VFPGA`): layer 3 registered, a step every 2 clocks, the
         loop through the vFPGA cut in two (with either evaluation); ``"combinational"``: the
         reducing layer unclocked, a simulation step per clock (no timing margin);
         ``"pipelined"``: every layer registered, a step every 10 clocks (only with
@@ -218,10 +216,10 @@ class BoardSpec:
     system: str = "ch9"
     calibration: str = DEFAULT_CALIBRATION
     evaluation: str = "incremental"
-    vfpga: str = DEFAULT_VFPGA
+    vfpga: VfpgaVariant = DEFAULT_VFPGA
 
-    #: :data:`BOARD_VFPGAS`, the default first.
-    VFPGAS = BOARD_VFPGAS
+    #: The variants' words (:data:`evohw.params.vfpga.VFPGA_VARIANTS`), as every ``--vfpga``.
+    VFPGAS = VFPGA_VARIANTS
 
     def __post_init__(self):
         if not isinstance(self.divisor, int) or self.divisor < 4:
@@ -234,10 +232,8 @@ class BoardSpec:
         if self.evaluation not in EVALUATIONS:
             raise ValueError(f"unknown evaluation {self.evaluation!r}; expected one of "
                              f"{', '.join(EVALUATIONS)}")
-        if self.vfpga not in self.VFPGAS:
-            raise ValueError(f"unknown vfpga {self.vfpga!r}; expected one of "
-                             f"{', '.join(self.VFPGAS)}")
-        if self.vfpga == "pipelined" and self.incremental:
+        object.__setattr__(self, "vfpga", VfpgaVariant.of(self.vfpga))   # names the words
+        if not self.vfpga.steps_as_it_answers and self.incremental:
             raise ValueError("the incremental evaluation needs a vFPGA that answers within a "
                              "step (combinational or two-stage); build the pipelined vFPGA "
                              "with evaluation 'plain'")
@@ -249,8 +245,7 @@ class BoardSpec:
 
     def system_spec(self):
         """The system's spec: ch.9 with the board's vFPGA and calibration."""
-        spec = get_system(self.system).with_(pipelined=self.vfpga == "pipelined",
-                                             two_stage=self.vfpga == "two-stage")
+        spec = get_system(self.system).with_(vfpga=self.vfpga)
         return spec.with_(beam=spec.beam.calibrated(self.calibration))
 
     def with_(self, **changes):
@@ -258,7 +253,8 @@ class BoardSpec:
 
     def to_dict(self):
         return dict(divisor=self.divisor, timeout=self.timeout, system=self.system,
-                    calibration=self.calibration, evaluation=self.evaluation, vfpga=self.vfpga)
+                    calibration=self.calibration, evaluation=self.evaluation,
+                    vfpga=self.vfpga.value)
 
     @classmethod
     def from_dict(cls, d):

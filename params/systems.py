@@ -2,8 +2,9 @@
 
 * ``ch9`` — hardware simulation (thesis ch. 9): one GA unit (383 bits, 9-bit positions, rate set
   by the control program) + reducing-layer vFPGA + the beam simulator in hardware; target 300 s,
-  STEP 1250. ``pipelined`` picks the clocked vFPGA (the simulation steps every 10 clocks: the
-  thesis' 5 MHz on 50 MHz) or the combinational one (a step every clock).
+  STEP 1250. ``vfpga`` picks how the vFPGA is clocked (:class:`evohw.params.vfpga.VfpgaVariant`):
+  pipelined (the simulation steps every 10 clocks: the thesis' 5 MHz on 50 MHz), in two stages
+  (a step every 2 clocks) or combinational (a step every clock).
 * ``fixed-ch9`` — the fixed-layer vFPGA (one 704-bit GA unit, 10-bit positions) on the ch.9
   simulation, start state and rate schedule: the thesis' open question of fixed vs reducing
   layer; combinational, a step every clock.
@@ -24,8 +25,9 @@ import numpy as np
 
 from evohw.params.beam import STEPS, BeamParams, step_for_pulse
 from evohw.params.controllers import CONTROLLERS, get_controller
+from evohw.params.vfpga import VFPGA_VARIANTS, VfpgaVariant
 
-__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS", "VFPGA_VARIANTS",
+__all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS",
            "SPEC_OPTIONS", "SpecOptionError", "ch8_system", "get_system", "system_spec",
            "with_target"]
 
@@ -54,14 +56,11 @@ class SystemSpec:
     hardware_simulation : bool
         The beam simulator is in hardware (ch.9) or run by the control program (ch.8).
     beam : BeamParams
-    pipelined : bool
-        ch.9: the clocked reducing-layer vFPGA (5-clock latency, a step every 10 clocks).
-    two_stage : bool
-        ch.9: the reducing-layer vFPGA in two stages, a register after layer 3 (1-clock
-        latency, a step every 2 clocks): the board's loop through the vFPGA cut in two, which
-        the incremental evaluation still works with (docs/board.md). A field added after
-        records were made: at its default it is left out of :meth:`to_dict` and of the
-        parameter hashes (its ``metadata``), so those records stay valid.
+    vfpga : VfpgaVariant
+        ch.9, reducing layer: how the vFPGA is clocked (pipelined: 5 clocks' latency, a step
+        every 10 clocks; two-stage: a register after layer 3, a step every 2 clocks, the
+        board's loop through the vFPGA cut in two; combinational: a step every clock). The
+        other controllers are combinational. A word (``"two-stage"``) is taken too.
     """
 
     name: str
@@ -72,18 +71,14 @@ class SystemSpec:
     rate_from_chromosome: bool
     hardware_simulation: bool
     beam: BeamParams = field(default_factory=BeamParams)
-    pipelined: bool = False
-    two_stage: bool = field(default=False, metadata={"omit_at_default": True})
+    vfpga: VfpgaVariant = VfpgaVariant.COMBINATIONAL
 
     def __post_init__(self):
         controller = get_controller(self.controller)
-        for name in ("pipelined", "two_stage"):
-            if getattr(self, name) and controller.name != "reducing":
-                raise ValueError(f"{name}: only the reducing-layer vFPGA has a clocked variant, "
-                                 f"not the {controller.name} controller")
-        if self.pipelined and self.two_stage:
-            raise ValueError("pipelined and two_stage are two variants of the reducing layer; "
-                             "choose one")
+        object.__setattr__(self, "vfpga", VfpgaVariant.of(self.vfpga))
+        if self.vfpga is not VfpgaVariant.COMBINATIONAL and controller.name != "reducing":
+            raise ValueError(f"vfpga {self.vfpga.value}: only the reducing-layer vFPGA has a "
+                             f"clocked variant, not the {controller.name} controller")
         part = controller.length // self.units
         if part * self.units != controller.length:
             raise ValueError(f"{controller.name}: {controller.length} bits do not split into "
@@ -104,16 +99,14 @@ class SystemSpec:
 
     @property
     def controller_latency(self):
-        """Clocks from a new state word to the vFPGA's motor bit (the pipelined reducing layer
-        registers each of its 5 layers, the two-stage one layer 3;
+        """Clocks from a new state word to the controller's motor bit (the variant's;
         ``evohw.hdl.systems.hardware_simulation`` checks this against the HDL)."""
-        return 5 if self.pipelined else 1 if self.two_stage else 0
+        return self.vfpga.latency
 
     @property
     def step_period(self):
-        """System clocks per simulation step (ch.9 hardware simulation): the pipelined vFPGA's
-        10 are the thesis' 5 MHz on 50 MHz; the two-stage one steps as soon as it answers."""
-        return 10 if self.pipelined else 2 if self.two_stage else 1
+        """System clocks per simulation step (ch.9 hardware simulation), the variant's."""
+        return self.vfpga.step_period
 
     def vfpga_config(self, unit_bits):
         """The vFPGA configuration (chromosome bits) made of the units' chromosomes."""
@@ -126,8 +119,8 @@ class SystemSpec:
 
     def to_dict(self):
         """JSON-ready description (the beam parameters in full)."""
-        d = {f.name: getattr(self, f.name) for f in fields(self)
-             if not (f.metadata.get("omit_at_default") and getattr(self, f.name) == f.default)}
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d["vfpga"] = self.vfpga.value
         d["beam"] = self.beam.to_dict()
         return d
 
@@ -137,6 +130,11 @@ class SystemSpec:
         if "arch" in d and "controller" not in d:      # records written before 2026-12-18
             d["controller"] = d.pop("arch")
         d["beam"] = BeamParams.from_dict(d["beam"])
+        # records written before 2026-12-25 name the variant by two booleans
+        pipelined, two_stage = d.pop("pipelined", False), d.pop("two_stage", False)
+        if "vfpga" not in d:
+            d["vfpga"] = (VfpgaVariant.PIPELINED if pipelined else
+                          VfpgaVariant.TWO_STAGE if two_stage else VfpgaVariant.COMBINATIONAL)
         return cls(**d)
 
 
@@ -151,7 +149,7 @@ def ch8_system(pulse_ms):
 SYSTEMS = {spec.name: spec for spec in (
     SystemSpec("ch9", "reducing", units=1, unit_length=383, pos_width=9,
                rate_from_chromosome=False, hardware_simulation=True,
-               beam=BeamParams(step=1250, max_fitness=300_000), pipelined=True),
+               beam=BeamParams(step=1250, max_fitness=300_000), vfpga=VfpgaVariant.PIPELINED),
     SystemSpec("fixed-ch9", "fixed", units=1, unit_length=704, pos_width=10,
                rate_from_chromosome=False, hardware_simulation=True,
                beam=BeamParams(step=1250, max_fitness=300_000)),
@@ -192,8 +190,6 @@ class SpecOptionError(ValueError):
 
 #: The options of :func:`system_spec`, in the order the messages and the help list them.
 SPEC_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms", "calibration")
-#: The variants of the ch.9 reducing-layer vFPGA.
-VFPGA_VARIANTS = ("pipelined", "combinational")
 
 
 def _positive_int(option, value):
@@ -210,9 +206,10 @@ def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, ste
 
     ``system``: ``"ch9"`` (hardware simulation) or ``"ch8"`` (software simulation).
     ``controller`` (ch.9): ``"reducing"`` (default), ``"fixed"`` (:data:`SYSTEMS` ``fixed-ch9``)
-    or ``"ram-table"`` (``ram-ch9``). ``vfpga`` (ch.9, reducing layer): ``"pipelined"`` (the
-    default: a step every 10 clocks) or ``"combinational"`` (a step every clock); the other
-    controllers are combinational. ``pulse_ms`` (ch.8): the motor pulse period, 1 (default) or
+    or ``"ram-table"`` (``ram-ch9``). ``vfpga`` (ch.9, reducing layer): a
+    :class:`~evohw.params.vfpga.VfpgaVariant` or its word, ``"pipelined"`` (the default, the
+    thesis' ch.9 system: a step every 10 clocks), ``"two-stage"`` (a step every 2 clocks) or
+    ``"combinational"`` (a step every clock); the other controllers are combinational. ``pulse_ms`` (ch.8): the motor pulse period, 1 (default) or
     2 ms, which sets STEP. ``step``: the beam movement per ms at full motor speed (one of
     :data:`params.beam.STEPS`), instead of the system's. ``target_ms``: a lower target (and
     fitness cap), 1 .. the system's. ``calibration``: the named beam constants
@@ -235,16 +232,19 @@ def system_spec(system="ch9", *, controller=None, vfpga=None, pulse_ms=None, ste
         if controller not in CH9_CONTROLLERS:
             raise SpecOptionError("controller", f"expected one of {', '.join(CH9_CONTROLLERS)}, "
                                                 f"got {controller!r}")
-        if vfpga is not None and vfpga not in VFPGA_VARIANTS:
-            raise SpecOptionError("vfpga", f"expected {' or '.join(VFPGA_VARIANTS)}, got "
-                                           f"{vfpga!r}")
+        if vfpga is not None:
+            try:
+                vfpga = VfpgaVariant.of(vfpga)
+            except ValueError:
+                raise SpecOptionError("vfpga", f"expected one of {', '.join(VFPGA_VARIANTS)}, "
+                                               f"got {vfpga!r}") from None
         if vfpga is not None and controller != "reducing":
             raise SpecOptionError("vfpga", f"chooses the reducing-layer vFPGA's variant; the "
                                            f"{controller} controller is combinational (a step "
                                            f"every clock)")
         spec = SYSTEMS[CH9_CONTROLLERS[controller]]
         if controller == "reducing":
-            spec = spec.with_(pipelined=(vfpga or "pipelined") == "pipelined")
+            spec = spec.with_(vfpga=vfpga or VfpgaVariant.PIPELINED)
     else:
         pulse_ms = 1 if pulse_ms is None else pulse_ms
         if pulse_ms not in CH8_PULSE_MS:

@@ -7,13 +7,14 @@ Reducing layer (thesis ch. 9): 16-8-4-2-1 LEs on 3-bit groups; 383 bits; the mot
 bit :data:`MOTOR_BIT` (the MSB) of the 3-bit output.
 """
 
+import enum
 from dataclasses import dataclass
 
 from evohw.params.sensors import SENSOR_BITS
 
 __all__ = ["LayerSpec", "Architecture", "FIXED", "REDUCING", "ARCHITECTURES",
            "FIXED_L1_FUNCTIONS", "FIXED_FUNCTIONS", "REDUCING_FUNCTIONS", "MOTOR_BIT",
-           "get_architecture"]
+           "get_architecture", "VfpgaVariant", "VFPGA_VARIANTS", "TWO_STAGE_CUT"]
 
 #: The reducing-layer design's motor direction is bit 2 (the MSB) of its 3-bit output.
 MOTOR_BIT = 2
@@ -121,3 +122,70 @@ def get_architecture(arch):
     except (KeyError, TypeError):
         raise ValueError(f"unknown architecture {arch!r}; expected one of "
                          f"{', '.join(ARCHITECTURES)}") from None
+
+
+#: The layer whose groups the two-stage reducing layer registers: layers 1-3 hold about half the
+#: logic levels of the whole (layer 1's 32-to-1 multiplexers are shallower than the later
+#: layers' choice and function), so each stage is about half the combinational network.
+TWO_STAGE_CUT = 3
+
+
+class VfpgaVariant(enum.StrEnum):
+    """How the reducing-layer vFPGA is clocked: one value, read by the system specs, the
+    gateware, the engines and every command's ``--vfpga``. A ``StrEnum``: its value is the word
+    (``"two-stage"``), which is what it prints as and compares equal to.
+
+    The three answer the same sensor word with the same motor bit; they differ in the clocks
+    between (:attr:`latency`) and so in how often the ch.9 simulation can step
+    (:attr:`step_period`). The fixed layer and the RAM table are combinational.
+    """
+
+    #: Unclocked: the answer in the same clock, a simulation step every clock.
+    COMBINATIONAL = "combinational"
+    #: Layer :data:`TWO_STAGE_CUT` registered: the loop through the vFPGA cut in two, a step
+    #: every 2 clocks (the board's default: it meets the board clock with margin).
+    TWO_STAGE = "two-stage"
+    #: Every layer registered: 5 clocks' latency, a step every 10 clocks (the thesis' 5 MHz
+    #: simulation on a 50 MHz clock).
+    PIPELINED = "pipelined"
+
+    @classmethod
+    def of(cls, variant):
+        """A variant, given one or its word; ValueError naming the words otherwise."""
+        if isinstance(variant, cls):
+            return variant
+        try:
+            return cls(variant)
+        except ValueError:
+            raise ValueError(f"unknown vFPGA variant {variant!r}; expected one of "
+                             f"{', '.join(VFPGA_VARIANTS)}") from None
+
+    @property
+    def registered_layers(self):
+        """The reducing layer's layers (1-5) whose groups are registered."""
+        layers = range(1, len(REDUCING.layers) + 1)
+        return {VfpgaVariant.COMBINATIONAL: (), VfpgaVariant.TWO_STAGE: (TWO_STAGE_CUT,),
+                VfpgaVariant.PIPELINED: tuple(layers)}[self]
+
+    @property
+    def latency(self):
+        """Clocks from a new sensor word to the motor bit: one per registered layer."""
+        return len(self.registered_layers)
+
+    @property
+    def step_period(self):
+        """System clocks per ch.9 simulation step: as soon as the vFPGA answers, but for the
+        pipelined vFPGA's 10, the thesis' ratio of clocks."""
+        return {VfpgaVariant.COMBINATIONAL: 1, VfpgaVariant.TWO_STAGE: 2,
+                VfpgaVariant.PIPELINED: 10}[self]
+
+    @property
+    def steps_as_it_answers(self):
+        """The simulation steps on the clock after the answer (:attr:`step_period` is
+        :attr:`latency` + 1): what the incremental evaluation's walk needs (not the pipelined
+        vFPGA, whose period keeps the thesis' ratio)."""
+        return self.step_period == self.latency + 1
+
+
+#: The words of the variants, as every command's ``--vfpga`` offers them.
+VFPGA_VARIANTS = tuple(v.value for v in VfpgaVariant)

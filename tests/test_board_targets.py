@@ -13,7 +13,8 @@ import pytest
 from evohw.hdl.board.core import LEDS
 from evohw.hdl.board.targets import TARGETS, BoardTarget, BoardTop, Pll, get_target
 from evohw.params.board import BAUD, BoardSpec
-from evohw.params.systems import VFPGA_VARIANTS, SystemSpec
+from evohw.params.systems import SystemSpec
+from evohw.params.vfpga import VFPGA_VARIANTS, VfpgaVariant
 from evohw.sim.toolchain import bitstream as flow
 from evohw.sim.toolchain.bitstream import (BitstreamResult, DeviceTooSmall, TimingNotMet,
                                            bitstream_name, build_bitstream, critical_path,
@@ -119,22 +120,27 @@ def test_the_pipelined_vfpga_goes_with_the_plain_evaluation_and_is_refused_other
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "give --evaluation plain with --vfpga pipelined" \
         in proc.stderr and not (tmp_path / "run").exists()
-    with pytest.raises(ValueError, match="unknown vfpga 'clocked'; expected one of "
-                                         "two-stage, combinational, pipelined"):
+    with pytest.raises(ValueError, match="unknown vFPGA variant 'clocked'; expected one of "
+                                         "combinational, two-stage, pipelined"):
         BoardSpec(evaluation="plain", vfpga="clocked")
-    assert set(VFPGA_VARIANTS) < set(BoardSpec.VFPGAS)     # the system's, and the board's own
+    assert VFPGA_VARIANTS == BoardSpec.VFPGAS       # one vocabulary: the system's is the board's
     # the board that meets the margin: ch.9 with the clocked layer, its own build directory
     spec = get_target("ulx3s").spec(evaluation="plain", vfpga="pipelined")
-    assert spec.system_spec().pipelined and spec.system_spec().step_period == 10
+    assert spec.system_spec().vfpga is VfpgaVariant.PIPELINED
+    assert spec.system_spec().step_period == 10
     assert BoardSpec.from_dict({k: v for k, v in spec.to_dict().items() if k != "vfpga"}) \
         == spec.with_(vfpga="combinational")          # a record written before the option
     # the two-stage board: the incremental evaluation, a step every 2 clocks, its own directory
     two = get_target("ulx3s").spec(vfpga="two-stage")
-    assert two.incremental and two.system_spec().two_stage
+    assert two.incremental and two.system_spec().vfpga is VfpgaVariant.TWO_STAGE
     assert (two.system_spec().step_period, two.system_spec().controller_latency) == (2, 1)
-    assert "two_stage" not in spec.system_spec().to_dict()     # at its default: as before it
-    assert two.system_spec().to_dict()["two_stage"] is True
+    assert two.system_spec().to_dict()["vfpga"] == "two-stage"
     assert SystemSpec.from_dict(two.system_spec().to_dict()) == two.system_spec()
+    # a record written before the variant was one value names it by two booleans
+    old = {k: v for k, v in two.system_spec().to_dict().items() if k != "vfpga"}
+    assert SystemSpec.from_dict({**old, "pipelined": False, "two_stage": True}) \
+        == two.system_spec()
+    assert SystemSpec.from_dict({**old, "pipelined": True}).vfpga is VfpgaVariant.PIPELINED
 
 
 #: nextpnr's critical path report, as a ULX3S build's log has it (names shortened).

@@ -13,7 +13,7 @@ from amaranth.sim import Simulator
 from evohw.hdl.vfpga.configured import ConfiguredVFPGA
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
-from evohw.params.vfpga import FIXED, REDUCING
+from evohw.params.vfpga import FIXED, REDUCING, VfpgaVariant
 from evohw.sim.vfpga.codec import bits_to_int
 from evohw.sim.vfpga.fast import motors, outputs
 from evohw.sim.vfpga.faults import random_fault_vectors
@@ -91,7 +91,7 @@ def test_fault_ports_are_one_bit_per_site():
     assert len(reducing.stuck0) == len(reducing.stuck1) == fault_sites(REDUCING) == 93
     assert fixed.latency == reducing.latency == 0
     assert fixed.arch is FIXED and reducing.arch is REDUCING
-    assert fixed.faults and reducing.faults and not reducing.pipelined
+    assert fixed.faults and reducing.faults and reducing.variant is VfpgaVariant.COMBINATIONAL
     # the port order of the fault-injection designs: the masks between config and the outputs
     assert list(fixed.signature.members) == ["state", "config", "stuck0", "stuck1", "motor"]
     assert list(reducing.signature.members) == ["state", "config", "stuck0", "stuck1", "out",
@@ -99,10 +99,10 @@ def test_fault_ports_are_one_bit_per_site():
 
 
 def test_fault_masks_are_an_option_of_the_combinational_vfpgas_only():
-    plain = FixedLayerVFPGA(), ReducingLayerVFPGA(), ReducingLayerVFPGA(pipelined=True)
+    plain = FixedLayerVFPGA(), ReducingLayerVFPGA(), ReducingLayerVFPGA(VfpgaVariant.PIPELINED)
     assert not any(dut.faults or "stuck0" in dut.signature.members for dut in plain)
     with pytest.raises(ValueError, match="combinational vFPGA only"):
-        ReducingLayerVFPGA(pipelined=True, faults=True)
+        ReducingLayerVFPGA(VfpgaVariant.PIPELINED, faults=True)
     with pytest.raises(TypeError, match="faults must be a bool, not 1"):
         FixedLayerVFPGA(faults=1)
     with pytest.raises(TypeError, match="faults must be a bool, not 1"):

@@ -21,7 +21,7 @@ from evohw.params.sensors import (
     word_of,
 )
 from evohw.params.systems import get_system, system_spec
-from evohw.params.vfpga import get_architecture
+from evohw.params.vfpga import VfpgaVariant, get_architecture
 from evohw.sim.engine import planes
 from evohw.sim.vfpga.codec import bits_to_int, format_chromosome, parse_chromosome
 from evohw.sim.vfpga.ram_table import (
@@ -57,18 +57,20 @@ def test_the_ram_ch9_system_is_one_570_bit_unit_with_10_bit_positions():
     assert system_spec("ch9", controller="fixed") == get_system("fixed-ch9")
     assert system_spec("ch9", controller="reducing") == ch9
     assert system_spec("ch9", controller="reducing", vfpga="combinational") == \
-        ch9.with_(pipelined=False)
+        ch9.with_(vfpga=VfpgaVariant.COMBINATIONAL)
     with pytest.raises(ValueError, match="controller: applies to system ch9, not to ch8"):
         system_spec("ch8", controller="ram-table")
     with pytest.raises(ValueError, match="controller: expected one of .*, got 'rom'"):
         system_spec("ch9", controller="rom")
-    with pytest.raises(ValueError, match="only the reducing-layer vFPGA has a clocked variant"):
-        RAM_CH9.with_(pipelined=True)
-    with pytest.raises(ValueError, match="two_stage: only the reducing-layer vFPGA has a "):
-        RAM_CH9.with_(two_stage=True)
-    with pytest.raises(ValueError, match="pipelined and two_stage .* choose one"):
-        ch9.with_(two_stage=True)                      # ch9 is the pipelined one
-    assert ch9.with_(pipelined=False, two_stage=True).step_period == 2
+    with pytest.raises(ValueError, match="vfpga pipelined: only the reducing-layer vFPGA has a "
+                                         "clocked variant"):
+        RAM_CH9.with_(vfpga=VfpgaVariant.PIPELINED)
+    with pytest.raises(ValueError, match="vfpga two-stage: only the reducing-layer vFPGA has a "):
+        RAM_CH9.with_(vfpga="two-stage")
+    with pytest.raises(ValueError, match="unknown vFPGA variant 'clocked'"):
+        ch9.with_(vfpga="clocked")
+    assert ch9.vfpga is VfpgaVariant.PIPELINED                # ch9 is the pipelined one
+    assert ch9.with_(vfpga="two-stage").step_period == 2
     with pytest.raises(ValueError, match="unknown architecture 'lut'"):
         get_controller("lut")
     with pytest.raises(ValueError, match="RAM-table controller .* is not a virtual FPGA"):

@@ -181,18 +181,12 @@ def test_the_parameter_hash_is_the_same_in_every_process():
     assert runs == {" ".join(results.group_hash(g) for g in results.GROUPS) + "\n"}
 
 
-def test_a_field_added_at_its_default_keeps_the_hash_and_changes_it_when_used(monkeypatch):
-    # SystemSpec.two_stage came after the records: at False the systems hash is the one the
-    # records carry; a system that uses it is another hash.
+def test_a_systems_vfpga_variant_is_in_its_hash(monkeypatch):
     from evohw.params import systems
     before = results.group_hash("systems")
-    assert not any(s.two_stage for s in systems.SYSTEMS.values())
-    monkeypatch.setitem(systems.SYSTEMS, "ch9", systems.SYSTEMS["ch9"].with_(
-        pipelined=False, two_stage=True))
+    monkeypatch.setitem(systems.SYSTEMS, "ch9", systems.SYSTEMS["ch9"].with_(vfpga="two-stage"))
     assert results.group_hash("systems") != before
-    # (a field without the mark is kept at its default)
-    assert "pipelined" in systems.SYSTEMS["fixed-ch9"].to_dict()
-    assert "two_stage" not in systems.SYSTEMS["fixed-ch9"].to_dict()
+    assert systems.SYSTEMS["fixed-ch9"].to_dict()["vfpga"] == "combinational"
 
 
 def test_every_result_declares_known_groups_and_a_command():
@@ -331,7 +325,7 @@ def test_the_table_9_4_record_names_each_event_as_the_thesis_does():
     """The trace calibration shows every Table 9-4 event at the thesis' ms; the evolution one
     turns the beam bin a ms late and sees the ball leave the slow bin far later (its symmetric
     speed edges), each event found by the bins that change in it."""
-    produced = results._table_9_4(None)
+    produced = catalogue._table_9_4(None)
     [table] = produced["tables"]
     rows = {(r[0], r[1]): r[2:] for r in table["rows"]}
     assert table["columns"][-2:] == ["evohw ms, `evolution`", "evohw ms, `trace`"]
@@ -344,5 +338,5 @@ def test_the_table_9_4_record_names_each_event_as_the_thesis_does():
 
 def test_a_studys_markdown_table_becomes_a_records_table():
     text = "| a | b |\n|---|---|\n| 1 | x y |\n| 2 | – |\n"
-    assert results._markdown_table(text) == dict(columns=["a", "b"],
+    assert catalogue._markdown_table(text) == dict(columns=["a", "b"],
                                                  rows=[["1", "x y"], ["2", "–"]])

@@ -20,9 +20,10 @@ from evohw.host.engines.program_run import run_evolution
 from evohw.host.records.record import RunRecord, read_replay
 from evohw.params.ga import ch9_rate
 from evohw.params.systems import get_system
+from evohw.params.vfpga import VfpgaVariant
 from tests.support import simulator_params
 
-CH9_COMB = get_system("ch9").with_(pipelined=False)
+CH9_COMB = get_system("ch9").with_(vfpga=VfpgaVariant.COMBINATIONAL)
 CH9_PIPE = get_system("ch9")
 CH8 = get_system("ch8-1ms")
 

@@ -10,7 +10,7 @@ from amaranth.sim import Simulator
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
 from evohw.params.sensors import reachable_words
-from evohw.params.vfpga import FIXED, REDUCING
+from evohw.params.vfpga import FIXED, REDUCING, VfpgaVariant
 from evohw.sim.vfpga.codec import bits_to_int
 from evohw.sim.vfpga.fast import outputs
 from evohw.sim.vfpga.model import random_vectors
@@ -80,13 +80,13 @@ def test_rtl_computes_the_hand_built_functions_and_every_function_code():
             _assert_equal(arch, bits, w, got, name)
 
 
-CLOCKED = {"pipelined": (dict(pipelined=True), 5), "two-stage": (dict(two_stage=True), 1)}
+CLOCKED = {"pipelined": (VfpgaVariant.PIPELINED, 5), "two-stage": (VfpgaVariant.TWO_STAGE, 1)}
 
 
 @pytest.mark.parametrize("variant", list(CLOCKED))
 def test_a_clocked_variant_is_the_combinational_design_delayed_by_latency_clocks(variant):
-    options, latency = CLOCKED[variant]
-    comb, pipe = ReducingLayerVFPGA(), ReducingLayerVFPGA(**options)
+    clocked, latency = CLOCKED[variant]
+    comb, pipe = ReducingLayerVFPGA(), ReducingLayerVFPGA(clocked)
     assert (comb.latency, pipe.latency) == (0, latency)
     m = Module()
     m.submodules.comb, m.submodules.pipe = comb, pipe
@@ -127,7 +127,7 @@ def test_a_clocked_variant_is_the_combinational_design_delayed_by_latency_clocks
 def test_a_clocked_variants_latency_is_exact(variant):
     """An identity circuit (out = inputs 0-2) fed a new value every clock: the value comes out
     after exactly ``latency`` clocks, not one earlier or later."""
-    dut = ReducingLayerVFPGA(**CLOCKED[variant][0])
+    dut = ReducingLayerVFPGA(CLOCKED[variant][0])
     bits = function_code_chromosome(REDUCING, 5, 0b000)
     values = [(3 * t + 1) % 8 for t in range(40)]        # consecutive values all differ
     seen = []
@@ -150,19 +150,18 @@ def test_a_clocked_variants_latency_is_exact(variant):
 
 
 def test_parameters_and_ports():
-    with pytest.raises(TypeError, match="pipelined must be a bool, not 1"):
-        ReducingLayerVFPGA(pipelined=1)
-    with pytest.raises(TypeError, match="two_stage must be a bool, not 'yes'"):
-        ReducingLayerVFPGA(two_stage="yes")
-    with pytest.raises(ValueError, match="choose one"):
-        ReducingLayerVFPGA(pipelined=True, two_stage=True)
+    with pytest.raises(ValueError, match="unknown vFPGA variant True; expected one of "
+                                         "combinational, two-stage, pipelined"):
+        ReducingLayerVFPGA(True)
+    with pytest.raises(TypeError, match="faults must be a bool, not 'yes'"):
+        ReducingLayerVFPGA(faults="yes")
     with pytest.raises(ValueError, match="combinational vFPGA only"):
-        ReducingLayerVFPGA(faults=True, two_stage=True)
-    assert ReducingLayerVFPGA(two_stage=True).two_stage is True
-    pipe = ReducingLayerVFPGA(pipelined=True)
-    assert pipe.pipelined is True and pipe.arch is REDUCING
+        ReducingLayerVFPGA(VfpgaVariant.TWO_STAGE, faults=True)
+    assert ReducingLayerVFPGA("two-stage").variant is VfpgaVariant.TWO_STAGE   # or its word
+    pipe = ReducingLayerVFPGA(VfpgaVariant.PIPELINED)
+    assert pipe.variant is VfpgaVariant.PIPELINED and pipe.arch is REDUCING
     with pytest.raises(AttributeError):
-        pipe.pipelined = False
+        pipe.variant = VfpgaVariant.COMBINATIONAL
     fixed = FixedLayerVFPGA()
     assert fixed.latency == 0 and fixed.arch is FIXED
     assert len(fixed.config) == 704 and len(pipe.config) == 383

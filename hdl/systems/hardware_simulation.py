@@ -13,6 +13,7 @@ from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
 from evohw.hdl.vfpga.ram_table import RamTable
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
 from evohw.params.systems import SystemSpec, get_system
+from evohw.params.vfpga import VfpgaVariant
 
 __all__ = ["HardwareSimulationSystem", "controller_of"]
 
@@ -21,7 +22,7 @@ def controller_of(spec):
     """The controller block a hardware-simulation spec evolves: the reducing-layer vFPGA
     (combinational, in two stages or pipelined), the fixed-layer vFPGA or the RAM table."""
     if spec.controller == "reducing":
-        return ReducingLayerVFPGA(pipelined=spec.pipelined, two_stage=spec.two_stage)
+        return ReducingLayerVFPGA(spec.vfpga)
     if spec.controller == "fixed":
         return FixedLayerVFPGA()
     if spec.controller == "ram-table":
@@ -114,7 +115,7 @@ class HardwareSimulationSystem(wiring.Component):
         # multipliers and sums then end there, not in the next sensor word)
         m.submodules.beam = beam = BeamSimulator(spec.beam, period=spec.step_period,
                                                  loadable=self._incremental,
-                                                 registered_next=spec.two_stage)
+                                                 registered_next=spec.vfpga is VfpgaVariant.TWO_STAGE)
         assert vfpga.latency == self.controller_latency < spec.step_period
         if self._incremental:
             m.submodules.incremental = inc = IncrementalEvaluation(

@@ -8,7 +8,7 @@ an offspring along it, and either hands the parent's result back at once or rest
 simulator at the divergence (docs/incremental.md).
 """
 
-from amaranth.hdl import Cat, Module, Mux, Signal, signed
+from amaranth.hdl import Cat, Module, Signal, signed
 from amaranth.lib import data, wiring
 from amaranth.lib.memory import Memory
 from amaranth.lib.wiring import In, Out

@@ -1,24 +1,19 @@
 """Reducing-layer virtual FPGA: 16-8-4-2-1 LEs on 3-bit groups, combinational, in two stages or
-pipelined."""
+pipelined (:class:`evohw.params.vfpga.VfpgaVariant`)."""
 
 from amaranth.hdl import Array, Cat, Module, Signal
 from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.vfpga.controller import Controller
-from evohw.params.vfpga import MOTOR_BIT, REDUCING
+from evohw.params.vfpga import MOTOR_BIT, REDUCING, TWO_STAGE_CUT, VfpgaVariant
 
 __all__ = ["ReducingLayerVFPGA", "reducing_network", "FAULT_SITES", "TWO_STAGE_CUT"]
 
 #: LE output bits of the reducing layer, one fault-mask bit each ((16+8+4+2+1) LEs x 3 bits).
 FAULT_SITES = sum(layer.les for layer in REDUCING.layers) * REDUCING.group_bits
 
-#: The layer whose groups the two-stage network registers: layers 1-3 hold about half the
-#: logic levels of the whole (layer 1's 32-to-1 multiplexers are shallower than the later
-#: layers' choice and function), so each stage is about half the combinational network.
-TWO_STAGE_CUT = 3
 
-
-def reducing_network(m, state, config, *, pipelined=False, two_stage=False, stuck0=None,
+def reducing_network(m, state, config, *, variant=VfpgaVariant.COMBINATIONAL, stuck0=None,
                      stuck1=None):
     """Add the reducing-layer LE network to module ``m``; returns the 3-bit output group (layer
     5's LE; the motor direction is its bit :data:`evohw.params.vfpga.MOTOR_BIT`).
@@ -32,10 +27,10 @@ def reducing_network(m, state, config, *, pipelined=False, two_stage=False, stuc
         The sensor word.
     config : Value, 383 bits
         The chromosome: a port, or a ``Const`` for a specialised circuit.
-    pipelined : bool
-        Register every layer's groups in the ``sync`` domain (see :class:`ReducingLayerVFPGA`).
-    two_stage : bool
-        Register layer :data:`TWO_STAGE_CUT`'s groups only.
+    variant : evohw.params.vfpga.VfpgaVariant
+        Which layers' groups are registered in the ``sync`` domain (its
+        :attr:`~evohw.params.vfpga.VfpgaVariant.registered_layers`; see
+        :class:`ReducingLayerVFPGA`).
     stuck0, stuck1 : Value, 93 bits, optional
         Fault masks (combinational network only): bit ``3 r + k`` for group bit ``k`` of LE
         ``r``, the LEs counted layer by layer from layer 1's LE 0 (``r`` = 0 ... 30). That
@@ -45,10 +40,9 @@ def reducing_network(m, state, config, *, pipelined=False, two_stage=False, stuc
     faulty = stuck0 is not None
     if faulty != (stuck1 is not None):
         raise ValueError("stuck0 and stuck1 must be given together")
-    if faulty and (pipelined or two_stage):
+    variant = VfpgaVariant.of(variant)
+    if faulty and variant is not VfpgaVariant.COMBINATIONAL:
         raise ValueError("fault masks are supported on the combinational network only")
-    if pipelined and two_stage:
-        raise ValueError("pipelined and two_stage are two variants; choose one")
     g = REDUCING.group_bits
     inputs = state
     cfg = config
@@ -56,7 +50,7 @@ def reducing_network(m, state, config, *, pipelined=False, two_stage=False, stuc
     site = 0                                    # LE index; its fault-mask bits are 3 site + k
     for n, layer in enumerate(REDUCING.layers, start=1):
         # A registered layer's output is a flip-flop group; an unregistered one a wire.
-        registered = pipelined or (two_stage and n == TWO_STAGE_CUT)
+        registered = n in variant.registered_layers
         domain = m.d.sync if registered else m.d.comb
         w = layer.sel_bits
         groups = []
@@ -108,18 +102,17 @@ class ReducingLayerVFPGA(Controller):
 
     Parameters
     ----------
-    pipelined : bool
-        ``False``: combinational ("unclocked", latency 0). ``True``: every layer's output is
-        registered in the ``sync`` domain ("clocked"): ``out`` answers the ``state`` of
-        :attr:`latency` = 5 clocks earlier, one new state accepted per clock, no enable. The
+    variant : evohw.params.vfpga.VfpgaVariant or its word
+        ``COMBINATIONAL`` (the default): unclocked, latency 0. ``PIPELINED``: every layer's
+        output is registered in the ``sync`` domain ("clocked"): ``out`` answers the ``state``
+        of :attr:`latency` = 5 clocks earlier, one new state accepted per clock, no enable. The
         configuration is not pipelined: it must be held for 5 clocks before the output is
-        that of the new configuration. Registers reset to 0.
-    faults : bool
-        Add the fault-mask ports.
-    two_stage : bool
-        Register layer :data:`TWO_STAGE_CUT`'s groups only: ``out`` answers the ``state`` of
+        that of the new configuration. Registers reset to 0. ``TWO_STAGE``: layer
+        :data:`TWO_STAGE_CUT`'s groups only registered: ``out`` answers the ``state`` of
         :attr:`latency` = 1 clock earlier, a new state every clock; the configuration must be
         held a clock. It halves the combinational path (the board's loop through the vFPGA).
+    faults : bool
+        Add the fault-mask ports.
 
     Members
     -------
@@ -137,33 +130,26 @@ class ReducingLayerVFPGA(Controller):
     Raises
     ------
     TypeError
-        ``pipelined``, ``faults`` or ``two_stage`` is not a bool.
+        ``faults`` is not a bool.
     ValueError
-        ``faults`` with ``pipelined`` or ``two_stage``, or both of those.
+        ``variant`` is not a variant, or ``faults`` with a clocked one.
     """
 
-    def __init__(self, pipelined=False, faults=False, *, two_stage=False):
-        for name, value in (("pipelined", pipelined), ("faults", faults),
-                            ("two_stage", two_stage)):
-            if not isinstance(value, bool):
-                raise TypeError(f"{name} must be a bool, not {value!r}")
-        if faults and (pipelined or two_stage):
+    def __init__(self, variant=VfpgaVariant.COMBINATIONAL, *, faults=False):
+        if not isinstance(faults, bool):
+            raise TypeError(f"faults must be a bool, not {faults!r}")
+        variant = VfpgaVariant.of(variant)
+        if faults and variant is not VfpgaVariant.COMBINATIONAL:
             raise ValueError("fault masks are supported on the combinational vFPGA only")
-        if pipelined and two_stage:
-            raise ValueError("pipelined and two_stage are two variants of the vFPGA; choose one")
-        self._pipelined = pipelined
-        self._two_stage = two_stage
+        self._variant = variant
         self._faults = faults
         masks = {"stuck0": In(FAULT_SITES), "stuck1": In(FAULT_SITES)} if faults else {}
         super().__init__(REDUCING, {**masks, "out": Out(REDUCING.group_bits)})
 
     @property
-    def pipelined(self):
-        return self._pipelined
-
-    @property
-    def two_stage(self):
-        return self._two_stage
+    def variant(self):
+        """How it is clocked (:class:`evohw.params.vfpga.VfpgaVariant`)."""
+        return self._variant
 
     @property
     def faults(self):
@@ -172,14 +158,14 @@ class ReducingLayerVFPGA(Controller):
 
     @property
     def latency(self):
-        """Clocks from ``state`` to ``out``: 5 when pipelined (one register per layer), 1 in two
-        stages, else 0."""
-        return len(REDUCING.layers) if self._pipelined else 1 if self._two_stage else 0
+        """Clocks from ``state`` to ``out``: one per registered layer (5 pipelined, 1 in two
+        stages, 0 combinational)."""
+        return self._variant.latency
 
     def elaborate(self, platform):
         m = Module()
         masks = dict(stuck0=self.stuck0, stuck1=self.stuck1) if self._faults else {}
         out = reducing_network(m, self.state.as_value(), self.config,
-                               pipelined=self._pipelined, two_stage=self._two_stage, **masks)
+                               variant=self._variant, **masks)
         m.d.comb += [self.out.eq(out), self.motor.eq(out[MOTOR_BIT])]
         return m

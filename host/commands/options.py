@@ -9,11 +9,11 @@ from evohw.params.systems import (
     CH8_PULSE_MS,
     CH9_CONTROLLERS,
     SPEC_OPTIONS,
-    VFPGA_VARIANTS,
     SpecOptionError,
     system_spec,
     with_target,
 )
+from evohw.params.vfpga import VFPGA_VARIANTS
 
 __all__ = ["positive", "number_in", "seed", "MAX_SEED", "MAX_RUNS", "check_seeds", "add_run_dir",
            "add_json", "add_system_options", "spec_from_args", "flag"]
@@ -79,9 +79,11 @@ _SYSTEM_HELP = {
                             "fixed-layer vFPGA (704 bits) or the RAM table (570 bits, one motor "
                             "bit per sensor state; docs/systems.md) (default: reducing)"),
     "vfpga": dict(choices=VFPGA_VARIANTS,
-                  help="ch9, reducing controller: the clocked vFPGA (a step every 10 clocks) or "
-                       "the combinational one (a step every clock); same trajectories (default: "
-                       "pipelined; the other controllers are combinational)"),
+                  help="ch9, reducing controller: how the vFPGA is clocked: every layer "
+                       "registered (a step every 10 clocks), layer 3 registered (a step every 2 "
+                       "clocks) or unclocked (a step every clock); same trajectories (default: "
+                       "pipelined, the thesis' ch.9 system; the other controllers are "
+                       "combinational)"),
     "pulse_ms": dict(type=int, choices=CH8_PULSE_MS,
                      help="ch8: motor pulse period (STEP 10,000 or 5,000 per ms; default 1)"),
     "step": dict(type=int, choices=STEPS,

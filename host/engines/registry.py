@@ -30,6 +30,7 @@ from evohw.host.engines.run_options import CHECKPOINT_EVERY
 from evohw.host.records.record import LOG, STOP_FILE, read_replay
 from evohw.params.beam import DEFAULT_CALIBRATION
 from evohw.params.board import BAUD, CLOCK_HZ, DEFAULT_VFPGA, EVALUATIONS, BoardSpec
+from evohw.params.vfpga import VfpgaVariant
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.cocotb_runner import run_bench
 from evohw.sim.toolchain.simulators import SIMULATORS, have_simulator
@@ -273,13 +274,15 @@ class BoardEngine(Engine):
         if evaluation not in EVALUATIONS:
             raise ValueError(f"unknown evaluation {evaluation!r}; expected one of "
                              f"{', '.join(EVALUATIONS)}")
-        if vfpga == "pipelined" and evaluation != "plain":
+        vfpga = VfpgaVariant.of(vfpga)                   # a ValueError naming the variants
+        if vfpga is VfpgaVariant.PIPELINED and evaluation != "plain":
             raise ValueError("the pipelined vFPGA's board evaluates every offspring from reset: "
                              "give --evaluation plain with --vfpga pipelined")
         # the board's gateware: its vFPGA (a real board: as its bitstream was built)
         self.vfpga = vfpga
         self.board = BoardSpec(calibration=calibration, vfpga=vfpga,
-                               evaluation="plain" if vfpga == "pipelined" else "incremental")
+                               evaluation="plain" if vfpga is VfpgaVariant.PIPELINED
+                               else "incremental")
         self.bridge_log = None
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,

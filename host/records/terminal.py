@@ -8,7 +8,6 @@ records, and the command exits as the run ends (0 for a finished run).
 """
 
 import os
-import sys
 
 from rich.console import Console
 

@@ -9,8 +9,9 @@ from evohw.host.control.program import comparable
 from evohw.host.engines.registry import make_engine
 from evohw.host.records.record import RunRecord
 from evohw.params.systems import get_system
+from evohw.params.vfpga import VfpgaVariant
 
-CH9 = get_system("ch9").with_(pipelined=False)
+CH9 = get_system("ch9").with_(vfpga=VfpgaVariant.COMBINATIONAL)
 CH8 = get_system("ch8-1ms")
 
 

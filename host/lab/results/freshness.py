@@ -5,6 +5,7 @@ clean tree only, with a seal of its fields) and whether it is stale. The produce
 :mod:`evohw.host.lab.results.markdown`'."""
 
 import dataclasses
+import enum
 import hashlib
 import importlib
 import json
@@ -39,14 +40,12 @@ def _canonical(value):
         return value
     if isinstance(value, float):
         return repr(value)              # exact: 0.1 and 0.1000000001 must differ
+    if isinstance(value, enum.Enum):
+        return _canonical(value.value)
     if isinstance(value, type) or callable(value) or type(value).__name__ == "module":
         return _SKIP
     if dataclasses.is_dataclass(value):
-        # A field added after records were made says so in its metadata: at its default it is
-        # left out, so adding an option keeps the hashes of the records that do not use it.
-        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)
-                if not (f.metadata.get("omit_at_default")
-                        and getattr(value, f.name) == f.default)}
+        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):
         return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
     if isinstance(value, (list, tuple)):
