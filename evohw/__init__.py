@@ -101,7 +101,8 @@ def evolve(*, seed, system="ch9", engine="fast", generations=None, target_ms=Non
     ``generations`` limits the mutate-and-evaluate generations after generation 0;
     ``target_ms`` lowers the target; ``controller`` ("reducing", the default, "fixed" or
     "ram-table") picks what ch9 evolves (docs/systems.md); ``vfpga``
-    ("pipelined", the default, or "combinational") applies to ch9's reducing layer,
+    (a :class:`~evohw.params.vfpga.VfpgaVariant` or its word: "pipelined", the default,
+    "two-stage" or "combinational") applies to ch9's reducing layer,
     ``pulse_ms`` (1, the default, or 2) to ch8; ``step`` replaces the system's STEP;
     ``calibration`` names the beam constants ("evolution" or "trace"; docs/beam.md) (the
     options are checked by :func:`evohw.params.systems.system_spec`, as on the command line);
