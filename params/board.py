@@ -14,7 +14,8 @@ from evohw.params.systems import get_system
 from evohw.params.vfpga import VFPGA_VARIANTS, VfpgaVariant
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
-           "command", "report", "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
+           "command", "report", "START_FLAGS", "FINISHED_FLAGS", "FEATURES", "flag",
+           "FLAG_REPORT_IMPROVEMENTS", "FINISHED_SUCCESS",
            "FINISHED_REPLAYABLE", "FLAG_PLAIN", "FLAG_LOG", "REPLAY_STATE", "LOG_ENTRY_BYTES",
            "LOG_ENTRIES", "LOG_FORCE_EVERY", "FEATURE_INCREMENTAL", "EVALUATIONS", "CLOCK_HZ", "BAUD",
            "board_divisor", "SIM_DIVISOR", "DEFAULT_VFPGA", "BoardSpec",
@@ -26,10 +27,35 @@ END = 0xA4
 
 @dataclass(frozen=True)
 class Field:
-    """One field of a packet's data: ``name``, ``size`` in bytes, ``signed``."""
+    """One field of a packet's data: ``name``, ``size`` in bytes, ``signed``; a field of flags
+    names its ``bits``, bit 0 first (the gateware sees it as a layout of those bits)."""
     name: str
     size: int
     signed: bool = False
+    bits: tuple = ()
+
+    def __post_init__(self):
+        if len(self.bits) > 8 * self.size:
+            raise ValueError(f"{self.name}: {len(self.bits)} flags do not fit {self.size} byte(s)")
+
+
+#: "start" flags, bit 0 first: ``report_improvements``, also report every improvement of the
+#: best fitness; ``plain``, evaluate every offspring from reset (the thesis' evaluation) on a
+#: board built with the incremental evaluation; ``log``, the log in "log" packets (every
+#: generation whose fitness differs from the best before it; the board's report period and
+#: improvement flag are then not used).
+START_FLAGS = ("report_improvements", "plain", "log")
+#: "finished" flags: the target was reached; the vFPGA holds the best chromosome (a replay
+#: shows it).
+FINISHED_FLAGS = ("success", "replayable")
+#: "comms test" features: the gateware has the incremental evaluation unit.
+FEATURES = ("incremental",)
+
+
+def flag(bits, name):
+    """The value of the flag ``name`` of a flags field whose ``bits`` are named (its mask, for
+    the host, which reads and writes bytes)."""
+    return 1 << bits.index(name)
 
 
 @dataclass(frozen=True)
@@ -71,7 +97,7 @@ ECHO_MAX = 16
 COMMANDS = (
     Command(0, "start", ((), (Field("seed", _U32), Field("target_ms", _U32),
                               Field("max_generations", _U32), Field("report_every", _U32),
-                              Field("flags", 1)))),
+                              Field("flags", 1, bits=START_FLAGS)))),
     Command(1, "pause"),
     Command(2, "stop"),
     Command(3, "reset"),
@@ -95,10 +121,11 @@ REPORTS = (
                          Field("b", _U32, True), Field("state", _U32), Field("motor", 1),
                          Field("done", 1), Field("checksum", _U32)),)),
     Command(4, "finished", ((Field("generation", _U32), Field("best", _U32),
-                             Field("cycles", 8), Field("flags", 1), Field("steps", 8),
+                             Field("cycles", 8), Field("flags", 1, bits=FINISHED_FLAGS),
+                             Field("steps", 8),
                              Field("neutral", _U32), Field("resumed", _U32)),)),
     Command(5, "test", ((Field("framing_errors", 2), Field("bad_packets", 2),
-                         Field("features", 1)),), echo=ECHO_MAX),
+                         Field("features", 1, bits=FEATURES)),), echo=ECHO_MAX),
     # The per-generation log, compact (start flag FLAG_LOG): 1 to LOG_ENTRIES entries of the
     # generation's low 24 bits and its fitness; a generation whose offspring scored the best
     # fitness before it is left out (the host knows that entry: accepted, best unchanged).
@@ -120,26 +147,18 @@ REPLAY_STATE = "<iiiIBB"
 #: The longest data of any packet either way (the chromosome: 383 bits in 48 bytes).
 MAX_DATA = max(max(c.lengths) for c in (*COMMANDS, *REPORTS))
 assert MAX_DATA == 48
-#: "start" flags: also report every improvement of the best fitness.
-FLAG_REPORT_IMPROVEMENTS = 1
-#: "start" flags: evaluate every offspring from reset (the thesis' evaluation) on a board
-#: built with the incremental evaluation.
-FLAG_PLAIN = 2
-#: "start" flags: the log in "log" packets (every generation whose fitness differs from the
-#: best before it; the board's report period and improvement flag are then not used).
-FLAG_LOG = 4
+#: The "start" flags' values (:data:`START_FLAGS`), for the host.
+FLAG_REPORT_IMPROVEMENTS, FLAG_PLAIN, FLAG_LOG = (flag(START_FLAGS, n) for n in START_FLAGS)
 #: A log entry is sent at least every this many generations (the host unwraps the
 #: generation's 24 bits from the last one it has).
 LOG_FORCE_EVERY = 1 << 23
-#: "comms test" features: the gateware has the incremental evaluation unit.
-FEATURE_INCREMENTAL = 1
+#: The "comms test" feature's value (:data:`FEATURES`), for the host.
+FEATURE_INCREMENTAL = flag(FEATURES, "incremental")
 #: How a board evaluates offspring: ``incremental`` (walk the parent's visit log, simulate
 #: from the divergence; docs/incremental.md) or ``plain`` (every offspring from reset).
 EVALUATIONS = ("incremental", "plain")
-#: "finished" flags: the target was reached; the vFPGA holds the best chromosome (a replay
-#: shows it).
-FINISHED_SUCCESS = 1
-FINISHED_REPLAYABLE = 2
+#: The "finished" flags' values (:data:`FINISHED_FLAGS`), for the host.
+FINISHED_SUCCESS, FINISHED_REPLAYABLE = (flag(FINISHED_FLAGS, n) for n in FINISHED_FLAGS)
 
 
 def _by_name(table, name):

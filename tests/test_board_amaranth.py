@@ -15,7 +15,7 @@ from evohw.hdl.board.readback import Readback
 from evohw.hdl.board.report_mux import ReportMux
 from evohw.hdl.board.uart_rx import UARTReceiver
 from evohw.hdl.board.uart_tx import UARTTransmitter
-from evohw.params.board import HEADER, REPORTS, command, report
+from evohw.params.board import FLAG_LOG, FLAG_PLAIN, HEADER, REPORTS, command, report
 from evohw.sim.board.packets import command_parser, encode
 
 #: The edit loop's tier (make check): no Verilator build.
@@ -186,6 +186,11 @@ def test_the_receiver_timeout_abandons_a_packet_begun():
     assert got == [command("pause").code] and len(bad) == 1
 
 
+def _as_int(member):
+    """A constant view's member as an int (a flags field is a view of its bits)."""
+    return member if isinstance(member, int) else member.as_value().value
+
+
 def test_the_command_layouts_read_the_fields_the_codec_writes():
     start = dict(seed=0x89ABCDEF, target_ms=300_000, max_generations=1234, report_every=7,
                  flags=1)
@@ -193,8 +198,12 @@ def test_the_command_layouts_read_the_fields_the_codec_writes():
     for name, fields in (("start", start), ("graphics_on", graphics)):
         raw = encode(command(name), **fields)[3:-1]
         view = CommandData.from_bits(int.from_bytes(raw, "little"))
-        assert {f: view[name][f] for f in fields} == fields, name
+        assert {f: _as_int(view[name][f]) for f in fields} == fields, name
         assert [view.bytes[k] for k in range(len(raw))] == list(raw), name
+    # a flags field is a layout of named bits
+    raw = encode(command("start"), **{**start, "flags": FLAG_LOG | FLAG_PLAIN})[3:-1]
+    flags = CommandData.from_bits(int.from_bytes(raw, "little")).start.flags
+    assert (flags.log, flags.plain, flags.report_improvements) == (1, 1, 0)
     assert CommandData.size == 8 * COMMAND_DATA == 8 * 17
 
 
@@ -227,7 +236,14 @@ def test_the_report_mux_sends_each_report_as_the_codec_encodes_it():
                   if f.signed else int(rng.integers(0, 1 << min(8 * f.size, 62)))
                   for f in r.layouts[0]}
         echo = rng.integers(0, 256, r.echo, dtype=np.uint8).tobytes()[:r.echo - 3]
-        values = dict(fields, echo=list(echo.ljust(r.echo, b"\0"))) if r.echo else fields
+        # a flags field: its named bits (a layout), each drawn
+        flags = {f.name: {bit: int(rng.integers(0, 2)) for bit in f.bits}
+                 for f in r.layouts[0] if f.bits}
+        fields.update({name: sum(v << k for k, v in enumerate(bits.values()))
+                       for name, bits in flags.items()})
+        values = dict(fields, **flags)
+        if r.echo:
+            values["echo"] = list(echo.ljust(r.echo, b"\0"))
         got = _mux_bytes(ReportMux(), Report(r.code), report_layout(r.name).const(values),
                          echo_length=len(echo))
         assert got == encode(report(r.name), echo, **fields)[3:-1], r.name

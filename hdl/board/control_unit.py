@@ -19,12 +19,6 @@ from evohw.hdl.board.report_mux import ReportMux
 from evohw.hdl.systems.signature import hardware_simulation_signature
 from evohw.params.board import (
     ECHO_MAX,
-    FEATURE_INCREMENTAL,
-    FINISHED_REPLAYABLE,
-    FINISHED_SUCCESS,
-    FLAG_LOG,
-    FLAG_PLAIN,
-    FLAG_REPORT_IMPROVEMENTS,
     LOG_ENTRIES,
     LOG_ENTRY_BYTES,
     LOG_FORCE_EVERY,
@@ -45,6 +39,16 @@ LOG_DEPTH = 512
 #: The report that answers a query ("graphics on" is answered by a replay).
 ANSWERS = {"get_fitness": Report.FITNESS, "get_io": Report.IO, "test": Report.TEST,
            "get_chromosome": Report.CHROMOSOME}
+
+
+def _members(view, values):
+    """``(member, value)`` for each named value of ``view`` (a dict of values for a member that
+    is itself a layout, as a flags field)."""
+    for name, value in values.items():
+        if isinstance(value, dict):
+            yield from _members(view[name], value)
+        else:
+            yield view[name], value
 
 
 class Return(enum.Enum, shape=3):
@@ -180,7 +184,7 @@ class ControlUnit(wiring.Component):
         incremental = Signal(name="incremental")       # this evolution's evaluation
         evaluating = Signal(name="evaluating")         # an offspring's evaluation: its steps
         if self._incremental:
-            m.d.comb += incremental.eq((run.flags & FLAG_PLAIN) == 0)
+            m.d.comb += incremental.eq(~run.flags.plain)
             # counted a clock late: the pulses end long combinational paths (the walk's
             # comparison), the counters' adders must not lengthen them
             pulses = Signal(3, name="counter_pulses")
@@ -221,7 +225,6 @@ class ControlUnit(wiring.Component):
             m.d.sync += draining.eq(0)
         echo = Signal(data.ArrayLayout(8, ECHO_MAX), name="echo_tx")    # the echo being sent
         echo_length = Signal(range(ECHO_MAX + 1), name="echo_length")
-        assert (FINISHED_SUCCESS, FINISHED_REPLAYABLE) == (1, 2)   # the flags' bits below
         sources = {
             "fitness":  dict(generation=generation, fitness=fitness, best=best,
                              accepted=accepted, rate=rate),
@@ -230,14 +233,15 @@ class ControlUnit(wiring.Component):
             "beam":     dict(ms=sys_.fitness, x=sys_.x, v=sys_.v, b=sys_.b, state=sys_.state,
                              motor=sys_.motor, done=sys_.done, checksum=replay_crc.crc),
             "finished": dict(generation=generation, best=best, cycles=cycles,
-                             flags=Cat(success, accepted), steps=steps, neutral=neutral,
+                             flags=dict(success=success, replayable=accepted), steps=steps,
+                             neutral=neutral,
                              resumed=resumed),
             "test":     dict(framing_errors=self.framing_errors, bad_packets=self.bad_packets,
-                             features=FEATURE_INCREMENTAL if self._incremental else 0,
+                             features=dict(incremental=int(self._incremental)),
                              echo=echo),
         }
-        m.d.comb += [getattr(report, name)[field].eq(value)
-                     for name, fields in sources.items() for field, value in fields.items()]
+        m.d.comb += [target.eq(value) for name, fields in sources.items()
+                     for target, value in _members(getattr(report, name), fields)]
         assert all(set(fields) == set(report_layout(name).members)
                    for name, fields in sources.items())
         m.d.comb += [report.kind.eq(sending), report.echo_length.eq(echo_length),
@@ -349,7 +353,7 @@ class ControlUnit(wiring.Component):
                 equal = (generation != 0) & accepted & ~improved
                 forced = generation[:LOG_FORCE_EVERY.bit_length() - 1] == 0
                 periodic = (run.report_every != 0) & (since_report + 1 >= run.report_every)
-                with m.If((run.flags & FLAG_LOG) != 0):
+                with m.If(run.flags.log):
                     with m.If(equal & ~forced):
                         m.next = "CHECK"
                     with m.Else():
@@ -363,8 +367,8 @@ class ControlUnit(wiring.Component):
                         m.d.sync += since_report.eq(0)
                     with m.Else():
                         m.d.sync += since_report.eq(since_report + 1)
-                    improvements = (run.flags & FLAG_REPORT_IMPROVEMENTS) != 0
-                    with m.If((generation == 0) | periodic | (improvements & improved)):
+                    with m.If((generation == 0) | periodic
+                              | (run.flags.report_improvements & improved)):
                         m.d.sync += [kind.eq(Report.FITNESS), ret.eq(Return.CHECK)]
                         m.next = "SEND"
                     with m.Else():

@@ -1,12 +1,13 @@
 """The packet protocol's shapes in gateware, built from :mod:`evohw.params.board`."""
 
-from amaranth.hdl import signed
+from amaranth.hdl import signed, unsigned
 from amaranth.lib import data, enum, stream, wiring
 from amaranth.lib.wiring import In, Out
 
 from evohw.params.board import COMMANDS, REPORTS, report
 
-__all__ = ["COMMAND_DATA", "REPORT_DATA", "CODE_BITS", "field_layout", "report_layout",
+__all__ = ["COMMAND_DATA", "REPORT_DATA", "CODE_BITS", "field_layout", "flags_layout",
+           "report_layout",
            "report_size", "CommandData", "CommandPacket", "Report", "command_signature",
            "report_signature"]
 
@@ -19,11 +20,23 @@ CODE_BITS = 4
 assert all(c.code < 1 << CODE_BITS for c in (*COMMANDS, *REPORTS))
 
 
+def flags_layout(field):
+    """A flags field's layout: a bit per name of ``field.bits`` (bit 0 first), in its bytes."""
+    return data.FlexibleLayout(8 * field.size, {name: data.Field(unsigned(1), bit)
+                                                for bit, name in enumerate(field.bits)})
+
+
+def _field_shape(f):
+    if f.bits:
+        return flags_layout(f)
+    return signed(8 * f.size) if f.signed else 8 * f.size
+
+
 def field_layout(fields, echo=0):
     """The ``data.StructLayout`` of a packet's data: each :class:`evohw.params.board.Field` of
-    ``fields`` (``8 size`` bits, signed if it is), little-endian, in order, then ``echo`` free
-    bytes as the member ``echo``."""
-    members = {f.name: signed(8 * f.size) if f.signed else 8 * f.size for f in fields}
+    ``fields`` (``8 size`` bits, signed if it is; a flags field as :func:`flags_layout`),
+    little-endian, in order, then ``echo`` free bytes as the member ``echo``."""
+    members = {f.name: _field_shape(f) for f in fields}
     if echo:
         members["echo"] = data.ArrayLayout(8, echo)
     return data.StructLayout(members)

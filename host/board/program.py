@@ -18,6 +18,7 @@ from evohw.host.records.outcome import replay_rows, summarize, write_results
 from evohw.params.board import (
     EVALUATIONS,
     FEATURE_INCREMENTAL,
+    FINISHED_REPLAYABLE,
     FLAG_LOG,
     FLAG_PLAIN,
     REPLAY_STATE,
@@ -226,7 +227,7 @@ def run_on_board(link, spec, seed, record=None, *, target_ms=None, max_generatio
     summary["board"] = link.url
     if clock_hz:
         summary["board_seconds"] = round(result["cycles"] / clock_hz, 3)
-    replaying = replay and bool(result["flags"] & 2)
+    replaying = replay and bool(result["flags"] & FINISHED_REPLAYABLE)
     summary["replay"] = "started" if replaying else "skipped"
     # The evolution has ended and its chromosome is read back and checked: its records are
     # written now, so that a replay that fails or is stopped (it takes minutes on the
