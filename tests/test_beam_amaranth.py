@@ -29,7 +29,8 @@ def _simulate(dut, bench):
 
 
 def _read(ctx, dut):
-    return (ctx.get(dut.x), ctx.get(dut.v), ctx.get(dut.b), ctx.get(dut.state.as_value()),
+    plant = ctx.get(dut.plant)
+    return (plant.x, plant.v, plant.b, ctx.get(dut.state.as_value()),
             ctx.get(dut.fitness), ctx.get(dut.done))
 
 
@@ -123,9 +124,9 @@ def test_sensor_encoder_at_every_edge():
 
     async def bench(ctx):
         for x, v, b in triples:
-            ctx.set(dut.x, x)
-            ctx.set(dut.v, v)
-            ctx.set(dut.b, b)
+            ctx.set(dut.state.x, x)
+            ctx.set(dut.state.v, v)
+            ctx.set(dut.state.b, b)
             assert ctx.get(dut.word.as_value()) == sensor_word(BeamState(x, v, b), params), \
                 (x, v, b)
 
@@ -217,11 +218,11 @@ def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed, per
             reset, load, motor = action < 0.02, 0.02 <= action < 0.08, int(rng.integers(2))
             loaded, load_fitness = random_state(), int(rng.integers(0, 1000))
             ctx.set(dut.reset, int(reset))
-            ctx.set(dut.load, int(load))
-            ctx.set(dut.load_x, loaded.x)
-            ctx.set(dut.load_v, loaded.v)
-            ctx.set(dut.load_b, loaded.b)
-            ctx.set(dut.load_fitness, load_fitness)
+            ctx.set(dut.load.valid, int(load))
+            ctx.set(dut.load.state.x, loaded.x)
+            ctx.set(dut.load.state.v, loaded.v)
+            ctx.set(dut.load.state.b, loaded.b)
+            ctx.set(dut.load.fitness, load_fitness)
             ctx.set(dut.motor, motor)
             stepped = ctx.get(dut.tick)
             await ctx.tick()
@@ -235,8 +236,8 @@ def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed, per
             seen.update(reset=reset, step=bool(stepped) and not (reset or load),
                         load=load and not reset, beyond=beyond,
                         edge=load and not reset and loaded.x in edges)
-            assert (ctx.get(dut.x), ctx.get(dut.v), ctx.get(dut.b)) == \
-                (state.x, state.v, state.b)
+            plant = ctx.get(dut.plant)
+            assert (plant.x, plant.v, plant.b) == (state.x, state.v, state.b)
             assert ctx.get(dut.state.as_value()) == sensor_word(state, params), state
             assert ctx.get(dut.finished) == beyond, state
             assert ctx.get(dut.fitness) == fitness

@@ -4,6 +4,7 @@ from amaranth.hdl import Module, Mux, signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
+from evohw.hdl.layouts import BeamState
 from evohw.params.beam import EQ, BeamParams
 
 __all__ = ["BeamMath"]
@@ -38,17 +39,17 @@ class BeamMath(wiring.Component):
     reset : In(1)
         Load the start state on this clock (wins over ``en``).
     load : In(1)
-        Only when ``loadable``: load ``load_x``, ``load_v``, ``load_b`` on this clock (wins over
-        ``en``; ``reset`` wins over it).
-    load_x, load_v, load_b : In(signed(32))
+        Only when ``loadable``: load ``load_state`` on this clock (wins over ``en``; ``reset``
+        wins over it).
+    load_state : In(BeamState)
         Only when ``loadable``: the state to load.
     motor : In(1)
         Motor direction for the step: 1 moves the beam towards +limit, 0 towards -limit.
-    x, v, b : Out(signed(32))
-        Ball position, ball speed and beam position registers.
+    state : Out(BeamState)
+        The ball position, ball speed and beam position registers.
     finished : Out(1)
-        The ball is beyond an end-stop: a register that follows ``x`` (it is loaded with the
-        end-stop test of the value ``x`` is loaded with), so that the completion unit's path
+        The ball is beyond an end-stop: a register that follows ``state.x`` (it is loaded with
+        the end-stop test of the value ``x`` is loaded with), so that the completion unit's path
         to the step enable starts at a flip-flop rather than after two 32-bit comparisons.
     x_next, v_next : Out(signed(32))
         The state the next step gives (combinational, or with ``registered_next`` registers
@@ -64,16 +65,14 @@ class BeamMath(wiring.Component):
         self._params = params
         self._loadable = bool(loadable)
         self._registered_next = bool(registered_next)
-        load = {"load": In(1), "load_x": In(signed(32)), "load_v": In(signed(32)),
-                "load_b": In(signed(32))} if loadable else {}
+        load = {"load": In(1), "load_state": In(BeamState)} if loadable else {}
         super().__init__({
             "en":       In(1),
             "reset":    In(1),
             **load,
             "motor":    In(1),
-            "x":        Out(signed(32), init=params.start_x),
-            "v":        Out(signed(32), init=params.start_v),
-            "b":        Out(signed(32), init=params.start_b),
+            "state":    Out(BeamState, init=dict(x=params.start_x, v=params.start_v,
+                                                 b=params.start_b)),
             "finished": Out(1, init=self.beyond_end_stop(params.start_x, params)),
             "x_next":   Out(signed(32)),
             "v_next":   Out(signed(32)),
@@ -89,7 +88,7 @@ class BeamMath(wiring.Component):
     def registered_next(self):
         return self._registered_next
 
-    #: Clocks from ``en`` (motor sampled) to the new state on ``x``, ``v``, ``b``.
+    #: Clocks from ``en`` (motor sampled) to the new ``state``.
     latency = 1
 
     @staticmethod
@@ -102,7 +101,7 @@ class BeamMath(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         p = self._params
-        x, v, b = self.x, self.v, self.b
+        x, v, b = self.state.x, self.state.v, self.state.b
 
         # x_next = x + 1049 v / 2^20 + (101 x + 24 b) / 2^24   (floor: arithmetic shifts)
         x_next = x + ((v * EQ.c_xv) >> EQ.s_xv) + ((x * EQ.c_xx + b * EQ.c_xb) >> EQ.s_xa)
@@ -126,8 +125,8 @@ class BeamMath(wiring.Component):
                          self.finished.eq(beyond(p.start_x, p))]
         if self._loadable:
             with m.Elif(self.load):
-                m.d.sync += [x.eq(self.load_x), v.eq(self.load_v), b.eq(self.load_b),
-                             self.finished.eq(beyond(self.load_x, p))]
+                m.d.sync += [self.state.eq(self.load_state),
+                             self.finished.eq(beyond(self.load_state.x, p))]
         with m.Elif(self.en):
             # (the end-stop test of the 32-bit value the register takes, as if made after it)
             m.d.sync += [x.eq(self.x_next), v.eq(self.v_next), b.eq(b_next),

@@ -1,10 +1,10 @@
 """Sensor encoder: the beam state as the controller's 32-bit one-hot input word."""
 
-from amaranth.hdl import Cat, Module, signed
+from amaranth.hdl import Cat, Module
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from evohw.hdl.layouts import SensorWord
+from evohw.hdl.layouts import BeamState, SensorWord
 from evohw.params.beam import BeamParams
 
 __all__ = ["SensorEncoder", "one_hot_bins", "sensor_word_constant"]
@@ -38,7 +38,7 @@ class SensorEncoder(wiring.Component):
 
     Members
     -------
-    x, v, b : In(signed(32))
+    state : In(BeamState)
     word : Out(SensorWord)
         One-hot ball, speed and beam fields.
     """
@@ -47,10 +47,8 @@ class SensorEncoder(wiring.Component):
         params = BeamParams.ensure(params)
         self._params = params
         super().__init__({
-            "x":    In(signed(32)),
-            "v":    In(signed(32)),
-            "b":    In(signed(32)),
-            "word": Out(SensorWord),
+            "state": In(BeamState),
+            "word":  Out(SensorWord),
         })
 
     @property
@@ -64,8 +62,8 @@ class SensorEncoder(wiring.Component):
         m = Module()
         p = self._params
         m.d.comb += [
-            self.word.ball.eq(one_hot_bins(self.x, p.ball_edges)),
-            self.word.speed.eq(one_hot_bins(self.v, p.speed_edges)),
-            self.word.beam.eq(one_hot_bins(self.b, p.beam_edges)),
+            self.word.ball.eq(one_hot_bins(self.state.x, p.ball_edges)),
+            self.word.speed.eq(one_hot_bins(self.state.v, p.speed_edges)),
+            self.word.beam.eq(one_hot_bins(self.state.b, p.beam_edges)),
         ]
         return m

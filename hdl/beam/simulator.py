@@ -1,7 +1,7 @@
 """The hardware simulation unit: maths, registered sensor word, fitness, completion, clock
 speed."""
 
-from amaranth.hdl import Module, Mux, Signal, signed
+from amaranth.hdl import Module, Mux, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
@@ -10,7 +10,7 @@ from evohw.hdl.beam.completion import CompletionUnit
 from evohw.hdl.beam.fitness_counter import FitnessCounter
 from evohw.hdl.beam.math_unit import BeamMath
 from evohw.hdl.beam.sensor_encoder import SensorEncoder, one_hot_bins, sensor_word_constant
-from evohw.hdl.layouts import SensorWord
+from evohw.hdl.layouts import BeamState, SensorWord, beam_load_signature
 from evohw.params.beam import BeamParams
 
 __all__ = ["BeamSimulator"]
@@ -45,12 +45,10 @@ class BeamSimulator(wiring.Component):
         Motor direction from the controller.
     reset : In(1)
         Simulation reset control line: start state, fitness 0 (the domain reset does the same).
-    load : In(1)
-        Only when ``loadable``: state ``load_x``, ``load_v``, ``load_b`` after ``load_fitness``
-        steps, on the next clock; the clock-speed count restarts as on a reset, so the first
-        step from the loaded state comes ``period`` clocks later (``reset`` wins).
-    load_x, load_v, load_b : In(signed(32))
-    load_fitness : In(32)
+    load : In(beam_load_signature())
+        Only when ``loadable``: on a clock with ``load.valid``, state ``load.state`` after
+        ``load.fitness`` steps, on the next clock; the clock-speed count restarts as on a reset,
+        so the first step from the loaded state comes ``period`` clocks later (``reset`` wins).
     single : In(1)
         Single-step mode select.
     strobe : In(1)
@@ -65,8 +63,8 @@ class BeamSimulator(wiring.Component):
         The ball is beyond an end-stop.
     tick : Out(1)
         A step is taken on this clock (observation).
-    x, v, b : Out(signed(32))
-        Observation ports: ball position, ball speed, beam position.
+    plant : Out(BeamState)
+        Observation: the state registers (ball position, ball speed, beam position).
     """
 
     def __init__(self, params=None, *, period=1, loadable=False, registered_next=False):
@@ -79,8 +77,7 @@ class BeamSimulator(wiring.Component):
         self._period = period
         self._loadable = bool(loadable)
         self._registered_next = bool(registered_next)
-        load = {"load": In(1), "load_x": In(signed(32)), "load_v": In(signed(32)),
-                "load_b": In(signed(32)), "load_fitness": In(32)} if loadable else {}
+        load = {"load": In(beam_load_signature())} if loadable else {}
         super().__init__({
             "motor":    In(1),
             "reset":    In(1),
@@ -92,9 +89,7 @@ class BeamSimulator(wiring.Component):
             "done":     Out(1),
             "finished": Out(1),
             "tick":     Out(1),
-            "x":        Out(signed(32)),
-            "v":        Out(signed(32)),
-            "b":        Out(signed(32)),
+            "plant":    Out(BeamState),
         })
 
     @property
@@ -136,13 +131,12 @@ class BeamSimulator(wiring.Component):
         ]
         if self._loadable:                       # the word of a loaded state
             m.submodules.load_encoder = load_encoder = SensorEncoder(p)
-            m.d.comb += [load_encoder.x.eq(self.load_x), load_encoder.v.eq(self.load_v),
-                         load_encoder.b.eq(self.load_b)]
+            m.d.comb += load_encoder.state.eq(self.load.state)
         with m.If(self.reset):
             m.d.sync += word.eq(SensorWord.const(
                 sensor_word_constant(p.start_x, p.start_v, p.start_b, p)))
         if self._loadable:
-            with m.Elif(self.load):
+            with m.Elif(self.load.valid):
                 m.d.sync += word.eq(load_encoder.word)
         with m.Elif(step):
             m.d.sync += word.eq(next_word)
@@ -151,7 +145,7 @@ class BeamSimulator(wiring.Component):
             clock.single.eq(self.single),
             clock.strobe.eq(self.strobe),
             # (a load restarts the period count as a reset does)
-            clock.reset.eq(self.reset | self.load if self._loadable else self.reset),
+            clock.reset.eq(self.reset | self.load.valid if self._loadable else self.reset),
 
             math.en.eq(step),
             math.reset.eq(self.reset),
@@ -170,9 +164,8 @@ class BeamSimulator(wiring.Component):
             self.tick.eq(step),
         ]
         if self._loadable:
-            m.d.comb += [math.load.eq(self.load), math.load_x.eq(self.load_x),
-                         math.load_v.eq(self.load_v), math.load_b.eq(self.load_b),
-                         fitness.load.eq(self.load), fitness.load_count.eq(self.load_fitness)]
-        for name in ("x", "v", "b"):             # the state registers, out
-            m.d.comb += getattr(self, name).eq(getattr(math, name))
+            m.d.comb += [math.load.eq(self.load.valid), math.load_state.eq(self.load.state),
+                         fitness.load.eq(self.load.valid),
+                         fitness.load_count.eq(self.load.fitness)]
+        m.d.comb += self.plant.eq(math.state)    # the state registers, out
         return m

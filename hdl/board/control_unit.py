@@ -145,8 +145,8 @@ class ControlUnit(wiring.Component):
                                                     report_size("chromosome"))
         m.submodules.log = log = GenerationLog(LOG_DEPTH)
         # The replay's running checksum over every step's state (params.board.REPLAY_STATE).
-        replay_state = Cat(sys_.x, sys_.v, sys_.b, sys_.state, sys_.motor, Const(0, 7),
-                           sys_.done, Const(0, 7))
+        replay_state = Cat(sys_.plant, sys_.state, sys_.motor, Const(0, 7), sys_.done,
+                           Const(0, 7))
         m.submodules.replay_crc = replay_crc = catalog.CRC32_ETHERNET(
             data_width=len(replay_state)).create()
         m.d.comb += replay_crc.data.eq(replay_state)
@@ -230,7 +230,8 @@ class ControlUnit(wiring.Component):
                              accepted=accepted, rate=rate),
             "io":       dict(state=sys_.state, motor=sys_.motor, done=sys_.done,
                              fitness=sys_.fitness),
-            "beam":     dict(ms=sys_.fitness, x=sys_.x, v=sys_.v, b=sys_.b, state=sys_.state,
+            "beam":     dict(ms=sys_.fitness, x=sys_.plant.x, v=sys_.plant.v, b=sys_.plant.b,
+                             state=sys_.state,
                              motor=sys_.motor, done=sys_.done, checksum=replay_crc.crc),
             "finished": dict(generation=generation, best=best, cycles=cycles,
                              flags=dict(success=success, replayable=accepted), steps=steps,

@@ -71,8 +71,8 @@ class HardwareSimulationSystem(wiring.Component):
         Observation: the vFPGA's input word.
     motor : Out(1)
         Observation: the vFPGA's motor bit.
-    x, v, b : Out(signed(32))
-        Observation: ball position, ball speed, beam position.
+    plant : Out(BeamState)
+        Observation: the beam's state (ball position, ball speed, beam position).
     """
 
     def __init__(self, spec=None, *, incremental=False):
@@ -161,8 +161,6 @@ class HardwareSimulationSystem(wiring.Component):
             self.ser_data.eq(ga.ser_data),
             self.state.eq(beam.state),
             self.motor.eq(vfpga.motor),
-            self.x.eq(beam.x),
-            self.v.eq(beam.v),
-            self.b.eq(beam.b),
+            self.plant.eq(beam.plant),
         ]
         return m

@@ -8,12 +8,12 @@ an offspring along it, and either hands the parent's result back at once or rest
 simulator at the divergence (docs/incremental.md).
 """
 
-from amaranth.hdl import Cat, Module, Signal, signed
+from amaranth.hdl import Cat, Module, Signal
 from amaranth.lib import data, wiring
 from amaranth.lib.memory import Memory
 from amaranth.lib.wiring import In, Out
 
-from evohw.hdl.layouts import SensorWord
+from evohw.hdl.layouts import BeamState, SensorWord, beam_load_signature
 from evohw.hdl.vfpga.ram_table import cell_address
 from evohw.params.beam import BeamParams
 from evohw.params.sensors import TABLE_SIZE
@@ -25,9 +25,7 @@ __all__ = ["IncrementalEvaluation", "RecordEntry", "BANK_DEPTH", "connect_increm
 RecordEntry = data.StructLayout({
     "word":  SensorWord,
     "step":  32,
-    "x":     signed(32),
-    "v":     signed(32),
-    "b":     signed(32),
+    "state": BeamState,
     "motor": 1,
 })
 
@@ -93,14 +91,14 @@ class IncrementalEvaluation(wiring.Component):
     -------
     start_reset, start_resume, identical, accept : In(1)
         Control lines, one clock each (``identical`` is sampled with ``start_resume``).
-    beam_state : In(SensorWord)
+    sensor_word : In(SensorWord)
         The beam simulator's sensor word.
     step : In(1)
         The beam simulator takes a step on this clock (its motor is sampled).
-    x, v, b : In(signed(32)); fitness : In(32)
+    plant : In(BeamState); fitness : In(32)
         The beam simulator's state and step count.
     motor : In(1)
-        The controller's answer to ``beam_state`` (the beam's own controller).
+        The controller's answer to ``sensor_word`` (the beam's own controller).
     walk_motor : In(1)
         The walk's controller's answer to ``word`` (of ``latency`` clocks before): a second copy
         of the controller, configured
@@ -108,10 +106,8 @@ class IncrementalEvaluation(wiring.Component):
         system's longest path) has no multiplexer in it.
     word : Out(SensorWord)
         The walk's controller's input: the sensor word of the entry being compared.
-    load : Out(1)
-        Load the beam simulator with ``load_x``, ``load_v``, ``load_b`` after ``load_fitness``
-        steps.
-    load_x, load_v, load_b : Out(signed(32)); load_fitness : Out(32)
+    load : Out(beam_load_signature())
+        Load the beam simulator with a recorded state after its steps.
     busy : Out(1)
         The walk is in progress.
     neutral, resumed : Out(1)
@@ -142,20 +138,14 @@ class IncrementalEvaluation(wiring.Component):
             "start_resume": In(1),
             "identical":    In(1),
             "accept":       In(1),
-            "beam_state":   In(SensorWord),
+            "sensor_word":  In(SensorWord),
             "step":         In(1),
-            "x":            In(signed(32)),
-            "v":            In(signed(32)),
-            "b":            In(signed(32)),
+            "plant":        In(BeamState),
             "fitness":      In(32),
             "motor":        In(1),
             "walk_motor":   In(1),
             "word":         Out(SensorWord),
-            "load":         Out(1),
-            "load_x":       Out(signed(32)),
-            "load_v":       Out(signed(32)),
-            "load_b":       Out(signed(32)),
-            "load_fitness": Out(32),
+            "load":         Out(beam_load_signature()),
             "busy":         Out(1),
             "neutral":      Out(1),
             "resumed":      Out(1),
@@ -228,15 +218,14 @@ class IncrementalEvaluation(wiring.Component):
         request_cell = Signal(range(TABLE_SIZE), name="request_cell")
         requested = Signal(name="requested")
         m.d.sync += [requested.eq(recording & self.step),
-                     request.word.eq(self.beam_state), request.step.eq(self.fitness),
-                     request.x.eq(self.x), request.v.eq(self.v), request.b.eq(self.b),
-                     request.motor.eq(self.motor),
-                     request_cell.eq(cell_address(m, self.beam_state, "request"))]
+                     request.word.eq(self.sensor_word), request.step.eq(self.fitness),
+                     request.state.eq(self.plant), request.motor.eq(self.motor),
+                     request_cell.eq(cell_address(m, self.sensor_word, "request"))]
         walk_cell = cell_address(m, entry_q2.word, "walk")
 
-        def load(x, v, b, fitness):
-            return [self.load.eq(1), self.load_x.eq(x), self.load_v.eq(v), self.load_b.eq(b),
-                    self.load_fitness.eq(fitness)]
+        def load(state, fitness):
+            return [self.load.valid.eq(1), self.load.state.eq(state),
+                    self.load.fitness.eq(fitness)]
 
         def forget():                                # a new run's record is empty
             return [visited.eq(0), count_o.eq(0), requested.eq(0)]
@@ -249,8 +238,8 @@ class IncrementalEvaluation(wiring.Component):
         m.d.comb += self.busy.eq(requested)
 
         with m.If(self.accept):
-            m.d.sync += [has_parent.eq(1), final.x.eq(self.x), final.v.eq(self.v),
-                         final.b.eq(self.b), final.step.eq(self.fitness)]
+            m.d.sync += [has_parent.eq(1), final.state.eq(self.plant),
+                         final.step.eq(self.fitness)]
             with m.If(wrote):
                 m.d.sync += [bank.eq(~bank), count_p.eq(count_o)]
 
@@ -263,12 +252,13 @@ class IncrementalEvaluation(wiring.Component):
                     m.d.sync += [*forget(), recording.eq(0), k.eq(0), in_flight.eq(0),
                                  compared.eq(0), *(valid.eq(0) for _, valid in delayed)]
                     with m.If(~has_parent):          # nothing to walk: a run from reset
-                        m.d.comb += load(p.start_x, p.start_v, p.start_b, 0)
+                        m.d.comb += load(BeamState.const(dict(x=p.start_x, v=p.start_v,
+                                                              b=p.start_b)), 0)
                         m.d.sync += [recording.eq(1), wrote.eq(1)]
                     with m.Else():
                         # The parent's final state: the beam shows the parent's result and
                         # takes no step while the walk runs.
-                        m.d.comb += load(final.x, final.v, final.b, final.step)
+                        m.d.comb += load(final.state, final.step)
                         m.d.sync += wrote.eq(0)
                         with m.If(self.identical):
                             m.d.sync += self.walked.eq(0)
@@ -311,8 +301,8 @@ class IncrementalEvaluation(wiring.Component):
                         m.next = "IDLE"
 
             with m.State("RESUME"):                  # simulate from the divergence on
-                m.d.comb += [self.busy.eq(1), *load(entry_q2.x, entry_q2.v, entry_q2.b,
-                                                    entry_q2.step), self.resumed.eq(1)]
+                m.d.comb += [self.busy.eq(1), *load(entry_q2.state, entry_q2.step),
+                             self.resumed.eq(1)]
                 m.d.sync += [recording.eq(1), wrote.eq(1), self.walked.eq(count_o + 1)]
                 m.next = "IDLE"
         return m
@@ -324,10 +314,8 @@ def connect_incremental(m, unit, beam, controller, walker):
     (same configuration) for the walk: the unit sees the beam's state, steps and motor bits and
     loads it, and asks the walker about the recorded words."""
     m.d.comb += [
-        unit.beam_state.eq(beam.state), unit.step.eq(beam.tick),
-        unit.x.eq(beam.x), unit.v.eq(beam.v), unit.b.eq(beam.b),
+        unit.sensor_word.eq(beam.state), unit.step.eq(beam.tick), unit.plant.eq(beam.plant),
         unit.fitness.eq(beam.fitness), unit.motor.eq(controller.motor),
         walker.state.eq(unit.word), unit.walk_motor.eq(walker.motor),
-        beam.load.eq(unit.load), beam.load_x.eq(unit.load_x), beam.load_v.eq(unit.load_v),
-        beam.load_b.eq(unit.load_b), beam.load_fitness.eq(unit.load_fitness),
     ]
+    wiring.connect(m, unit.load, beam.load)

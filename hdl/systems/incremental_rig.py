@@ -2,11 +2,12 @@
 controller set from a port (and the walk's copy of it), without the GA. The unit's testbenches
 (amaranth.sim and cocotb) drive it as the control unit does."""
 
-from amaranth.hdl import Module, Signal, signed
+from amaranth.hdl import Module, Signal
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.beam.simulator import BeamSimulator
+from evohw.hdl.layouts import BeamState, beam_load_signature
 from evohw.hdl.systems.incremental import (BANK_DEPTH, IncrementalEvaluation, RecordEntry,
                                            connect_incremental)
 from evohw.hdl.vfpga.ram_table import RamTable
@@ -41,10 +42,10 @@ class IncrementalRig(wiring.Component):
         The unit's control lines; ``start_reset`` resets the beam simulator too.
     done : Out(1)
         The evaluation is over (the beam's ``done`` while the unit is not busy).
-    fitness : Out(32); x, v, b : Out(signed(32))
+    fitness : Out(32); plant : Out(BeamState)
         The beam simulator's.
-    neutral, resumed, load : Out(1); load_x, load_v, load_b : Out(signed(32));
-    load_fitness : Out(32); walked, parent_cells : Out(range(571)); parent_bank : Out(1)
+    neutral, resumed : Out(1); load : Out(beam_load_signature());
+    walked, parent_cells : Out(range(571)); parent_bank : Out(1)
         The unit's.
     peek_addr : In(range(2 * BANK_DEPTH)); peek_data : Out(RecordEntry)
         A combinational read of the unit's record.
@@ -63,16 +64,10 @@ class IncrementalRig(wiring.Component):
             "accept":       In(1),
             "done":         Out(1),
             "fitness":      Out(32),
-            "x":            Out(signed(32)),
-            "v":            Out(signed(32)),
-            "b":            Out(signed(32)),
+            "plant":        Out(BeamState),
             "neutral":      Out(1),
             "resumed":      Out(1),
-            "load":         Out(1),
-            "load_x":       Out(signed(32)),
-            "load_v":       Out(signed(32)),
-            "load_b":       Out(signed(32)),
-            "load_fitness": Out(32),
+            "load":         Out(beam_load_signature()),
             "walked":       Out(range(TABLE_SIZE + 1)),
             "parent_cells": Out(range(TABLE_SIZE + 1)),
             "parent_bank":  Out(1),
@@ -105,11 +100,12 @@ class IncrementalRig(wiring.Component):
             unit.identical.eq(self.identical), unit.accept.eq(self.accept),
             unit.peek_addr.eq(self.peek_addr), self.peek_data.eq(unit.peek_data),
             self.done.eq(beam.done & ~unit.busy), self.fitness.eq(beam.fitness),
-            self.x.eq(beam.x), self.v.eq(beam.v), self.b.eq(beam.b),
+            self.plant.eq(beam.plant),
         ]
-        for name in ("neutral", "resumed", "load", "load_x", "load_v", "load_b",
-                     "load_fitness", "walked", "parent_cells", "parent_bank"):
+        for name in ("neutral", "resumed", "walked", "parent_cells", "parent_bank"):
             m.d.comb += getattr(self, name).eq(getattr(unit, name))
+        for name in beam_load_signature().members:      # the unit's load lines, observed
+            m.d.comb += getattr(self.load, name).eq(getattr(unit.load, name))
         return m
 
 

@@ -6,12 +6,11 @@ system spec without a gateware top level (the fixed layer on the ch.9 task) stil
 the one its kind of system would have, which the bit-exact model backend presents.
 """
 
-from amaranth.hdl import signed
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
 from evohw.hdl.ga.unit import system_ga_lines
-from evohw.hdl.layouts import SensorWord
+from evohw.hdl.layouts import BeamState, SensorWord
 from evohw.params.systems import SystemSpec
 
 __all__ = ["hardware_simulation_signature", "software_simulation_signature",
@@ -24,7 +23,8 @@ def hardware_simulation_signature(incremental=False):
     evaluation unit (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`):
     ``sim_resume`` evaluates the offspring against the parent's visit log, ``accept`` makes
     the run just evaluated the parent's, and ``stepped``, ``neutral``, ``resumed`` pulse for
-    each step simulated and each offspring whose run was the parent's or resumed."""
+    each step simulated and each offspring whose run was the parent's or resumed. The beam's
+    state is one line, ``plant`` (a :data:`~evohw.hdl.layouts.BeamState`)."""
     extra = {"sim_resume": In(1), "accept": In(1), "stepped": Out(1), "neutral": Out(1),
              "resumed": Out(1)} if incremental else {}
     return wiring.Signature({
@@ -38,9 +38,7 @@ def hardware_simulation_signature(incremental=False):
         "fitness":   Out(32),
         "state":     Out(SensorWord),
         "motor":     Out(1),
-        "x":         Out(signed(32)),
-        "v":         Out(signed(32)),
-        "b":         Out(signed(32)),
+        "plant":     Out(BeamState),
     })
 
 

@@ -10,6 +10,7 @@ the state word is always one-hot, so the table gives exactly the motor bit the c
 
 from amaranth.lib import wiring
 
+from evohw.hdl.layouts import beam_state_const
 from evohw.hdl.systems.signature import system_signature
 from evohw.host.access.base import Access
 from evohw.params.ga import rate_from_lines
@@ -21,7 +22,6 @@ from evohw.sim.vfpga.ram_table import controller_table
 
 __all__ = ["ModelAccess"]
 
-_MASK32 = (1 << 32) - 1
 
 
 class ModelAccess(Access):
@@ -137,8 +137,9 @@ class ModelAccess(Access):
             return self._inputs["state"] if "state" in self._inputs else self.beam.word
         if port == "motor":
             return self._motor(self.get("state"))
-        if port in ("x", "v", "b"):
-            return getattr(self.beam.state, port) & _MASK32
+        if port == "plant":
+            state = self.beam.state
+            return beam_state_const(state.x, state.v, state.b)
         if port in self._inputs:
             return self._inputs[port]
         raise ValueError(f"{self.spec.name} has no port {port!r}")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from amaranth.hdl import Shape
 from amaranth.lib import wiring
 
+from evohw.hdl.layouts import BeamState
 from evohw.params.ga import rate_to_lines
 from evohw.sim.beam.model import decode_sensor_word
 
@@ -150,5 +151,6 @@ class SystemLines:
 
     async def observe(self):
         """ch.9: the observation ports."""
-        return Observation(self._get("fitness"), self._get("x"), self._get("v"), self._get("b"),
+        plant = BeamState.from_bits(self._get("plant"))
+        return Observation(self._get("fitness"), plant.x, plant.v, plant.b,
                            self._get("state"), self._get("motor"), self._get("done"))

@@ -13,7 +13,7 @@ from cocotb.triggers import FallingEdge
 
 from evohw.sim.beam.model import decode_sensor_word
 from evohw.sim.testbenches.config import bench_config
-from evohw.sim.testbenches.tb import TB
+from evohw.sim.testbenches.tb import TB, beam_state
 
 
 @cocotb.test()
@@ -26,8 +26,9 @@ async def free_roll(dut):
     while True:
         fields = decode_sensor_word(dut.state.value.to_unsigned())
         fitness = dut.fitness.value.to_unsigned()
-        xs.append(dut.x.value.to_signed())
-        bs.append(dut.b.value.to_signed())
+        x, _, b = beam_state(dut.plant)
+        xs.append(x)
+        bs.append(b)
         if fields != last:
             rows.append(dict(ms=fitness, ball=fields[0], speed=fields[1], beam=fields[2]))
             last = fields

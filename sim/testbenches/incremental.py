@@ -11,6 +11,7 @@ generated Verilog is held to exactly the checks the Amaranth description is.
 
 import numpy as np
 
+from evohw.hdl.layouts import BeamState
 from evohw.hdl.systems.incremental import BANK_DEPTH, RecordEntry
 from evohw.params.beam import BeamParams
 from evohw.params.sensors import TABLE_SIZE, flat_index
@@ -23,8 +24,6 @@ __all__ = ["PARAMS", "SCENARIOS", "AmaranthPorts", "IncrementalDriver", "check_e
 #: The scenarios' beam constants: a 1.5 s cap keeps runs short and lets random tables reach it.
 PARAMS = BeamParams().with_(max_fitness=1_500)
 
-#: The rig's signed ports (read back as signed integers).
-SIGNED_PORTS = ("x", "v", "b", "load_x", "load_v", "load_b")
 
 
 def table_bits(table):
@@ -32,35 +31,38 @@ def table_bits(table):
     return int("".join(str(int(b)) for b in reversed(table)), 2)
 
 
-def _signed32(value):
-    value &= 0xFFFF_FFFF
-    return value - (1 << 32) if value >= 1 << 31 else value
+def unpack_state(value):
+    """A :data:`~evohw.hdl.layouts.BeamState` bit vector as (x, v, b)."""
+    state = BeamState.from_bits(value)
+    return state.x, state.v, state.b
 
 
 def unpack_entry(value):
     """A :data:`RecordEntry` bit vector as (word, step, x, v, b, motor)."""
-    fields = {}
-    offset = 0
-    for name, field in RecordEntry:
-        width = field.width
-        fields[name] = (value >> offset) & ((1 << width) - 1)
-        offset += width
-    return (fields["word"], fields["step"], _signed32(fields["x"]), _signed32(fields["v"]),
-            _signed32(fields["b"]), fields["motor"])
+    entry = RecordEntry.from_bits(value)
+    return (entry.word.as_bits(), entry.step, *unpack_state(entry.state.as_bits()), entry.motor)
 
 
 class AmaranthPorts:
-    """The port adapter for an amaranth.sim testbench context."""
+    """The port adapter for an amaranth.sim testbench context. Ports are named as the
+    generated Verilog names them: ``load__state`` is the member ``state`` of ``load``; values
+    are unsigned (the driver reads a layout's fields from the bits)."""
 
     def __init__(self, ctx, dut):
         self.ctx, self.dut = ctx, dut
 
+    def _port(self, name):
+        port = self.dut
+        for part in name.split("__"):
+            port = getattr(port, part)
+        return port
+
     def set(self, name, value):
-        self.ctx.set(getattr(self.dut, name), value)
+        self.ctx.set(self._port(name), value)
 
     def get(self, name):
-        value = self.ctx.get(getattr(self.dut, name))
-        return value if isinstance(value, int) else int(value.as_value().value)
+        value = self.ctx.get(self._port(name))
+        return value if isinstance(value, int) else value.as_bits()
 
     async def settle(self):
         """(amaranth.sim settles on ``get``.)"""
@@ -98,11 +100,10 @@ class IncrementalDriver:
                 seen["kind"] = "neutral" if neutral else "resumed"
                 seen["walk_clocks"] = clocks
             if resumed:
-                seen["load"] = tuple(p.get(n) for n in ("load_x", "load_v", "load_b",
-                                                       "load_fitness"))
+                seen["load"] = (*unpack_state(p.get("load__state")), p.get("load__fitness"))
             if p.get("done") and clocks > 0:
                 seen.update(walked=p.get("walked"), clocks=clocks, fitness=p.get("fitness"),
-                            final=(p.get("x"), p.get("v"), p.get("b")))
+                            final=unpack_state(p.get("plant")))
                 await p.tick()
                 return seen
             await p.tick()

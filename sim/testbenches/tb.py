@@ -11,7 +11,9 @@ from cocotb.handle import Immediate
 from cocotb.triggers import ClockCycles, FallingEdge
 from cocotb.types import Logic
 
-__all__ = ["TB", "uint", "signed", "immediate_writer"]
+from evohw.hdl.layouts import BeamState
+
+__all__ = ["TB", "uint", "signed", "beam_state", "immediate_writer"]
 
 
 def uint(handle):
@@ -23,6 +25,12 @@ def uint(handle):
 def signed(handle):
     """A port's value as a signed integer."""
     return handle.value.to_signed()
+
+
+def beam_state(handle):
+    """A :data:`~evohw.hdl.layouts.BeamState` port's value as ``(x, v, b)``."""
+    state = BeamState.from_bits(uint(handle))
+    return state.x, state.v, state.b
 
 
 class TB:

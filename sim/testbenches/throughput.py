@@ -44,7 +44,7 @@ async def per_clock(dut):
         dut.reset.value = int(dut.done.value)
         dut.motor.value = t & 1
         await FallingEdge(dut.clk)
-        dut.x.value.to_signed()
+        dut.plant.value.to_unsigned()
         dut.fitness.value.to_unsigned()
     _record(cfg, "per_clock", cfg["cycles"], time.perf_counter() - t0)
 

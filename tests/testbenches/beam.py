@@ -13,12 +13,11 @@ from evohw.params.beam import BeamParams
 from evohw.sim.beam.model import BeamModel
 from evohw.sim.beam.vectors import OUTPUTS, beam_vectors, first_mismatch
 from evohw.sim.testbenches.config import bench_config
-from evohw.sim.testbenches.tb import TB, signed, uint
+from evohw.sim.testbenches.tb import TB, beam_state, uint
 
 
 def _read(dut):
-    return (signed(dut.x), signed(dut.v), signed(dut.b), uint(dut.state), uint(dut.fitness),
-            uint(dut.done))
+    return (*beam_state(dut.plant), uint(dut.state), uint(dut.fitness), uint(dut.done))
 
 
 async def _start(dut):

@@ -16,14 +16,13 @@ from cocotb.triggers import ReadOnly
 
 from evohw.params.beam import BeamParams
 from evohw.sim.testbenches.config import bench_config
-from evohw.sim.testbenches.incremental import (SIGNED_PORTS, IncrementalDriver,
-                                               run_scenario)
-from evohw.sim.testbenches.tb import TB, immediate_writer, signed, uint
+from evohw.sim.testbenches.incremental import IncrementalDriver, run_scenario
+from evohw.sim.testbenches.tb import TB, immediate_writer, uint
 
 
 class CocotbPorts:
     """The driver's port adapter: writes at a falling edge, reads after the design settles
-    (ReadOnly), one clock per ``tick``."""
+    (ReadOnly), one clock per ``tick``; values unsigned, as the Amaranth one's."""
 
     def __init__(self, tb):
         self.tb, self.dut, self.write = tb, tb.dut, immediate_writer()
@@ -32,8 +31,7 @@ class CocotbPorts:
         self.write(getattr(self.dut, name), value)
 
     def get(self, name):
-        handle = getattr(self.dut, name)
-        return signed(handle) if name in SIGNED_PORTS else uint(handle)
+        return uint(getattr(self.dut, name))
 
     async def settle(self):
         await ReadOnly()
