@@ -128,8 +128,7 @@ def test_evohw_board_sim_builds_and_records_another_vfpgas_board(tmp_path, board
     assert summary["evaluation"] == board.evaluation
     spec = RunRecord.open(out).config["config"]["spec"]
     assert spec == with_target(board.system_spec(), 3000).to_dict()
-    assert spec.get("pipelined") == (board.vfpga == "pipelined")
-    assert spec.get("two_stage", False) == (board.vfpga == "two-stage")
+    assert spec["vfpga"] == board.vfpga.value
 
 
 def test_evohw_board_sim_records_a_run_like_evolve(tmp_path):
