@@ -58,7 +58,7 @@ def test_the_usage_docs_command_reference_is_the_parsers_own():
                                      "parsers: python -m evohw.host.commands.reference")
     for name in ("evohw evolve", "evohw vfpga faults", "evohw results", "evohw bitstream"):
         assert f"`{name}`" in block[2]
-    assert "| `--check` |" in block[2] and "| `--vfpga` `{two-stage,combinational,pipelined}` |" \
+    assert "| `--check` |" in block[2] and "| `--vfpga` `{combinational,two-stage,pipelined}` |" \
         in block[2]
     # The same on every clone: no default names the folder this checkout happens to be in.
     assert str(SOURCE_CHECKOUT) not in block[2] and "(default: build/verilog)" in block[2]
