@@ -36,9 +36,11 @@ test-bitstream: $(STAMP)
 
 # The edit loop's tier: the tests marked `check` (a test module's `pytestmark`): the bit-exact
 # models against each other, the gateware under amaranth.sim, the packet codec and the house's
-# structure; no Verilator build (its time: the make-targets record, docs/results.md).
+# structure; no Verilator build (its time: the make-targets record, docs/results.md). Work
+# stealing: a few amaranth.sim tests take seconds each, and the default distribution left one
+# worker idle behind the last of them.
 check: $(STAMP)
-	$(PY) -m pytest -n auto -m 'check and not slow and not cocotb' $(PYTEST_ARGS)
+	$(PY) -m pytest -n auto --dist worksteal -m 'check and not slow and not cocotb' $(PYTEST_ARGS)
 
 # The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
 # clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads
