@@ -23,14 +23,6 @@ Gymnasium environments (docs/task.md) are registered as soon as both ``evohw`` a
 import sys
 from pathlib import Path
 
-# In the repository the four layers are top-level folders beside this one (an installed wheel
-# has them inside this package). This folder links to them (evohw/hdl -> ../hdl, ...), so that a
-# contributor's static tools (an IDE, pyright, jedi) find evohw.hdl in evohw/hdl/ as a wheel has
-# it; a checkout made without symbolic links still imports as a wheel does by this path.
-_CHECKOUT = Path(__file__).resolve().parent.parent
-if (_CHECKOUT / "pyproject.toml").is_file() and (_CHECKOUT / "params" / "paths.py").is_file():
-    __path__.append(str(_CHECKOUT))
-
 __all__ = ["evolve", "resume", "load_run", "task", "ENGINES", "ENVIRONMENTS"]
 
 #: The Gymnasium environments of the package: id -> entry point (docs/task.md).

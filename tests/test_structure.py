@@ -14,10 +14,12 @@ import pytest
 pytestmark = pytest.mark.check
 
 ROOT = Path(__file__).resolve().parent.parent
-#: The folders of the repository that install as subpackages of evohw (folder -> package).
+#: The four layers: subpackages of evohw (evohw/params/ ...), each also a top-level link of the
+#: repository (params -> evohw/params ...), the card's folders.
 LAYERS = {"params": "evohw.params", "hdl": "evohw.hdl", "sim": "evohw.sim",
           "host": "evohw.host"}
-PACKAGES = (*LAYERS, "evohw")
+#: Where the code is (the links are not walked: a file is found once, by its own path).
+PACKAGES = ("evohw",)
 #: A layer may import only layers of a lower or equal rank (evohw's own API is the top).
 RANK = {"params": 0, "hdl": 1, "sim": 2, "host": 3, "evohw": 4}
 #: The models: sim subpackages that must not import the gateware (or Amaranth).
@@ -26,7 +28,8 @@ MODELS = ("evohw.sim.beam", "evohw.sim.vfpga", "evohw.sim.ga", "evohw.sim.lut",
 
 
 def _module_name(path):
-    """The import name of a file of the repository (``host/cli.py`` -> ``evohw.host.cli``)."""
+    """The import name of a file of the repository (``evohw/host/cli.py``, or ``host/cli.py``
+    through the layer's link -> ``evohw.host.cli``)."""
     parts = list(path.relative_to(ROOT).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts.pop()
@@ -115,7 +118,7 @@ def _folder(name):
     if parts[0] != "evohw" or len(parts) < 3:
         return ".".join(parts[:2])
     depth = 2
-    while depth < len(parts) and (ROOT.joinpath(*parts[1:depth + 1])).is_dir():
+    while depth < len(parts) and (ROOT.joinpath(*parts[:depth + 1])).is_dir():
         depth += 1
     return ".".join(parts[:depth])
 
@@ -151,7 +154,7 @@ def test_there_are_no_import_circles_between_folders():
 
 def test_the_lab_is_above_the_library():
     graph, _ = _graph()
-    assert (ROOT / "host" / "lab").is_dir(), "host/lab/ holds the lab"
+    assert (ROOT / "evohw" / "host" / "lab").is_dir(), "host/lab/ holds the lab"
     wrong = _lab_imports(graph)
     assert not wrong, "the run library imports the lab:\n" + "\n".join(wrong)
 
@@ -211,7 +214,7 @@ def test_every_command_module_is_listed_and_loads_its_arguments():
     from evohw.host.cli import COMMANDS, build_parser
     listed = {module for module, _ in COMMANDS.values()}
     # (besides the commands: their shared options and the docs' reference made from them)
-    present = {_module_name(p) for p in (ROOT / "host" / "commands").glob("*.py")
+    present = {_module_name(p) for p in (ROOT / "evohw" / "host" / "commands").glob("*.py")
                if p.stem not in ("__init__", "options", "reference")}
     assert listed == present
     build_parser()                     # every command's arguments can be built
@@ -227,14 +230,15 @@ def test_nothing_cites_a_path_outside_the_repository(pattern):
     assert not hits, f"{pattern!r} cited in: {', '.join(hits)}"
 
 
-def test_one_import_name_and_the_wheel_lists_every_package():
-    """Every package folder is installed under evohw (pyproject's list matches the tree), and no
-    module of the house imports a layer by its bare folder name (``import sim``)."""
+def test_one_import_name_and_the_wheel_holds_every_package():
+    """The wheel is evohw/ and everything in it (every folder of Python files a package the
+    setuptools search finds), and no module of the house imports a layer by its bare folder
+    name (``import sim``)."""
+    from setuptools import find_packages
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    assert config["package-dir"] == {"evohw": "evohw", **{v: k for k, v in LAYERS.items()}}
-    folders = {_module_name(p.parent / "__init__.py")
-               for pkg in PACKAGES for p in (ROOT / pkg).rglob("__init__.py")}
-    assert set(config["packages"]) == folders
+    assert "package-dir" not in config and config["packages"]["find"] == {"include": ["evohw*"]}
+    folders = {_module_name(p.parent / "__init__.py") for p in (ROOT / "evohw").rglob("*.py")}
+    assert set(find_packages(str(ROOT), include=["evohw*"])) == folders
     bare = sorted(f"{name} imports {i}" for name, path in _modules().items()
                   for i in _imports(name, path) if i.split(".")[0] in LAYERS)
     assert not bare, "imports by a bare top-level name:\n" + "\n".join(bare)
@@ -254,8 +258,8 @@ def test_test_only_tools_are_not_runtime_dependencies():
 
 def test_static_tools_resolve_every_evohw_import():
     """An IDE's static analysis (jedi, as editors use it) resolves the evohw.* imports of the
-    code to the files they are, without running the package's import machinery: evohw/ links
-    to the four layers (evohw/hdl -> ../hdl, ...)."""
+    code to the files they are, without running the package's import machinery: the code is in
+    evohw/, and the card's top-level folders link to it (hdl -> evohw/hdl, ...)."""
     import jedi
     project = jedi.Project(ROOT, sys_path=[str(ROOT)], added_sys_path=[], smart_sys_path=False)
     modules = _modules()
@@ -271,5 +275,5 @@ def test_static_tools_resolve_every_evohw_import():
             unresolved.append(f"{name}: {sorted(map(str, paths)) or 'not found'}")
     assert len(probes) > 20 and not unresolved, "\n".join(unresolved)
     for layer in LAYERS:
-        link = ROOT / "evohw" / layer
-        assert link.is_symlink() and link.resolve() == (ROOT / layer).resolve(), link
+        link = ROOT / layer
+        assert link.is_symlink() and link.resolve() == (ROOT / "evohw" / layer).resolve(), link

@@ -800,10 +800,9 @@ def _say(context, text):
 _EXPERIMENT = ("evohw.host.lab.studies.experiment",)
 _BITSTREAM = ("evohw.sim.toolchain.bitstream",)
 _PEERS = ("evohw.host.lab.sweeps.sweep", "evohw.host.lab.studies.peers_comparison")
-_PEER_FILES = ("docs/peers/*.toml", "host/lab/peers/*.py", "host/lab/sweeps/*.py")
+_PEER_FILES = ("docs/peers/*.toml", "evohw/host/lab/peers/*.py", "evohw/host/lab/sweeps/*.py")
 #: The make targets' times measure everything: the package, the tests and the build files.
-_EVERYTHING = ("Makefile", "pyproject.toml", ".ci/run", "tests/*", "evohw/*", "params/*",
-               "hdl/*", "sim/*", "host/*")
+_EVERYTHING = ("Makefile", "pyproject.toml", ".ci/run", "tests/*", "evohw/*")
 
 _RESULTS = (
     Result("freeroll", "evohw freeroll; evohw freeroll --calibration trace",
@@ -918,7 +917,7 @@ _RESULTS = (
            code=("evohw.host.cli",), files=_EVERYTHING),
     Result("bench-view", "evohw bench view", ("systems",), _bench("view", False), quick=False,
            about="a 5-million-generation run's records and its page in Chromium",
-           files=("host/view/static/*",)),
+           files=("evohw/host/view/static/*",)),
     Result("bench-coldstart", "evohw bench coldstart", EVOLUTION, _bench("coldstart", False),
            quick=False, about="a new user's first run on a fresh clone, after make setup",
            code=("evohw.host.lab.benchmarks.coldstart", "evohw.host.cli", "evohw.host.commands.evolve")),

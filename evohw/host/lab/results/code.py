@@ -24,11 +24,13 @@ from evohw.params.paths import SOURCE_CHECKOUT
 __all__ = ["LAYERS", "MACHINERY", "module_path", "imported", "closure", "digest",
            "code_digests", "changed_files", "GitReader", "TreeReader"]
 
-#: Where each part of the import name lives in the checkout (pyproject's package-dir).
+#: Where each part of the import name lived in the checkout before its code moved into evohw/
+#: (2026-12-25): the closures of records read at older commits.
 LAYERS = {"params": "params", "hdl": "hdl", "sim": "sim", "host": "host"}
 #: The records machinery: hashing, producing and rendering the published figures (globs; with
 #: where they lived before, for the closures read at older commits).
-MACHINERY = ("host/lab/results/*", "host/commands/results.py", "host/records/results.py",
+MACHINERY = ("evohw/host/lab/results/*", "evohw/host/commands/results.py",
+             "host/lab/results/*", "host/commands/results.py", "host/records/results.py",
              "host/records/code.py")
 
 
@@ -37,19 +39,19 @@ def _is_machinery(path):
 
 
 def module_path(name, exists):
-    """The checkout path of module ``name`` (``evohw.host.cli`` -> ``host/cli.py``, a package
-    -> its ``__init__.py``), or None for a module outside evohw or not in the tree
-    (``exists(path)`` says which paths are)."""
+    """The checkout path of module ``name`` (``evohw.host.cli`` -> ``evohw/host/cli.py``, a
+    package -> its ``__init__.py``; in a tree of before the move, ``host/cli.py``), or None for
+    a module outside evohw or not in the tree (``exists(path)`` says which paths are)."""
     parts = name.split(".")
     if parts[0] != "evohw":
         return None
     if len(parts) == 1:
         return "evohw/__init__.py"
-    folder = LAYERS.get(parts[1], f"evohw/{parts[1]}")
-    base = "/".join([folder, *parts[2:]])
-    for path in (f"{base}.py", f"{base}/__init__.py"):
-        if exists(path):
-            return path
+    for folder in dict.fromkeys((f"evohw/{parts[1]}", LAYERS.get(parts[1], f"evohw/{parts[1]}"))):
+        base = "/".join([folder, *parts[2:]])
+        for path in (f"{base}.py", f"{base}/__init__.py"):
+            if exists(path):
+                return path
     return None
 
 

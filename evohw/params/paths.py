@@ -14,9 +14,9 @@ __all__ = ["SOURCE_CHECKOUT", "BUILD_DIR", "BUILD_MARKER", "mark_build"]
 
 def _source_checkout():
     """The repository folder this code runs from, or None for an installed wheel (there the
-    package folders sit inside ``site-packages/evohw`` and there is no ``pyproject.toml``)."""
-    root = Path(__file__).resolve().parent.parent
-    if (root / "pyproject.toml").is_file() and (root / "params" / "paths.py").is_file():
+    package sits in ``site-packages/evohw`` and there is no ``pyproject.toml`` beside it)."""
+    root = Path(__file__).resolve().parents[2]        # evohw/params/paths.py -> the checkout
+    if (root / "pyproject.toml").is_file() and (root / "evohw" / "params" / "paths.py").is_file():
         return root
     return None
 
