@@ -246,3 +246,18 @@ def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed, per
     # The clocks must reach what the test names: resets, steps, loads, loads at the edges and
     # states beyond the end-stops (a run too short to meet one would pass without checking it).
     assert all(seen[k] >= 10 for k in ("reset", "step", "load", "edge", "beyond")), seen
+
+
+def test_the_hosts_packing_of_a_beam_state_is_the_layouts():
+    """The host packs and unpacks the 96-bit beam state by the layout's offsets (fast, once per
+    replayed step): the same bits as the layout's own constant, and back, at the extremes too."""
+    from evohw.hdl.layouts import BeamState as BeamStateLayout
+    from evohw.hdl.layouts import beam_state_bits, beam_state_of
+    rng = np.random.default_rng(5)
+    extremes = [-2**31, -1, 0, 1, 2**31 - 1]
+    triples = [tuple(int(v) for v in rng.integers(-2**31, 2**31, 3)) for _ in range(300)]
+    triples += [(a, b, c) for a in extremes for b in extremes for c in extremes]
+    for x, v, b in triples:
+        bits = beam_state_bits(x, v, b)
+        assert bits == BeamStateLayout.const({"x": x, "v": v, "b": b}).as_bits()
+        assert beam_state_of(bits) == (x, v, b)

@@ -8,7 +8,7 @@ from amaranth.lib.wiring import Out
 
 from evohw.params.sensors import FIELDS, SENSOR_BITS
 
-__all__ = ["SensorWord", "BeamState", "beam_state_const", "beam_load_signature"]
+__all__ = ["SensorWord", "BeamState", "beam_state_bits", "beam_state_of", "beam_load_signature"]
 
 #: The 32-bit controller input word (docs/beam.md, Sensors): ball bins in bits 0-18, speed bins
 #: in bits 19-21, beam bins in bits 22-31, each field one-hot.
@@ -22,9 +22,24 @@ assert all(SensorWord[name].offset == offset for name, (offset, _) in FIELDS.ite
 BeamState = data.StructLayout({"x": signed(32), "v": signed(32), "b": signed(32)})
 
 
-def beam_state_const(x, v, b):
+#: (offset, width) of x, v, b in :data:`BeamState`: the host packs and unpacks a state by
+#: these, once per replayed step (a ``data.Const`` per step took a third of a 300 s replay).
+_FIELDS = tuple((BeamState[name].offset, BeamState[name].shape.width) for name in "xvb")
+
+
+def beam_state_bits(x, v, b):
     """A :data:`BeamState` of integers as its bits (what a 96-bit port carries)."""
-    return BeamState.const({"x": x, "v": v, "b": b}).as_bits()
+    return sum((value & ((1 << width) - 1)) << offset
+               for value, (offset, width) in zip((x, v, b), _FIELDS))
+
+
+def beam_state_of(bits):
+    """``(x, v, b)``, signed, of a :data:`BeamState`'s bits."""
+    out = []
+    for offset, width in _FIELDS:
+        value = (bits >> offset) & ((1 << width) - 1)
+        out.append(value - (1 << width) if value >> (width - 1) else value)
+    return tuple(out)
 
 
 def beam_load_signature():

@@ -10,7 +10,7 @@ the state word is always one-hot, so the table gives exactly the motor bit the c
 
 from amaranth.lib import wiring
 
-from evohw.hdl.layouts import beam_state_const
+from evohw.hdl.layouts import beam_state_bits
 from evohw.hdl.systems.signature import system_signature
 from evohw.host.access.base import Access
 from evohw.params.ga import rate_from_lines
@@ -139,7 +139,7 @@ class ModelAccess(Access):
             return self._motor(self.get("state"))
         if port == "plant":
             state = self.beam.state
-            return beam_state_const(state.x, state.v, state.b)
+            return beam_state_bits(state.x, state.v, state.b)
         if port in self._inputs:
             return self._inputs[port]
         raise ValueError(f"{self.spec.name} has no port {port!r}")

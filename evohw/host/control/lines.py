@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from amaranth.hdl import Shape
 from amaranth.lib import wiring
 
-from evohw.hdl.layouts import BeamState
+from evohw.hdl.layouts import beam_state_of
 from evohw.params.ga import rate_to_lines
 from evohw.sim.beam.model import decode_sensor_word
 
@@ -151,6 +151,6 @@ class SystemLines:
 
     async def observe(self):
         """ch.9: the observation ports."""
-        plant = BeamState.from_bits(self._get("plant"))
-        return Observation(self._get("fitness"), plant.x, plant.v, plant.b,
-                           self._get("state"), self._get("motor"), self._get("done"))
+        x, v, b = beam_state_of(self._get("plant"))
+        return Observation(self._get("fitness"), x, v, b, self._get("state"), self._get("motor"),
+                           self._get("done"))

@@ -11,7 +11,7 @@ generated Verilog is held to exactly the checks the Amaranth description is.
 
 import numpy as np
 
-from evohw.hdl.layouts import BeamState
+from evohw.hdl.layouts import beam_state_of
 from evohw.hdl.systems.incremental import BANK_DEPTH, RecordEntry
 from evohw.params.beam import BeamParams
 from evohw.params.sensors import TABLE_SIZE, flat_index
@@ -33,8 +33,7 @@ def table_bits(table):
 
 def unpack_state(value):
     """A :data:`~evohw.hdl.layouts.BeamState` bit vector as (x, v, b)."""
-    state = BeamState.from_bits(value)
-    return state.x, state.v, state.b
+    return beam_state_of(value)
 
 
 def unpack_entry(value):

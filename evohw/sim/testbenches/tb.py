@@ -11,7 +11,7 @@ from cocotb.handle import Immediate
 from cocotb.triggers import ClockCycles, FallingEdge
 from cocotb.types import Logic
 
-from evohw.hdl.layouts import BeamState
+from evohw.hdl.layouts import beam_state_of
 
 __all__ = ["TB", "uint", "signed", "beam_state", "immediate_writer"]
 
@@ -29,8 +29,7 @@ def signed(handle):
 
 def beam_state(handle):
     """A :data:`~evohw.hdl.layouts.BeamState` port's value as ``(x, v, b)``."""
-    state = BeamState.from_bits(uint(handle))
-    return state.x, state.v, state.b
+    return beam_state_of(uint(handle))
 
 
 class TB:
