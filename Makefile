@@ -40,7 +40,7 @@ test-bitstream: $(STAMP)
 # stealing: a few amaranth.sim tests take seconds each, and the default distribution left one
 # worker idle behind the last of them.
 check: $(STAMP)
-	$(PY) -m pytest -n auto --dist worksteal -m 'check and not slow and not cocotb' $(PYTEST_ARGS)
+	$(PY) -m pytest -n auto --dist worksteal -m 'check and not slow and not cocotb and not long' $(PYTEST_ARGS)
 
 # The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
 # clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads

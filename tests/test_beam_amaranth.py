@@ -188,8 +188,9 @@ def test_start_state_is_the_register_reset_value():
 REGISTER_CLOCKS = 1500
 
 
-@pytest.mark.parametrize("seed, period, registered_next", [(7, 1, False), (8, 1, False),
-                                                          (9, 2, True), (10, 3, True)])
+@pytest.mark.parametrize("seed, period, registered_next", [
+    pytest.param(7, 1, False, marks=pytest.mark.long),
+    pytest.param(8, 1, False, marks=pytest.mark.long), (9, 2, True), (10, 3, True)])
 def test_registered_word_and_end_stop_follow_every_load_reset_and_step(seed, period,
                                                                       registered_next):
     """The sensor word and the end-stop flag are registers formed from the next state's

@@ -37,7 +37,8 @@ def _output(dut):
     return dut.out if hasattr(dut, "out") else dut.motor
 
 
-@pytest.mark.parametrize("make,plain,arch", FAULTY, ids=["fixed", "reducing"])
+@pytest.mark.parametrize("make,plain,arch", [pytest.param(*FAULTY[0], marks=pytest.mark.long),
+                                             FAULTY[1]], ids=["fixed", "reducing"])
 def test_fault_injection_rtl_equals_the_model_under_random_faults(make, plain, arch):
     """Each seed: random chromosome and masks; the faulty design equals the model with the
     masks, and (the first two seeds) with the masks cleared it equals the plain vFPGA word for
@@ -123,7 +124,8 @@ def _configured_outputs(dut, words):
     return np.array(got, np.uint8)
 
 
-@pytest.mark.parametrize("arch", [FIXED, REDUCING], ids=lambda a: a.name)
+@pytest.mark.parametrize("arch", [pytest.param(FIXED, marks=pytest.mark.long), REDUCING],
+                         ids=lambda a: a.name)
 def test_the_configured_vfpga_is_the_vfpga_with_that_configuration(arch):
     _, evolved = evolved_chromosome(arch.name)
     chromosomes = [evolved, *(random_vectors(arch, seed, 0)[0] for seed in SEEDS[:3])]

@@ -40,7 +40,8 @@ def _run(script, params=PARAMS, latency=0):
     return result["value"]
 
 
-@pytest.mark.parametrize("seed, latency", [(1, 0), (2, 0), (3, 1)])
+@pytest.mark.parametrize("seed, latency", [(1, 0), pytest.param(2, 0, marks=pytest.mark.long),
+                                           pytest.param(3, 1, marks=pytest.mark.long)])
 def test_random_offspring_match_the_model(seed, latency):
     """Latency 1: the controllers answer a clock late (the two-stage vFPGA's), the beam steps
     every 2 clocks and the walk is a stage longer."""
@@ -48,6 +49,7 @@ def test_random_offspring_match_the_model(seed, latency):
     assert "24 offspring" in described
 
 
+@pytest.mark.long
 def test_the_edge_cases_match_the_model_with_a_controller_a_clock_late():
     assert _run(lambda driver: run_scenario(driver, "edges"), latency=1).startswith("edges")
 

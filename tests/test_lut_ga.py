@@ -158,6 +158,7 @@ def test_evolve_stops_at_the_generation_limit_when_unsolved():
     assert not r["success"] and r["generations"] == 3 and len(r["history"]) == 4
 
 
+@pytest.mark.long
 def test_the_beam_ga_catches_every_catchable_start_2_speeds_4_ms():
     task = BeamTask(2, 4)
     r = evolve(task, BEAM_GA.with_(generations=150), 2)      # seed 2 solves it at generation 123

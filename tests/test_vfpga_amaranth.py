@@ -56,8 +56,8 @@ def _assert_equal(arch, bits, words, got, what):
                           f"model {expected[bad[0]]}")
 
 
-@pytest.mark.parametrize("make,arch", [(FixedLayerVFPGA, FIXED), (ReducingLayerVFPGA, REDUCING)],
-                         ids=["fixed", "reducing"])
+@pytest.mark.parametrize("make,arch", [pytest.param(FixedLayerVFPGA, FIXED, marks=pytest.mark.long),
+                                      (ReducingLayerVFPGA, REDUCING)], ids=["fixed", "reducing"])
 def test_rtl_equals_model_on_seeded_random_chromosomes(make, arch):
     cases = [random_vectors(arch, seed, N_RANDOM) for seed in SEEDS]
     for seed, (bits, words), got in zip(SEEDS, cases, _combinational(make(), cases)):

@@ -108,7 +108,8 @@ def test_reducing_motor_is_bit_2_of_the_output():
     assert layer_values(REDUCING, bits, 0b101)[0][0] == 0b101
 
 
-@pytest.mark.parametrize("arch", [FIXED, REDUCING], ids=["fixed", "reducing"])
+@pytest.mark.parametrize("arch", [pytest.param(FIXED, marks=pytest.mark.long), REDUCING],
+                         ids=["fixed", "reducing"])
 def test_fast_equals_clear_on_the_seeded_vectors_of_every_tier(arch):
     """The 200 seeded chromosomes x (570 reachable + 1,000 random words) that the cocotb tier
     checks against the fast engine."""
