@@ -26,3 +26,10 @@ def test_the_median_seeds_must_not_depend_on_the_unmeasured_cost():
     with pytest.raises(ValueError, match=r"the median seeds depend on the clocks a generation "
                                          r"takes \(10 to 100\)"):
         stable_middle(RUNS, [10, 100])
+
+
+def test_the_beam_benchmarks_amaranth_loop_drives_the_simulator_as_it_is():
+    """`make bench`'s amaranth.sim figure drives the beam simulator by its ports: a renamed
+    port fails here, not only in a fresh clone's `make bench` (as the beam state's once did)."""
+    from evohw.host.lab.benchmarks.beam import _amaranth_cycles_per_s
+    assert _amaranth_cycles_per_s(20) > 0

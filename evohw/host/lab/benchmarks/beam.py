@@ -46,7 +46,7 @@ def _amaranth_cycles_per_s(n):
             ctx.set(dut.reset, ctx.get(dut.done))
             ctx.set(dut.motor, t & 1)
             await ctx.tick()
-            ctx.get(dut.x)
+            ctx.get(dut.plant.x)
 
     sim.add_testbench(bench)
     t0 = time.perf_counter()
