@@ -44,17 +44,23 @@ check: $(STAMP)
 
 # The thesis' main experiment, cycle-accurate: the ch.9 system's generated Verilog (Verilated,
 # clocked from C++: the fastest cycle-accurate backend) evolves a controller to 300 s, then reads
-# the chromosome back serially, checks it and replays the final run state by state.
-# `make sim SYSTEM=ch8` runs the ch.8 software-simulation system instead.
+# the chromosome back serially, checks it and replays the final run state by state. The Python
+# control program drives the system's incremental evaluation unit (docs/incremental.md).
+# Seed 1 is the first seed, chosen by nobody (the README says where it stands among seeds
+# 1-30); `make sim SEED=N` runs another, `make sim SYSTEM=ch8` the ch.8 software-simulation
+# system.
 SYSTEM ?= ch9
-SEED   ?= 18
+SEED   ?= 1
 ENGINE ?= verilator
 # CALIBRATION=trace (or evolution, the default) picks the named beam constants of sim, verilog,
 # synth and bitstream (docs/beam.md, Calibration).
 CAL_ARG = $(if $(CALIBRATION),--calibration $(CALIBRATION))
+# (ch.9's vFPGA answers in the clock of its step, as the incremental evaluation needs; ch.8 has
+# no vFPGA variants)
+VFPGA_ARG = $(if $(filter ch9,$(SYSTEM)),--vfpga combinational)
 sim: $(STAMP)
 	$(VENV)/bin/evohw evolve --system $(SYSTEM) --engine $(ENGINE) --seed $(SEED) $(CAL_ARG) \
-		--vfpga combinational --out runs/sim-$(SYSTEM)-s$(SEED)-$$(date +%Y%m%dT%H%M%S) $(SIM_ARGS)
+		$(VFPGA_ARG) --out runs/sim-$(SYSTEM)-s$(SEED)-$$(date +%Y%m%dT%H%M%S) $(SIM_ARGS)
 
 bench: $(STAMP)
 	$(VENV)/bin/evohw bench $(BENCH_ARGS)

@@ -73,8 +73,10 @@ def test_evolving_under_faults_is_refused_for_the_ram_table():
     pytest.param(FIXED_CH9, 22, 200, id="fixed-ch9"),
 ])
 def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generations):
-    hw, summary, hw_rows = asyncio.run(run_evolution(VerilatedAccess(spec), spec, seed=seed,
-                                                     max_generations=generations))
+    # the plain system (every offspring from reset): tests/test_incremental_program.py runs
+    # the one with the incremental evaluation unit
+    hw, summary, hw_rows = asyncio.run(run_evolution(VerilatedAccess(spec, "plain"), spec,
+                                                     seed=seed, max_generations=generations))
     model, _, model_rows = _model(spec, seed, generations)
     engine = CompiledEvolution(spec, seed)
     engine.run(generations)
@@ -137,7 +139,7 @@ def _args(**kw):
     base = dict(system=None, engine=None, seed=1, generations=None, target_ms=None, vfpga=None,
                 pulse_ms=None, simulator=None, out=None, no_replay=False, checkpoint_every=None,
                 resume=None, controller=None, waves=False, waves_window=None,
-                waves_max_clocks=None, step=None, calibration=None)
+                waves_max_clocks=None, step=None, calibration=None, evaluation=None)
     return argparse.Namespace(**{**base, **kw})
 
 

@@ -340,3 +340,11 @@ def test_a_studys_markdown_table_becomes_a_records_table():
     text = "| a | b |\n|---|---|\n| 1 | x y |\n| 2 | – |\n"
     assert catalogue._markdown_table(text) == dict(columns=["a", "b"],
                                                  rows=[["1", "x y"], ["2", "–"]])
+
+
+def test_the_make_sim_record_runs_the_seed_make_sim_does():
+    import re
+    makefile = (ROOT / "Makefile").read_text()
+    seed = re.search(r"^SEED\s*\?=\s*(\d+)\s*$", makefile, re.MULTILINE)
+    assert seed and int(seed.group(1)) == catalogue.MAKE_SIM_SEED == 1
+    assert catalogue.MAKE_SIM_SEED in catalogue.MAKE_SIM_PEERS

@@ -84,7 +84,8 @@ def test_rtl_under_cocotb_runs_in_lockstep_with_the_model(tmp_path, simulator, s
     pytest.param(CH8, 22, 150, id="ch8-1ms"),
 ])
 def test_verilated_harness_runs_in_lockstep_with_the_model(spec, seed, generations):
-    hw = VerilatedAccess(spec)
+    # plain: every offspring from reset (tests/test_incremental_program.py: with the unit)
+    hw = VerilatedAccess(spec, "plain")
     rtl, summary, rtl_rows = asyncio.run(run_evolution(hw, spec, seed=seed,
                                                        max_generations=generations))
     model, _, model_rows = _model_log(spec, seed, generations)

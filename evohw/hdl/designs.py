@@ -23,7 +23,7 @@ from evohw.hdl.vfpga.ram_table import RamTable
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
 from evohw.params.beam import BeamParams
 from evohw.params.board import BoardSpec
-from evohw.params.systems import SystemSpec, get_system
+from evohw.params.systems import SystemSpec, get_system, incremental_refusal
 from evohw.params.vfpga import VfpgaVariant
 
 __all__ = ["Design", "DESIGNS", "get_design", "system_design", "ExternalModule",
@@ -137,6 +137,11 @@ DESIGNS = {d.name: d for d in (
                          "(a step every 10 clocks)", HardwareSimulationSystem, get_system("ch9")),
     Design("system_ch9_comb", "ch.9 system with the combinational vFPGA (a step per clock)",
            HardwareSimulationSystem, get_system("ch9").with_(vfpga=VfpgaVariant.COMBINATIONAL)),
+    Design("system_ch9_incremental", "ch.9 system with the incremental evaluation unit "
+                                     "(combinational vFPGA by default; also two-stage, the "
+                                     "fixed layer or the RAM table)",
+           lambda spec: HardwareSimulationSystem(spec, incremental=True),
+           get_system("ch9").with_(vfpga=VfpgaVariant.COMBINATIONAL)),
     Design("system_fixed_ch9", "fixed-layer vFPGA on the ch.9 system: GA unit (704 bits) + "
                                "combinational fixed-layer vFPGA + beam simulator (a step per "
                                "clock)", HardwareSimulationSystem, get_system("fixed-ch9")),
@@ -180,10 +185,17 @@ def get_design(name):
         raise ValueError(f"unknown design {name!r}; known: {', '.join(DESIGNS)}") from None
 
 
-def system_design(spec):
-    """The top-level design of a system spec (ValueError if the system has no gateware)."""
+def system_design(spec, incremental=False):
+    """The top-level design of a system spec (ValueError if the system has no gateware);
+    ``incremental``: the system built with the incremental evaluation unit (a ch.9 system
+    whose controller answers within its step)."""
     if not isinstance(spec, SystemSpec):
         raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
+    if incremental:
+        if not spec.can_evaluate_incrementally:
+            raise ValueError(f"{spec.name}: {incremental_refusal(spec)}")
+        if spec.units == 1 and spec.controller in ("reducing", "fixed", "ram-table"):
+            return DESIGNS["system_ch9_incremental"]
     if spec.hardware_simulation and spec.controller == "reducing":
         return DESIGNS["system_ch9" if spec.vfpga is VfpgaVariant.PIPELINED
                        else "system_ch9_comb"]

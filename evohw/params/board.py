@@ -10,7 +10,7 @@ counted) by the receiver, which then looks for the next header.
 from dataclasses import dataclass, replace
 
 from evohw.params.beam import DEFAULT_CALIBRATION, get_calibration
-from evohw.params.systems import get_system
+from evohw.params.systems import EVALUATIONS, get_system
 from evohw.params.vfpga import VFPGA_VARIANTS, VfpgaVariant
 
 __all__ = ["HEADER", "END", "MAX_DATA", "ECHO_MAX", "Field", "Command", "COMMANDS", "REPORTS",
@@ -154,9 +154,6 @@ FLAG_REPORT_IMPROVEMENTS, FLAG_PLAIN, FLAG_LOG = (flag(START_FLAGS, n) for n in 
 LOG_FORCE_EVERY = 1 << 23
 #: The "comms test" feature's value (:data:`FEATURES`), for the host.
 FEATURE_INCREMENTAL = flag(FEATURES, "incremental")
-#: How a board evaluates offspring: ``incremental`` (walk the parent's visit log, simulate
-#: from the divergence; docs/incremental.md) or ``plain`` (every offspring from reset).
-EVALUATIONS = ("incremental", "plain")
 #: The "finished" flags' values (:data:`FINISHED_FLAGS`), for the host.
 FINISHED_SUCCESS, FINISHED_REPLAYABLE = (flag(FINISHED_FLAGS, n) for n in FINISHED_FLAGS)
 

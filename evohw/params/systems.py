@@ -29,7 +29,8 @@ from evohw.params.vfpga import VFPGA_VARIANTS, VfpgaVariant
 
 __all__ = ["SystemSpec", "SYSTEMS", "CH8_PULSE_MS", "CH9_CONTROLLERS",
            "SPEC_OPTIONS", "SpecOptionError", "ch8_system", "get_system", "system_spec",
-           "with_target"]
+           "with_target", "EVALUATIONS", "check_evaluation", "evaluation_for",
+           "incremental_refusal"]
 
 #: Motor pulse periods (ms) of the ch.8 experiments.
 CH8_PULSE_MS = (1, 2)
@@ -107,6 +108,12 @@ class SystemSpec:
     def step_period(self):
         """System clocks per simulation step (ch.9 hardware simulation), the variant's."""
         return self.vfpga.step_period
+
+    @property
+    def can_evaluate_incrementally(self):
+        """The system can have the incremental evaluation unit (:func:`incremental_refusal`
+        says why not when it cannot)."""
+        return incremental_refusal(self) is None
 
     def vfpga_config(self, unit_bits):
         """The vFPGA configuration (chromosome bits) made of the units' chromosomes."""
@@ -278,3 +285,50 @@ def with_target(spec, target_ms):
         raise SpecOptionError("target_ms", f"at most {spec.beam.max_fitness} ms for {spec.name},"
                                            f" got {target_ms}")
     return spec.with_(beam=spec.beam.with_(max_fitness=target_ms))
+
+
+#: How a system evaluates an offspring: ``incremental`` (the incremental evaluation unit walks
+#: the parent's visit log and simulates from the divergence; docs/incremental.md) or ``plain``
+#: (every offspring from reset, as in the thesis). The same log either way.
+EVALUATIONS = ("incremental", "plain")
+
+
+def incremental_refusal(spec):
+    """Why ``spec`` cannot evaluate incrementally (None: it can). The unit resumes the beam
+    simulator in hardware, one step a clock after the controller's answer, with one GA unit's
+    offspring against its parent."""
+    if not spec.hardware_simulation:
+        return (f"{spec.name} simulates the beam in the control program, so there is no beam "
+                f"simulator in hardware for the incremental evaluation unit to resume")
+    if not spec.vfpga.steps_as_it_answers:
+        return (f"the {spec.vfpga} vFPGA answers {spec.controller_latency} clocks after a "
+                f"state and the simulation steps every {spec.step_period} clocks; the "
+                f"incremental evaluation needs a controller that answers within its step "
+                f"(vfpga {VfpgaVariant.TWO_STAGE} or {VfpgaVariant.COMBINATIONAL})")
+    if spec.units != 1:
+        return f"{spec.name} has {spec.units} GA units; the incremental evaluation takes one"
+    return None
+
+
+def check_evaluation(evaluation):
+    """``evaluation`` if it is one of :data:`EVALUATIONS` or None; SpecOptionError naming the
+    words otherwise."""
+    if evaluation is not None and evaluation not in EVALUATIONS:
+        raise SpecOptionError("evaluation", f"expected one of {', '.join(EVALUATIONS)}, got "
+                                            f"{evaluation!r}")
+    return evaluation
+
+
+def evaluation_for(spec, evaluation=None):
+    """How ``spec`` evaluates its offspring: ``evaluation`` (one of :data:`EVALUATIONS`) if the
+    system allows it, or by default (None) incremental wherever it can and plain elsewhere.
+    :class:`SpecOptionError` (option ``evaluation``) for an unknown word, or for incremental
+    where the system cannot have it (saying why)."""
+    check_evaluation(evaluation)
+    refusal = incremental_refusal(spec)
+    if evaluation is None:
+        return "plain" if refusal else "incremental"
+    if evaluation == "incremental" and refusal:
+        raise SpecOptionError("evaluation", f"incremental is not possible here: {refusal}; "
+                                            f"evaluate with plain")
+    return evaluation

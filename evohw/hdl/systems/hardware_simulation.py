@@ -12,7 +12,7 @@ from evohw.hdl.systems.signature import hardware_simulation_signature
 from evohw.hdl.vfpga.fixed import FixedLayerVFPGA
 from evohw.hdl.vfpga.ram_table import RamTable
 from evohw.hdl.vfpga.reducing import ReducingLayerVFPGA
-from evohw.params.systems import SystemSpec, get_system
+from evohw.params.systems import SystemSpec, get_system, incremental_refusal
 from evohw.params.vfpga import VfpgaVariant
 
 __all__ = ["HardwareSimulationSystem", "controller_of"]
@@ -63,10 +63,12 @@ class HardwareSimulationSystem(wiring.Component):
         Simulation complete (end-stop or fitness at the cap).
     fitness : Out(32)
     ser_data : Out(1)
-    sim_resume, accept : In(1); stepped, neutral, resumed : Out(1)
+    sim_resume, accept : In(1); stepped, neutral, resumed : Out(1); start_step : Out(32)
         Only with ``incremental`` (a combinational or two-stage controller: one that answers
         by the clock of the step): the incremental evaluation unit's lines
-        (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`).
+        (:func:`evohw.hdl.systems.signature.hardware_simulation_signature`). ``start_step``
+        is the step the last evaluation's simulation began at: 0 from reset, the divergence's
+        step for a resumed offspring, the parent's fitness for one whose run was the parent's.
     state : Out(SensorWord)
         Observation: the vFPGA's input word.
     motor : Out(1)
@@ -81,11 +83,8 @@ class HardwareSimulationSystem(wiring.Component):
                 or spec.controller not in ("reducing", "fixed", "ram-table") or spec.units != 1:
             raise ValueError(f"spec must be a ch.9 SystemSpec (hardware simulation, one GA "
                              f"unit; reducing layer, fixed layer or RAM table), not {spec!r}")
-        if incremental and spec.step_period != spec.controller_latency + 1:
-            raise ValueError(f"the incremental evaluation needs a controller that answers in "
-                             f"the clocks of a step (combinational or two-stage); {spec.name} "
-                             f"steps every {spec.step_period} clocks with a controller "
-                             f"{spec.controller_latency} clocks late")
+        if incremental and not spec.can_evaluate_incrementally:
+            raise ValueError(f"{spec.name}: {incremental_refusal(spec)}")
         self._spec = spec
         self._incremental = bool(incremental)
         super().__init__(hardware_simulation_signature(self._incremental))
@@ -133,6 +132,12 @@ class HardwareSimulationSystem(wiring.Component):
             m.d.comb += walker.config.eq(ga.offspring)
             connect_incremental(m, inc, beam, vfpga, walker)
             done = beam.done & ~inc.busy
+            # where the last evaluation began: the beam's last load (the parent's final state,
+            # then the divergence if there is one), or reset
+            with m.If(inc.load.valid):
+                m.d.sync += self.start_step.eq(inc.load.fitness)
+            with m.Elif(self.sim_reset):
+                m.d.sync += self.start_step.eq(0)
         else:
             done = beam.done
         m.d.comb += vfpga.state.eq(beam.state)

@@ -23,10 +23,13 @@ def hardware_simulation_signature(incremental=False):
     evaluation unit (:class:`evohw.hdl.systems.incremental.IncrementalEvaluation`):
     ``sim_resume`` evaluates the offspring against the parent's visit log, ``accept`` makes
     the run just evaluated the parent's, and ``stepped``, ``neutral``, ``resumed`` pulse for
-    each step simulated and each offspring whose run was the parent's or resumed. The beam's
-    state is one line, ``plant`` (a :data:`~evohw.hdl.layouts.BeamState`)."""
+    each step simulated and each offspring whose run was the parent's or resumed;
+    ``start_step`` shows the step the last evaluation's simulation began at, so that a control
+    program that reads it with the fitness knows the steps simulated (fitness - start_step)
+    without counting pulses. The beam's state is one line, ``plant`` (a
+    :data:`~evohw.hdl.layouts.BeamState`)."""
     extra = {"sim_resume": In(1), "accept": In(1), "stepped": Out(1), "neutral": Out(1),
-             "resumed": Out(1)} if incremental else {}
+             "resumed": Out(1), "start_step": Out(32)} if incremental else {}
     return wiring.Signature({
         **extra,
         **system_ga_lines(),
@@ -53,10 +56,13 @@ def software_simulation_signature(units):
     })
 
 
-def system_signature(spec):
-    """The signature of the system a spec describes."""
+def system_signature(spec, incremental=False):
+    """The signature of the system a spec describes (``incremental``: built with the
+    incremental evaluation unit, a ch.9 system that can have it)."""
     if not isinstance(spec, SystemSpec):
         raise TypeError(f"spec must be a SystemSpec, not {spec!r}")
+    if incremental and not spec.can_evaluate_incrementally:
+        raise ValueError(f"{spec.name} has no incremental evaluation unit")
     if spec.hardware_simulation:
-        return hardware_simulation_signature()
+        return hardware_simulation_signature(incremental)
     return software_simulation_signature(spec.units)

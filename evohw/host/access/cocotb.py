@@ -14,6 +14,7 @@ from cocotb.triggers import FallingEdge, RisingEdge
 
 from evohw.hdl.systems.signature import system_signature
 from evohw.host.access.base import Access
+from evohw.params.systems import evaluation_for
 from evohw.sim.testbenches.tb import TB, uint
 
 __all__ = ["CocotbAccess"]
@@ -28,12 +29,17 @@ class CocotbAccess(Access):
     ----------
     dut : cocotb handle of the system toplevel
     spec : evohw.params.systems.SystemSpec
+    evaluation : str or None
+        How the toplevel was built: "incremental" (with the incremental evaluation unit) or
+        "plain"; None: incremental wherever the system allows it
+        (:func:`evohw.params.systems.evaluation_for`), as the engines build it.
     """
 
-    def __init__(self, dut, spec):
+    def __init__(self, dut, spec, evaluation=None):
         self.dut = dut
         self.spec = spec
-        self.signature = system_signature(spec)
+        self.evaluation = evaluation_for(spec, evaluation)
+        self.signature = system_signature(spec, self.evaluation == "incremental")
         self.tb = TB(dut, _PERIOD_NS, impl="gpi")
         self._waves = None                  # (task, stop flag) of a dump under way
 

@@ -6,6 +6,12 @@ evaluation at once, so the wait for ``done`` returns at once. The controller is 
 equivalent lookup table (or the RAM table's own bits), rebuilt whenever the offspring changes:
 the state word is always one-hot, so the table gives exactly the motor bit the circuit computes
 (:mod:`evohw.sim.vfpga.fast` is tested equal to the clear evaluator).
+
+With the incremental evaluation the system has the unit's model
+(:class:`evohw.sim.beam.incremental_unit.IncrementalUnitModel`): ``sim_resume`` evaluates the
+offspring against the parent's record, ``accept`` makes the last run the parent's, and
+``start_step`` shows where the last evaluation's simulation began. Its pulses (``stepped``,
+``neutral``, ``resumed``) read 0: the model takes no clocks for them to be high in.
 """
 
 from amaranth.lib import wiring
@@ -14,7 +20,9 @@ from evohw.hdl.layouts import beam_state_bits
 from evohw.hdl.systems.signature import system_signature
 from evohw.host.access.base import Access
 from evohw.params.ga import rate_from_lines
+from evohw.params.systems import evaluation_for
 from evohw.sim.beam.fast import table_fitness
+from evohw.sim.beam.incremental_unit import IncrementalUnitModel
 from evohw.sim.beam.model import BeamModel, decode_sensor_word
 from evohw.sim.ga.lfsr import LFSRModel
 from evohw.sim.ga.unit import GAUnitModel
@@ -30,11 +38,19 @@ class ModelAccess(Access):
     Parameters
     ----------
     spec : evohw.params.systems.SystemSpec
+    evaluation : str or None
+        ``"incremental"`` (the system has the incremental evaluation unit) or ``"plain"``;
+        None: incremental where the system allows it
+        (:func:`evohw.params.systems.evaluation_for`).
     """
 
-    def __init__(self, spec):
+    def __init__(self, spec, evaluation=None):
         self.spec = spec
-        self.signature = system_signature(spec)
+        self.evaluation = evaluation_for(spec, evaluation)
+        self.incremental = self.evaluation == "incremental"
+        self.signature = system_signature(spec, self.incremental)
+        self.unit = IncrementalUnitModel(spec.beam) if self.incremental else None
+        self._start_step = 0
         self._inputs = {name: 0 for name, member in self.signature.members.items()
                         if member.flow == wiring.In}
         self._before = dict(self._inputs)          # input levels at the last tick
@@ -54,6 +70,8 @@ class ModelAccess(Access):
             "mutate":    self._mutate,
             "replace":   self._replace,
             "sim_reset": self._sim_reset,
+            "sim_resume": self._sim_resume,
+            "accept":    self._accept,
             "strobe":    self._strobe,
             "ser_reset": self._ser_reset,
             "ser_clk":   self._ser_clk,
@@ -95,8 +113,27 @@ class ModelAccess(Access):
     def _sim_reset(self):
         self.beam.reset()
         self._evaluated = not self._single()
+        self._start_step = 0
         if self._evaluated:                       # full speed: the whole evaluation, at once
-            self._fitness = table_fitness(self.spec.beam, self.table)
+            if self.unit is not None:             # the unit records the run from reset
+                self._fitness = self.unit.run_from_reset(self._flat_table()).fitness
+            else:
+                self._fitness = table_fitness(self.spec.beam, self.table)
+
+    def _flat_table(self):
+        return self.table.reshape(-1)
+
+    def _sim_resume(self):
+        if self._single():
+            raise RuntimeError(f"{self.spec.name} model: sim_resume in single-step mode (the "
+                               f"unit evaluates at full speed; a replay starts with sim_reset)")
+        identical = all(list(u.offspring) == list(u.parent) for u in self.units)
+        outcome = self.unit.resume(self._flat_table(), identical)
+        self._evaluated = True
+        self._fitness, self._start_step = outcome.fitness, outcome.start_step
+
+    def _accept(self):
+        self.unit.accept()
 
     def _strobe(self):
         if self._single():
@@ -114,6 +151,11 @@ class ModelAccess(Access):
             unit.parent[:] = parent
             unit.offspring[:] = child
         self._table = None
+        if self.unit is not None:
+            # the unit's record of the parent is rebuilt by evaluating the parent once
+            config = self.spec.vfpga_config([u.parent for u in self.units])
+            self.unit.run_from_reset(controller_table(self.spec.controller, config).reshape(-1))
+            self.unit.accept()
 
     # -- the ports ------------------------------------------------------------------------------
 
@@ -124,8 +166,10 @@ class ModelAccess(Access):
 
     def get(self, port):
         full_speed = self._evaluated and not self._single()
-        if port == "ga_busy":
+        if port in ("ga_busy", "stepped", "neutral", "resumed"):
             return 0
+        if port == "start_step":
+            return self._start_step
         if port == "done":
             return int(full_speed or self.beam.done)
         if port == "fitness":

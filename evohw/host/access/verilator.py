@@ -7,6 +7,7 @@ used by ``make sim``.
 
 from evohw.hdl.designs import system_design
 from evohw.host.access.base import Access
+from evohw.params.systems import evaluation_for
 from evohw.sim.toolchain.verilated import build_model
 
 __all__ = ["VerilatedAccess"]
@@ -19,11 +20,15 @@ class VerilatedAccess(Access):
     """A system's Verilated model (built on first use, cached under ``build/verilated/``;
     ``on_build(None)`` is called when a build starts, ``on_build(seconds)`` when it is done).
     With ``waves`` the model is built with Verilator's tracing, so that :meth:`start_waves`
-    dumps every signal of the design."""
+    dumps every signal of the design. ``evaluation``: "incremental" (the system built with the
+    incremental evaluation unit) or "plain"; None: incremental wherever the system allows it
+    (:func:`evohw.params.systems.evaluation_for`)."""
 
-    def __init__(self, spec, on_build=None, waves=False):
+    def __init__(self, spec, evaluation=None, *, on_build=None, waves=False):
         self.spec = spec
-        self.model = build_model(system_design(spec), spec, on_build=on_build, trace=waves)
+        self.evaluation = evaluation_for(spec, evaluation)
+        self.model = build_model(system_design(spec, self.evaluation == "incremental"), spec,
+                                 on_build=on_build, trace=waves)
         self.signature = self.model.signature
 
     @property

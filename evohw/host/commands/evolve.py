@@ -26,6 +26,7 @@ from evohw.host.records.interrupts import INTERRUPTED_EXIT, stop_requests
 from evohw.host.records.progress import EvolutionProgress
 from evohw.host.records.record import LOG, REPLAY, WAVES
 from evohw.host.records.terminal import console as terminal_console
+from evohw.params.systems import EVALUATIONS, SpecOptionError, evaluation_for
 from evohw.sim.toolchain.simulators import SIMULATORS
 
 __all__ = ["add_arguments", "run"]
@@ -41,6 +42,13 @@ def add_arguments(parser):
     RUN_OPTIONS["generations"].add_to(parser)
     parser.add_argument("--simulator", choices=SIMULATORS,
                         help="simulator of --engine rtl (default: verilator)")
+    parser.add_argument("--evaluation", choices=EVALUATIONS,
+                        help="model, rtl, verilator: how the system evaluates an offspring: "
+                             "incremental (the incremental evaluation unit resumes it from "
+                             "its parent's run; docs/incremental.md) or plain (from reset, as "
+                             "in the thesis); the same log either way (default: incremental "
+                             "where the controller answers within a step, plain with the "
+                             "pipelined vFPGA and on ch8)")
     add_run_dir(parser, "runs/evolve-<time>-s<seed>")
     parser.add_argument("--no-replay", action="store_true",
                         help="skip the single-step replay of the final controller")
@@ -79,7 +87,7 @@ def _window(text):
 
 #: Options that describe a new run: with --resume the run's own are used, so none may be given.
 _NEW_RUN_OPTIONS = ("system", "controller", "vfpga", "pulse_ms", "step", "target_ms",
-                    "calibration", "engine",
+                    "calibration", "engine", "evaluation",
                     "seed", "generations", "simulator", "out", "no_replay", "checkpoint_every",
                     "waves", "waves_window", "waves_max_clocks")
 
@@ -110,10 +118,15 @@ def check_options(args):
         raise ValueError("--waves-window and --waves-max-clocks shape --waves; give --waves too")
     try:                                 # the engines' own rule: which engine takes which option
         check_engine_options(args.engine, simulator=args.simulator, waves=args.waves or None,
-                             checkpoint_every=args.checkpoint_every)
+                             checkpoint_every=args.checkpoint_every, evaluation=args.evaluation)
     except OptionNotTaken as exc:
         raise ValueError(f"{flag(exc.option)}: applies to --engine {_and(exc.takers)}, not to "
                          f"--engine {exc.engine}") from None
+    if args.evaluation is not None:
+        try:                             # what the system allows (incremental needs the unit)
+            evaluation_for(args.spec, args.evaluation)
+        except SpecOptionError as exc:
+            raise ValueError(exc.worded("--evaluation")) from None
     if args.seed is None:
         raise ValueError("--seed is required (the seed of the GA's LFSR)")
 
@@ -130,7 +143,7 @@ def run(args):
     else:
         spec, seed = args.spec, args.seed
         engine = make_engine(args.engine, simulator=args.simulator,
-                             checkpoint_every=args.checkpoint_every)
+                             checkpoint_every=args.checkpoint_every, evaluation=args.evaluation)
         generations, replay = args.generations, not args.no_replay
         record = create_run(spec, seed, engine, generations=generations, replay=replay,
                             out=args.out)

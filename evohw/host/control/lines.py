@@ -4,7 +4,7 @@
 The lines come from the system's ``wiring.Signature``; a line the system does not have, or one
 used in the wrong direction, is refused with its name. Pulse shapes: a command line is high for
 one clock and low for one; after ``sim_reset`` it stays low for the controller's latency + 1
-clocks, and a single-step ``strobe`` is high and low for that long each, so that a pipelined
+clocks (``sim_resume`` too), and a single-step ``strobe`` is high and low for that long each, so that a pipelined
 controller has answered the new state before anything samples its motor bit.
 """
 
@@ -90,7 +90,7 @@ class SystemLines:
         settle = self.controller_latency + 1
         if line == "strobe":
             return settle, settle
-        if line == "sim_reset":
+        if line in ("sim_reset", "sim_resume"):
             return 1, settle
         return 1, 1
 
@@ -127,6 +127,10 @@ class SystemLines:
 
     async def read_fitness(self):
         return self._get("fitness")
+
+    async def read_start_step(self):
+        """Incremental evaluation: the step the last evaluation's simulation began at."""
+        return self._get("start_step")
 
     async def select_unit(self, unit):
         """The GA unit the serial read-back lines talk to (a system with one unit has no

@@ -10,6 +10,13 @@ Per generation (docs/systems.md, Control program)::
     mutate -> reset simulation -> run -> read fitness -> replace if fitness >= best
            -> (ch.9) set the rate from the best fitness -> report
 
+On a system with the incremental evaluation unit (its lines ``sim_resume`` and ``accept``),
+every offspring after generation 0 is evaluated with ``sim_resume`` instead of a reset: the
+unit hands back the parent's result or simulates from the divergence (docs/incremental.md),
+and each accepted run is made the parent's with ``accept``. Generation 0 and the replay run
+from reset. The program counts the steps simulated (from ``start_step``) and the offspring
+whose run was the parent's (neutral) or resumed, as the fast engine's shortcuts do.
+
 Generation 0 evaluates the random chromosome the GA reset made (offspring = parent), so the
 best fitness starts from a measured value; a run of G generations is generation 0 and G
 mutate-and-evaluate generations (G + 1 evaluations). At the target the program reads the
@@ -86,6 +93,10 @@ class ControlProgram:
                        for _ in range(spec.units)]
         self.log = []
         self.best = None
+        self.incremental = self.lines.has("sim_resume")
+        #: steps simulated, and offspring whose run was the parent's or was resumed (None:
+        #: unknown, a run resumed from a checkpoint that did not keep them)
+        self.counters = dict(steps_simulated=0, neutral_offspring=0, resumed_offspring=0)
 
     # -- GA commands, mirrored on the shadow ----------------------------------------------------
 
@@ -116,17 +127,22 @@ class ControlProgram:
 
     # -- evaluation ---------------------------------------------------------------------------
 
-    async def evaluate(self, trace=None):
-        """One fitness evaluation of the current offspring from the reset state.
+    async def evaluate(self, trace=None, *, resume=False):
+        """One fitness evaluation of the current offspring, from the reset state or (with
+        ``resume``, on a system with the incremental evaluation unit) against the parent's
+        record; the steps it simulated are counted.
 
         ch.9: the hardware simulates; we wait for completion. ch.8: this program simulates the
         beam in 1-ms steps, writing the state word and reading the motor bit each step.
         ``trace`` (a list) receives the rows of the software simulation (ch.8 only).
         """
         if self.spec.hardware_simulation:
-            await self.lines.pulse("sim_reset")
+            await self.lines.pulse("sim_resume" if resume else "sim_reset")
             await self.lines.wait_done()
-            return await self.lines.read_fitness()
+            fitness = await self.lines.read_fitness()
+            start = await self.lines.read_start_step() if resume else 0
+            self._count(fitness - start, resume)
+            return fitness
         beam = BeamModel(self.spec.beam)
         while True:
             await self.lines.write_state(beam.word)
@@ -136,8 +152,24 @@ class ControlProgram:
                 trace.append(Observation(beam.fitness, s.x, s.v, s.b, beam.word, motor,
                                          int(beam.done)).row())
             if beam.done:
+                self._count(beam.fitness, False)
                 return beam.fitness
             beam.step(motor)
+
+    def _count(self, simulated, resumed):
+        if self.counters is None:
+            return
+        self.counters["steps_simulated"] += simulated
+        if resumed:
+            self.counters["resumed_offspring" if simulated else "neutral_offspring"] += 1
+
+    async def _accept(self, generation):
+        """The offspring just evaluated is the new parent: the unit's record too (generation 0
+        included), then the GA's."""
+        if self.incremental:
+            await self.lines.pulse("accept")
+        if generation:
+            await self._replace()
 
     # -- the evolution --------------------------------------------------------------------------
 
@@ -169,6 +201,7 @@ class ControlProgram:
             self.shadow_lfsr.load(state)
             await self._ga_reset()
             self.best = await self.evaluate()                # generation 0: the random parent
+            await self._accept(0)
             self._record(0, self.best, True, None, t0)
         generation = self.log[-1]["generation"]
         while not self._finished():
@@ -178,10 +211,10 @@ class ControlProgram:
             generation += 1
             rate = self._rate()
             await self._mutate(rate)
-            fitness = await self.evaluate()
+            fitness = await self.evaluate(resume=self.incremental)
             accepted = fitness >= self.best                  # equal fitness is accepted too
             if accepted:
-                await self._replace()
+                await self._accept(generation)
                 self.best = fitness
             self._record(generation, fitness, accepted, rate, t0)
         return self.log
@@ -195,7 +228,7 @@ class ControlProgram:
                     log_entries=len(self.log), lfsr=int(self.shadow_lfsr.state),
                     parents=["".join(map(str, u.parent)) for u in self.shadow],
                     offspring=["".join(map(str, u.offspring)) for u in self.shadow],
-                    wall_s=self.log[-1]["wall_s"])
+                    wall_s=self.log[-1]["wall_s"], counters=self.counters)
 
     def _load_state(self, state, log):
         if state["seed"] != self.seed or len(state["parents"]) != len(self.shadow):
@@ -213,6 +246,8 @@ class ControlProgram:
                                         [u.parent for u in self.shadow],
                                         [u.offspring for u in self.shadow])
         self.best = int(state["best"])
+        counters = state.get("counters")
+        self.counters = dict(counters) if isinstance(counters, dict) else None
         self.log = list(log)
         self._wall_before = float(state["wall_s"])
 

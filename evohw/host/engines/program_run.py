@@ -73,6 +73,9 @@ async def run_evolution(access, spec, *, seed, record=None, target_ms=None,
                         program._wall_before + time.perf_counter() - t0,
                         simulated_ms=sum(e["fitness"] for e in log), cycles=access.cycles)
     summary["readback_ok"] = True
+    summary["evaluation"] = "incremental" if program.incremental else "plain"
+    if program.counters is not None:        # the steps simulated, neutral and resumed offspring
+        summary.update(program.counters)
     if interrupted:
         summary["interrupted"] = True
         summary["resumable"] = can_checkpoint
@@ -211,7 +214,10 @@ def run_fast(spec, seed, *, record=None, max_generations=None, replay=True, on_g
                         evaluations=engine.n_entries, best=engine.best,
                         target_ms=engine.target_ms, wall_s=engine.wall_s,
                         simulated_ms=engine.simulated_ms)
-    summary["steps_simulated"] = engine.stats.steps_simulated
+    # (its shortcuts are the incremental evaluation's: the same steps and neutral offspring)
+    summary.update(steps_simulated=engine.stats.steps_simulated,
+                   neutral_offspring=engine.stats.neutral,
+                   resumed_offspring=engine.generation - engine.stats.neutral)
     if stopped:
         summary.update(interrupted=True, resumable=record is not None)
     if record is not None:

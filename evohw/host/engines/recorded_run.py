@@ -20,6 +20,8 @@ def create_run(spec, seed, engine, *, generations=None, replay=True, out=None):
     config = dict(system=spec.name, engine=engine.name,
                   **{k: getattr(engine, k) for k in engine.options},
                   generations=generations, replay=replay, spec=spec.to_dict())
+    if hasattr(engine, "evaluation_of"):       # the evaluation the run will have, checked now
+        config["evaluation"] = engine.evaluation_of(spec)
     config["calibration"] = spec.beam.calibration
     return RunRecord.create("evolve", config, seed=seed, out=out)
 

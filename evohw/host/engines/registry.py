@@ -29,7 +29,8 @@ from evohw.host.engines.program_run import run_evolution, run_fast
 from evohw.host.engines.run_options import CHECKPOINT_EVERY
 from evohw.host.records.record import LOG, STOP_FILE, read_replay
 from evohw.params.beam import DEFAULT_CALIBRATION
-from evohw.params.board import BAUD, CLOCK_HZ, DEFAULT_VFPGA, EVALUATIONS, BoardSpec
+from evohw.params.board import BAUD, CLOCK_HZ, DEFAULT_VFPGA, BoardSpec
+from evohw.params.systems import EVALUATIONS, check_evaluation, evaluation_for
 from evohw.params.vfpga import VfpgaVariant
 from evohw.sim.engine.compiled import CompiledEvolution
 from evohw.sim.toolchain.cocotb_runner import run_bench
@@ -83,16 +84,34 @@ class Engine(abc.ABC):
         run stopped early at ``should_stop()`` (engines that can stop early)."""
 
 
-class _ControlProgramEngine(Engine):
+class _EvaluationChoice:
+    """The ``evaluation`` option of an engine that runs a system's gateware (or its model):
+    ``"incremental"``, ``"plain"`` or None, incremental wherever the system allows it
+    (:func:`evohw.params.systems.evaluation_for`)."""
+
+    evaluation = None
+
+    def _check_evaluation(self, evaluation):
+        self.evaluation = check_evaluation(evaluation)
+
+    def evaluation_of(self, spec):
+        """How this engine evaluates ``spec``'s offspring; SpecOptionError (a ValueError) when
+        it was asked for incremental where the system cannot have it."""
+        return evaluation_for(spec, self.evaluation)
+
+
+class _ControlProgramEngine(_EvaluationChoice, Engine):
     """The control program in this process, on one backend."""
 
     access_class = None
+    options = ("evaluation",)
     #: a :class:`evohw.host.engines.program_run.WavesWindow`, for engines that take the
     #: ``waves`` option
     waves = None
 
-    def __init__(self):
+    def __init__(self, evaluation=None):
         self._access = None
+        self._check_evaluation(evaluation)
 
     @property
     def cycles(self):
@@ -102,7 +121,7 @@ class _ControlProgramEngine(Engine):
     checkpoint_every = 1000
 
     def make_access(self, spec):
-        return self.access_class(spec)
+        return self.access_class(spec, self.evaluation_of(spec))
 
     def run(self, spec, seed, record, *, max_generations=None, replay=True, on_generation=None,
             should_stop=None, resume=False):
@@ -129,10 +148,10 @@ class VerilatorEngine(_ControlProgramEngine):
     name = "verilator"
     description = "the generated Verilog, Verilated and clocked from C++ (fastest cycle-accurate)"
     access_class = VerilatedAccess
-    options = ("waves",)
+    options = ("waves", "evaluation")
 
-    def __init__(self, waves=None):
-        super().__init__()
+    def __init__(self, waves=None, evaluation=None):
+        super().__init__(evaluation)
         self.waves = waves
 
     def make_access(self, spec):
@@ -142,18 +161,20 @@ class VerilatorEngine(_ControlProgramEngine):
                           f"cached under build/verilated/)...")
             else:
                 self.note(f"Verilator built the model in {seconds:.1f} s")
-        return VerilatedAccess(spec, on_build=on_build, waves=self.waves is not None)
+        return VerilatedAccess(spec, self.evaluation_of(spec), on_build=on_build,
+                               waves=self.waves is not None)
 
 
-class RtlEngine(Engine):
+class RtlEngine(_EvaluationChoice, Engine):
     """The control program inside the cocotb simulator process; its progress is read from the
     log that process writes."""
 
     name = "rtl"
     description = "cocotb on the generated Verilog (Verilator, or --simulator icarus)"
-    options = ("simulator", "waves")
+    options = ("simulator", "waves", "evaluation")
 
-    def __init__(self, simulator="verilator", waves=None):
+    def __init__(self, simulator="verilator", waves=None, evaluation=None):
+        self._check_evaluation(evaluation)
         if simulator not in SIMULATORS:
             raise ValueError(f"unknown simulator {simulator!r}; expected one of "
                              f"{', '.join(SIMULATORS)}")
@@ -173,10 +194,13 @@ class RtlEngine(Engine):
                                 args=(record.path(LOG), on_generation, stop, should_stop,
                                       stop_file))
         tail.start()
+        evaluation = self.evaluation_of(spec)
         try:
-            run_bench(system_design(spec), spec, bench_module="evohw.host.engines.rtl_testbench",
+            run_bench(system_design(spec, evaluation == "incremental"), spec,
+                      bench_module="evohw.host.engines.rtl_testbench",
                       simulator=self.simulator,
-                      config=dict(spec=spec.to_dict(), seed=seed, run_dir=str(record.dir),
+                      config=dict(spec=spec.to_dict(), evaluation=evaluation,
+                                  seed=seed, run_dir=str(record.dir),
                                   max_generations=max_generations, replay=replay,
                                   waves=None if self.waves is None else self.waves.to_dict()))
         finally:
@@ -253,7 +277,7 @@ class BoardEngine(Engine):
 
     def __init__(self, port=None, sim=False, baud=BAUD, report_every=None,
                  report_improvements=True, graphics_period=1000, live_beam=False,
-                 calibration=DEFAULT_CALIBRATION, evaluation="incremental",
+                 calibration=DEFAULT_CALIBRATION, evaluation=None,
                  vfpga=DEFAULT_VFPGA, netlist=False):
         if (port is None) == (not sim):
             raise ValueError("give the board's serial port (--port) or use the simulated board "
@@ -268,13 +292,16 @@ class BoardEngine(Engine):
         self.graphics_period = graphics_period
         self.live_beam = live_beam           # the replay's states also to live_beam.jsonl
         self.calibration = calibration       # the bitstream's (a real board: as it was built)
+        vfpga = VfpgaVariant.of(vfpga)                   # a ValueError naming the variants
         # how the board evaluates offspring (the simulated board is built with the unit, but
-        # for the pipelined vFPGA, which the unit cannot take)
+        # for the pipelined vFPGA, which the unit cannot take): by default incremental
+        # wherever the vFPGA allows it, as the control program's engines
+        if evaluation is None:
+            evaluation = "incremental" if vfpga.steps_as_it_answers else "plain"
         self.evaluation = evaluation
         if evaluation not in EVALUATIONS:
             raise ValueError(f"unknown evaluation {evaluation!r}; expected one of "
                              f"{', '.join(EVALUATIONS)}")
-        vfpga = VfpgaVariant.of(vfpga)                   # a ValueError naming the variants
         if vfpga is VfpgaVariant.PIPELINED and evaluation != "plain":
             raise ValueError("the pipelined vFPGA's board evaluates every offspring from reset: "
                              "give --evaluation plain with --vfpga pipelined")

@@ -4,7 +4,8 @@ system, driven by the control program through the cocotb backend, recorded in a 
 It lives in the host (not among the benches of :mod:`evohw.sim.testbenches`) because it runs
 the host's control program inside the simulator. Configuration: ``spec`` (SystemSpec dict),
 ``seed``, ``run_dir`` (an existing run directory, as an absolute path: the simulator runs in
-its build directory), ``max_generations``, ``target_ms``, ``replay``.
+its build directory), ``max_generations``, ``target_ms``, ``replay``, ``evaluation`` (how the
+toplevel was built: ``incremental`` or ``plain``).
 """
 
 import os
@@ -23,7 +24,7 @@ from evohw.sim.testbenches.config import bench_config
 async def evolve(dut):
     cfg = bench_config()
     spec = SystemSpec.from_dict(cfg["spec"])
-    access = CocotbAccess(dut, spec)
+    access = CocotbAccess(dut, spec, cfg.get("evaluation", "plain"))
     await access.start()
     record = RunRecord.open(cfg["run_dir"])
     # Ctrl-C at the terminal reaches this process too: the parent asks for the stop instead

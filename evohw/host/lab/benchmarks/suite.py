@@ -24,6 +24,10 @@ BENCHMARKS = {
     "vfpga": ("evohw.host.lab.benchmarks.vfpga", "vFPGA models: equivalent tables, word throughput"),
     "board": ("evohw.host.lab.benchmarks.board",
               "the board: clocks to 300 s, incremental against plain evaluation, seeds 1-10"),
+    "evaluation": ("evohw.host.lab.benchmarks.evaluation",
+                   "the control program on the Verilated ch.9 system: clocks and wall time to "
+                   "300 s, incremental against plain evaluation, seeds 1-10, beside the "
+                   "board's"),
     "board-variants": ("evohw.host.lab.benchmarks.board_variants",
                        "the board's vFPGA variants: clocks of the two-stage board against the "
                        "combinational one for the same evolution, seeds 1-3"),

@@ -81,16 +81,32 @@ def _experiment(name, runs, plots=None):
     return produce
 
 
+#: The seed `make sim` evolves unless given another (the Makefile's SEED): the first one,
+#: chosen by nobody; the record says where it stands among :data:`MAKE_SIM_PEERS`.
+MAKE_SIM_SEED = 1
+#: The seeds `make sim`'s seed is ranked among, on the fast engine at the same calibration.
+MAKE_SIM_PEERS = range(1, 31)
+
+
 def _make_sim(context):
-    """`make sim`'s run (the ch.9 system on the Verilated RTL, seed 18), timed as a command;
-    its replay's plot is the README's picture (docs/sim_replay.png)."""
+    """`make sim`'s run (seed 1 to 300 s on the Verilated ch.9 system with the incremental
+    evaluation unit), timed as a command; its log checked against the fast engine's generation
+    by generation, and the seed placed among seeds 1-30 (the fast engine, the same
+    calibration), so that a reader knows whether it is typical. Its replay's plot is the
+    README's picture (docs/sim_replay.png)."""
     import subprocess
     import sys
+
+    from evohw.host.control.program import comparable
+    from evohw.host.records.record import RunRecord
+    from evohw.params.systems import system_spec
+    from evohw.sim.engine.compiled import CompiledEvolution
     out = context.folder("make-sim")
     if out.exists():                   # a run directory is never reused; a rerun starts afresh
         shutil.rmtree(out)
+    seed = MAKE_SIM_SEED
     command = [sys.executable, "-m", "evohw", "evolve", "--system", "ch9", "--engine",
-               "verilator", "--seed", "18", "--vfpga", "combinational", "--json",
+               "verilator", "--seed", str(seed), "--vfpga", "combinational", "--json",
                "--out", str(out)]
     t0 = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, check=True)
@@ -98,8 +114,37 @@ def _make_sim(context):
     summary = json.loads(done.stdout.strip().splitlines()[-1])
     # the README's picture is this run's replay, so it shows the seed the table gives
     shutil.copyfile(out / "replay.png", results_dir().parent / "sim_replay.png")
+    # the run's log against the fast engine's, and the seed among its peers
+    spec = system_spec("ch9", vfpga="combinational")
+    generations = {}
+    for peer in MAKE_SIM_PEERS:
+        engine = CompiledEvolution(spec, peer)
+        engine.run()
+        generations[peer] = engine.generation
+        if peer == seed:
+            log_equal = comparable(RunRecord.open(out).read_log()) == comparable(engine.log)
+            fast_counts = (engine.stats.steps_simulated, engine.stats.neutral)
+    if not log_equal:
+        raise AssertionError(f"make sim: seed {seed}'s log differs from the fast engine's")
+    ranked = sorted(generations.values())
+    place = 1 + sum(g < generations[seed] for g in ranked)
+    q1, median, q3 = statistics.quantiles(ranked, n=4, method="inclusive")
+    ordinal = {1: "st", 2: "nd", 3: "rd"}.get(place if place < 20 else place % 10, "th")
     clocks = summary.get("cycles")
-    rows = [["generations to 300 s (Verilated RTL)", _fmt(summary["generations"])],
+    counts = (summary["steps_simulated"], summary["neutral_offspring"])
+    rows = [["seed (`make sim SEED=N` runs another)", str(seed)],
+            ["generations to 300 s (Verilated RTL)", _fmt(summary["generations"])],
+            [f"seed {seed} among seeds {MAKE_SIM_PEERS[0]}-{MAKE_SIM_PEERS[-1]}",
+             f"{place}{ordinal} fastest of {len(ranked)}: median {_fmt(median)} generations "
+             f"(quartiles {_fmt(q1)}-{_fmt(q3)}; fastest {_fmt(ranked[0])}, slowest "
+             f"{_fmt(ranked[-1])}; fast engine)"],
+            ["log against the fast engine's", f"equal, generation by generation "
+                                              f"({_fmt(summary['evaluations'])} entries)"],
+            ["evaluation", f"incremental: {_fmt(counts[0])} steps simulated of "
+                           f"{_fmt(summary['simulated_ms'])} ms evaluated, {_fmt(counts[1])} "
+                           f"neutral offspring"
+                           + (" (the fast engine's)" if counts == fast_counts else
+                              f" (the fast engine: {fast_counts})")],
             ["wall time of the evolution", f"{summary['wall_s']:.1f} s"],
             ["the whole command (read-back, 300 s replay, plots)", f"{whole:.1f} s"]]
     if clocks:
@@ -109,7 +154,10 @@ def _make_sim(context):
         rows.append(["serial read-back", "matched the model's parent"
                      if summary["readback_ok"] else "DIFFERED from the model's parent"])
     return dict(tables=[dict(columns=["figure", "value"], rows=rows)],
-                figures=dict(summary, command_wall_s=round(whole, 2)))
+                figures=dict(summary, command_wall_s=round(whole, 2), seed=seed,
+                             log_equal_to_fast=log_equal, place=place,
+                             peers={str(k): v for k, v in generations.items()},
+                             peers_median=median, peers_quartiles=[q1, q3]))
 
 
 #: The make targets timed in a fresh clone, in the order a new user meets them.
@@ -848,8 +896,9 @@ _RESULTS = (
            _experiment("ch8-2ms", 10), about="the ch.8 system, a pulse every 2 ms",
            code=_EXPERIMENT),
     Result("make-sim", "make sim", EVOLUTION, _make_sim,
-           about="the ch.9 system's Verilog, Verilated, seed 18",
-           code=("evohw.host.cli", "evohw.host.commands.evolve")),
+           about="the ch.9 system's Verilog with the incremental evaluation unit, Verilated, "
+                 "seed 1; seeds 1-30 on the fast engine",
+           code=("evohw.host.cli", "evohw.host.commands.evolve", "evohw.sim.engine.compiled")),
     Result("bench-engine-quick", "evohw bench --quick engine", EVOLUTION,
            _bench("engine", True), about="fast engine, seeds 1-5"),
     Result("bench-vfpga", "evohw bench vfpga", ("vfpga", "sensors"), _bench("vfpga", False),
@@ -874,6 +923,10 @@ _RESULTS = (
            quick=False),
     Result("bench-board", "evohw bench board", (*EVOLUTION, "board"), _bench("board", False),
            quick=False, about="the simulated board, seeds 1-10, both calibrations"),
+    Result("bench-evaluation", "evohw bench evaluation", EVOLUTION, _bench("evaluation", False),
+           quick=False, about="the control program on the Verilated ch.9 system, seeds 1-10, "
+                              "incremental against plain",
+           files=("docs/results/bench-board.json",)),
     Result("lut-runs", "evohw lut --plant beam --speeds S --pulse-ms P --seed 1 --runs 5 "
            "[--spread 6 | --start hardware]", ("beam", "sensors"), _lut_runs, quick=False,
            about="the ch. 7 lookup-table GA on the beam, 11 cases",
