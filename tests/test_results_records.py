@@ -219,7 +219,11 @@ def test_the_make_targets_take_pytests_tally_from_its_last_line():
     assert tally("= 2 failed, 501 passed, 3 warnings in 64.70s (0:01:04) =") == \
         ["2 failed, 501 passed, 3 warnings"]
     assert tally("make: Nothing to be done for 'setup'.") == []
-    assert [t for t, _ in results.MAKE_TARGETS][:3] == ["make setup", "make check", "make test"]
+    assert [t for t, _ in results.MAKE_TARGETS][:4] == ["make setup", "make sim", "make check",
+                                                       "make test"]
+    assert catalogue._EVOLVE_OUTCOME.findall(
+        "reached 300,000 ms: best 300,000 ms after 20,370 generations, 15.5 s") == \
+        ["reached 300,000 ms: best 300,000 ms after 20,370 generations"]
 
 
 def test_the_command_names_the_pages_a_measured_result_rewrote(tmp_path, monkeypatch, capsys):

@@ -161,12 +161,15 @@ def _make_sim(context):
 
 
 #: The make targets timed in a fresh clone, in the order a new user meets them.
-MAKE_TARGETS = (("make setup", ["make", "setup"]), ("make check", ["make", "check"]),
+MAKE_TARGETS = (("make setup", ["make", "setup"]), ("make sim", ["make", "sim"]),
+                ("make check", ["make", "check"]),
                 ("make test", ["make", "test"]), ("make test-gates", ["make", "test-gates"]),
                 ("make bench BENCH_ARGS=--quick", ["make", "bench", "BENCH_ARGS=--quick"]))
 
 # pytest's last line: "=== 926 passed, 1 skipped in 682.17s (0:11:22) ==="
 _PYTEST_TALLY = re.compile(r"=+ ((?:\d+ \w+(?:, )?)+) in [\d.]+s")
+# evohw evolve's (make sim's): "reached 300,000 ms: best 300,000 ms after 20,370 generations"
+_EVOLVE_OUTCOME = re.compile(r"(reached [\d,]+ ms: best [\d,]+ ms after [\d,]+ generations)")
 
 
 def _make_targets(context):
@@ -189,7 +192,8 @@ def _make_targets(context):
             with open(log, "w") as f:
                 done = subprocess.run(command, cwd=clone, stdout=f, stderr=subprocess.STDOUT)
             seconds = time.perf_counter() - t0
-            tally = _PYTEST_TALLY.findall(log.read_text())
+            tally = (_PYTEST_TALLY.findall(log.read_text())
+                     or _EVOLVE_OUTCOME.findall(log.read_text()))
             if done.returncode:
                 raise RuntimeError(f"{label} failed in the fresh clone (exit "
                                    f"{done.returncode}); its output is {log}")
@@ -964,8 +968,8 @@ _RESULTS = (
     Result("bench-board-variants", "evohw bench board-variants", (*EVOLUTION, "board"),
            _bench("board-variants", False), quick=False,
            about="the two-stage board's clocks against the combinational board's"),
-    Result("make-targets", "make setup; make check; make test; make test-gates; make bench "
-           "BENCH_ARGS=--quick (a fresh clone)", EVOLUTION, _make_targets, quick=False,
+    Result("make-targets", "make setup; make sim; make check; make test; make test-gates; "
+           "make bench BENCH_ARGS=--quick (a fresh clone)", EVOLUTION, _make_targets, quick=False,
            about="the make targets' times on a fresh clone of the commit",
            code=("evohw.host.cli",), files=_EVERYTHING),
     Result("bench-view", "evohw bench view", ("systems",), _bench("view", False), quick=False,
