@@ -161,6 +161,15 @@ def test_the_verilated_system_drives_the_unit_in_lockstep_with_the_fast_engine(s
     assert rows == model_rows
 
 
+@pytest.mark.slow
+@pytest.mark.cocotb
+def test_make_sims_whole_run_is_the_fast_engines_generation_by_generation():
+    # seed 1 to 300 s on make sim's system (about 20 s; the make-sim record checks it too)
+    program, summary, rows = asyncio.run(run_evolution(VerilatedAccess(COMB), COMB, seed=1))
+    assert summary["success"] and rows[-1]["ms"] == 300_000 and summary["readback_ok"]
+    _assert_lockstep(summary, program.log, COMB, 1, program.log[-1]["generation"])
+
+
 @pytest.mark.parametrize("simulator", simulator_params())
 def test_a_cocotb_testbench_drives_the_unit_in_lockstep_with_the_model(tmp_path, simulator):
     # the rtl engine: the control program inside cocotb, on the system's Verilog with the unit

@@ -6,7 +6,8 @@ clocks include the line: the whole per-generation log goes out in log packets wh
 evolves, and the count stops only when the last one is on the line. Incremental runs are
 simulated cycle-accurately to 300 s. A plain run of a slow seed takes billions of clocks (hours
 here), so plain clocks come from the exact log (the fast engine's: the same as the board's) by
-the plain control unit's cost per generation, ``fitness + rate + PLAIN_OVERHEAD``; the
+the plain control unit's cost per generation, ``P * fitness + rate + PLAIN_OVERHEAD + P - 1``
+(P the system's clocks a step: 2 on the default, two-stage board); the
 benchmark checks that model against a plain run simulated cycle-accurately on the fastest seed
 and prints both.
 """
@@ -25,14 +26,18 @@ __all__ = ["run", "run_simulated", "plain_clocks", "PLAIN_OVERHEAD"]
 
 #: Clocks of the plain control unit per generation besides the steps and the mutation's
 #: points (mutate, its wait, the simulation reset, settling, the decision, the log entry):
-#: measured on the simulated board (seeds 1 and 2, 2,000 generations: 6.9 a generation).
+#: measured on the simulated board (seeds 1 and 2, 2,000 generations: 6.9 a generation, a
+#: step a clock); a board whose steps take P clocks waits P - 1 more a generation to settle
+#: (the two-stage board's seed 1 to 300 s: 7.6 a generation; trace seed 7: 8.2).
 PLAIN_OVERHEAD = 7
 SEEDS = range(1, 11)
 
 
-def plain_clocks(log):
-    """Board clocks of a plain evolution with this per-generation log (model)."""
-    return sum(e["fitness"] + (e["rate"] or 0) + PLAIN_OVERHEAD for e in log)
+def plain_clocks(log, step_period=1):
+    """Board clocks of a plain evolution with this per-generation log (model) on a board whose
+    simulation steps every ``step_period`` clocks."""
+    return sum(step_period * e["fitness"] + (e["rate"] or 0) + PLAIN_OVERHEAD + step_period - 1
+               for e in log)
 
 
 def run_simulated(bridge, spec, seed, evaluation, **options):
@@ -64,7 +69,7 @@ def _calibration_figures(calibration, seeds, print_rows=True):
             raise AssertionError(f"seed {seed}: the board ended at generation "
                                  f"{board['generations']}, the fast engine at "
                                  f"{engine.generation}")
-        plain = plain_clocks(engine.log)
+        plain = plain_clocks(engine.log, spec.system_spec().step_period)
         rows.append(dict(seed=seed, generations=engine.generation, incremental=board["cycles"],
                          plain=plain, wall=board["bench_wall_s"],
                          steps=board["steps_simulated"]))

@@ -61,7 +61,7 @@ def _board_figures():
         return []
     record = json.loads(path.read_text())
     where = f"the bench-board record, measured at {record['commit'][:7]} on " \
-            f"{record['date'][:10]} (the simulated board: two-stage vFPGA, its log at 1 Mbaud)"
+            f"{record['date'][:10]} (the simulated board, its log at 1 Mbaud)"
     wanted = ("evolution calibration: seed 1 to 300 s, incremental",
               "evolution calibration: seeds 1-10, incremental",
               "evolution calibration: seeds 1-10, plain")
