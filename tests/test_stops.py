@@ -160,7 +160,8 @@ def test_sigint_stops_the_verilator_engine_cleanly_and_says_it_cannot_resume(tmp
     assert main(["evolve", "--resume", str(out)]) == 1
     assert "cannot load a GA state into the hardware" in capsys.readouterr().err
     # the Verilated build keeps its library, not the ~180 MB of objects it was linked from
-    builds = list((BUILD_DIR / "verilated").glob("system_ch9_comb-harness-*"))
+    # (the combinational system with the incremental evaluation unit, the engine's default)
+    builds = list((BUILD_DIR / "verilated").glob("system_ch9_incremental-harness-*"))
     assert builds and all((b / "libharness.so").exists() and not (b / "obj").exists()
                           for b in builds)
 
