@@ -141,9 +141,12 @@ def test_a_resumed_incremental_run_goes_on_exactly(tmp_path):
     _assert_lockstep(summary, record.read_log(), COMB, 6, 500)
 
 
+# (the two-stage system is slow-marked: its build is one more, and the board's tests run the
+# same unit with the two-stage vFPGA under its control unit in the default suite)
 @pytest.mark.cocotb
 @pytest.mark.parametrize("spec,seed,generations", [
-    (COMB, 21, 1500), (TWO_STAGE, 22, 800), (get_system("ram-ch9"), 23, 500),
+    (COMB, 21, 1500), pytest.param(TWO_STAGE, 22, 800, marks=pytest.mark.slow),
+    (get_system("ram-ch9"), 23, 500),
 ], ids=["ch9-combinational", "ch9-two-stage", "ram-ch9"])
 def test_the_verilated_system_drives_the_unit_in_lockstep_with_the_fast_engine(spec, seed,
                                                                                generations):
